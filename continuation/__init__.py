@@ -1,0 +1,7 @@
+"""continuation: generic matrix-free numerical continuation.
+
+Never imports ``nanoptera``. Problems implement :class:`continuation.protocol.Problem`.
+"""
+from .protocol import Problem, Params
+
+__all__ = ["Problem", "Params"]

@@ -1,0 +1,3 @@
+from nanoptera.cli import main
+
+raise SystemExit(main())

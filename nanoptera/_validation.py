@@ -1,0 +1,81 @@
+"""Input checks shared by every public entry point.
+
+Each check raises ``ValueError`` with a message that names the parameter and
+the allowed range, e.g. ``nu must be in (0, inf); got -1``.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["check_finite", "check_real", "check_int", "check_array", "check_tolerance", "check_choice"]
+
+
+def _fmt_interval(lo: float, hi: float, lo_open: bool, hi_open: bool) -> str:
+    return f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+
+
+def check_finite(name: str, value: Any) -> float:
+    """Return ``value`` as a float, raising if it is not a finite real number."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a finite real number; got {value!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{name} must be a finite real number; got {value!r}")
+    return x
+
+
+def check_real(name: str, value: Any, lo: float = -math.inf, hi: float = math.inf,
+               *, lo_open: bool = False, hi_open: bool = False) -> float:
+    """Return ``value`` as a finite float inside the stated interval.
+
+    Examples
+    --------
+    >>> check_real("nu", 0.1, 0.0, math.inf, lo_open=True)
+    0.1
+    """
+    x = check_finite(name, value)
+    bad_lo = x <= lo if lo_open else x < lo
+    bad_hi = x >= hi if hi_open else x > hi
+    if bad_lo or bad_hi:
+        raise ValueError(f"{name} must be in {_fmt_interval(lo, hi, lo_open, hi_open)}; got {value!r}")
+    return x
+
+
+def check_int(name: str, value: Any, lo: int | None = None, hi: int | None = None) -> int:
+    """Return ``value`` as an int inside ``[lo, hi]`` (either bound may be None)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        if isinstance(value, (float, np.floating)) and float(value).is_integer():
+            value = int(value)
+        else:
+            raise ValueError(f"{name} must be an integer; got {value!r}")
+    v = int(value)
+    if (lo is not None and v < lo) or (hi is not None and v > hi):
+        lo_s = "-inf" if lo is None else str(lo)
+        hi_s = "inf" if hi is None else str(hi)
+        raise ValueError(f"{name} must be an integer in [{lo_s}, {hi_s}]; got {value!r}")
+    return v
+
+
+def check_array(name: str, value: Any, *, shape: tuple | None = None, dtype=float) -> np.ndarray:
+    """Return a contiguous copy of ``value`` with finite entries (and the given shape)."""
+    a = np.ascontiguousarray(value, dtype=dtype)
+    if shape is not None and a.shape != tuple(shape):
+        raise ValueError(f"{name} must have shape {tuple(shape)}; got {a.shape}")
+    if a.dtype.kind in "fc" and not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must contain only finite values (found NaN or inf)")
+    return a
+
+
+def check_tolerance(name: str, value: Any) -> float:
+    """Relative/absolute tolerances live in the open interval (0, 1)."""
+    return check_real(name, value, 0.0, 1.0, lo_open=True, hi_open=True)
+
+
+def check_choice(name: str, value: Any, choices) -> Any:
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {sorted(map(str, choices))}; got {value!r}")
+    return value
