@@ -1,0 +1,581 @@
+"""HDF5 store for solution families (branches of traveling waves).
+
+Schema (``SCHEMA = "nanoptera.families/1"``; documented in ``docs/families.md``)::
+
+    /                                 attrs: schema, nanoptera_version
+    /branches/<name>/                 attrs: see below
+        records/point      int64 (n,)     point index 0..n-1 (dimension scale "point")
+        records/<column>   float64 (n,)   one per monitored column; the continuation
+                                          parameter's column is also a dimension scale
+        records/committed  int64 (1,)     number of complete points (written last)
+        solutions/point    int64 (m,)     record index of each stored solution
+        solutions/u        float64 (m, n_u)   the full unknown vector (for resume)
+        solutions/xi, R, S float64 (m, n_prof) profiles on their grid (optional)
+        solutions/committed int64 (1,)
+        special/kind       S32 (k,)       "fold", "event:<name>", "bp", ...
+        special/point      int64 (k,)     index of the record just after the point
+        special/<column>   float64 (k,)   located values of every record column
+        special/committed  int64 (1,)
+
+Branch attributes: ``param`` (the continuation parameter), ``fixed`` (JSON of the
+other parameters), ``lattice`` (JSON: Hertz exponent, kappa), ``grid`` (JSON:
+n, wavelengths, ...), ``box_phase``, ``tolerances`` (JSON), ``options`` (JSON),
+``nanoptera_version``, ``command``, ``created``, ``status``, ``message``,
+``complete`` (False while a writer is running or after it was killed).
+
+Crash safety: every point is appended in SWMR mode (``libver="latest"``) and
+flushed, data first and the ``committed`` counters last, so that a process
+killed at any moment leaves every earlier point readable (readers slice every
+dataset to its ``committed`` count).  A file left open by a killed writer is
+repaired before it is written again by copying its committed content into a
+temporary file and atomically renaming it over the original, so that no
+stored point is ever lost.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import h5py
+import numpy as np
+
+from nanoptera._version import __version__
+
+__all__ = [
+    "SCHEMA", "StoredBranch", "BranchWriter", "BranchExistsError", "write_branch",
+    "read_branch", "list_branches", "repair", "compact",
+]
+
+SCHEMA = "nanoptera.families/1"
+_KIND_DTYPE = "S32"
+_JSON_ATTRS = ("fixed", "lattice", "grid", "tolerances", "options")
+
+
+class BranchExistsError(ValueError):
+    """Raised when a write would replace a branch that is already stored."""
+
+
+@dataclass
+class StoredBranch:
+    """A branch as the store sees it: columns, stored solutions, special points.
+
+    Attributes
+    ----------
+    name : str
+        Group name under ``/branches``.
+    param : str
+        The continuation parameter (its column is in ``records``).
+    records : dict of str -> ndarray (n,)
+        Columnar records, one value per point (``point`` is implied by order).
+    solutions : dict of str -> ndarray
+        ``point`` (m,) record indices, ``u`` (m, n_u); optional ``xi``, ``R``, ``S``
+        (m, n_prof).
+    special : dict of str -> ndarray
+        ``kind`` (k,) str, ``point`` (k,) int, and one float column per record column.
+    attrs : dict
+        Metadata (see the module docstring).
+    status : int
+        0 completed normally, 1 stopped by a bound/limit, negative failure,
+        ``INTERRUPTED`` (-100) for a run that never closed the branch.
+    message : str
+    """
+
+    name: str
+    param: str
+    records: dict[str, np.ndarray]
+    solutions: dict[str, np.ndarray] = field(default_factory=dict)
+    special: dict[str, np.ndarray] = field(default_factory=dict)
+    attrs: dict[str, Any] = field(default_factory=dict)
+    status: int = 0
+    message: str = ""
+
+    INTERRUPTED = -100
+
+    @property
+    def n_points(self) -> int:
+        return len(self.records[self.param]) if self.param in self.records else 0
+
+    @property
+    def complete(self) -> bool:
+        return bool(self.attrs.get("complete", False))
+
+    def equals(self, other: "StoredBranch", *, rtol: float = 0.0, atol: float = 0.0) -> bool:
+        """Exact (default) or tolerance equality of every column, solution and special point."""
+        if self.param != other.param or self.status != other.status or self.message != other.message:
+            return False
+        for a, b in ((self.records, other.records), (self.solutions, other.solutions),
+                     (self.special, other.special)):
+            if set(a) != set(b):
+                return False
+            for k in a:
+                x, y = np.asarray(a[k]), np.asarray(b[k])
+                if x.shape != y.shape:
+                    return False
+                if x.dtype.kind in "fc":
+                    if not np.allclose(x, y, rtol=rtol, atol=atol, equal_nan=True):
+                        return False
+                elif not np.array_equal(x, y):
+                    return False
+        return True
+
+
+# --------------------------------------------------------------------------- helpers
+def _now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    return obj
+
+
+def _set_attrs(group: h5py.Group, attrs: Mapping[str, Any]) -> None:
+    for key, value in attrs.items():
+        if key in _JSON_ATTRS or isinstance(value, (dict, list, tuple)):
+            group.attrs[key] = json.dumps(_jsonable(value))
+        elif value is None:
+            group.attrs[key] = "null"
+        else:
+            group.attrs[key] = value
+
+
+def _get_attrs(group: h5py.Group) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in group.attrs.items():
+        if isinstance(value, bytes):
+            value = value.decode()
+        if isinstance(value, np.generic):
+            value = value.item()
+        if isinstance(value, str) and (key in _JSON_ATTRS or value == "null"):
+            value = json.loads(value)
+        out[key] = value
+    return out
+
+
+def _open_read(path) -> h5py.File:
+    """Open for reading, also a file whose writer is running or was killed."""
+    try:
+        return h5py.File(path, "r")
+    except OSError:
+        return h5py.File(path, "r", swmr=True, locking=False)
+
+
+def _committed(group: h5py.Group) -> int:
+    n = int(group["committed"][0])
+    for ds in group.values():
+        if isinstance(ds, h5py.Dataset) and ds.name.rsplit("/", 1)[1] != "committed":
+            n = min(n, ds.shape[0])
+    return n
+
+
+def _read_columns(group: h5py.Group) -> dict[str, np.ndarray]:
+    for ds in group.values():
+        try:
+            ds.refresh()
+        except Exception:  # not opened in SWMR mode: nothing to refresh
+            pass
+    n = _committed(group)
+    out = {}
+    for key, ds in group.items():
+        if key == "committed":
+            continue
+        a = ds[:n]
+        if a.dtype.kind == "S":
+            a = a.astype(str)
+        out[key] = a
+    return out
+
+
+def list_branches(path) -> list[str]:
+    """Names of the branches stored in ``path`` (empty if the file does not exist)."""
+    if not Path(path).exists():
+        return []
+    with _open_read(path) as f:
+        return sorted(f["branches"].keys()) if "branches" in f else []
+
+
+def read_branch(path, name: str | None = None) -> StoredBranch:
+    """Read the committed part of one branch (the only one when ``name`` is None).
+
+    Raises
+    ------
+    ValueError
+        If the file holds no branch called ``name`` (the message lists those it holds).
+    """
+    with _open_read(path) as f:
+        names = sorted(f["branches"].keys()) if "branches" in f else []
+        if name is None:
+            if len(names) != 1:
+                raise ValueError(f"name must be one of {names} for {path}; got None")
+            name = names[0]
+        if name not in names:
+            raise ValueError(f"name must be one of {names} for {path}; got {name!r}")
+        g = f["branches"][name]
+        attrs = _get_attrs(g)
+        records = _read_columns(g["records"]) if "records" in g else {}
+        records.pop("point", None)
+        solutions = _read_columns(g["solutions"]) if "solutions" in g else {}
+        special = _read_columns(g["special"]) if "special" in g else {}
+    param = attrs.pop("param")
+    status = int(attrs.pop("status", StoredBranch.INTERRUPTED))
+    message = str(attrs.pop("message", ""))
+    if not records:
+        records = {param: np.zeros(0)}
+    n = len(records[param])
+    if not attrs.get("complete", False):
+        status = StoredBranch.INTERRUPTED
+        message = f"interrupted after point {n - 1}: the writer never closed the branch (killed, or still running)"
+    # a solution or special point whose record never got committed is not part of the branch
+    for cols in (solutions, special):
+        if cols and "point" in cols:
+            keep = cols["point"] < n
+            if not keep.all():
+                for key in list(cols):
+                    cols[key] = cols[key][keep]
+    return StoredBranch(name=name, param=param, records=records, solutions=solutions,
+                        special=special, attrs=attrs, status=status, message=message)
+
+
+# --------------------------------------------------------------------------- writing
+def _can_open_for_write(path) -> bool:
+    try:
+        with h5py.File(path, "a", libver="latest"):
+            return True
+    except OSError:
+        return False
+
+
+def _atomic_rewrite(path, branches: Iterable[StoredBranch]) -> None:
+    """Write ``branches`` into a temporary file beside ``path`` and rename it over ``path``."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w", libver="latest") as f:
+            f.attrs["schema"] = SCHEMA
+            f.attrs["nanoptera_version"] = __version__
+            f.create_group("branches")
+            for b in branches:
+                _write_whole(f, b)
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def repair(path) -> bool:
+    """Make a file left open by a killed writer writable again, keeping every committed point.
+
+    Returns True if the file needed repair.  The committed content is copied into a
+    temporary file that is atomically renamed over ``path``.
+    """
+    if not Path(path).exists() or _can_open_for_write(path):
+        return False
+    _atomic_rewrite(path, [read_branch(path, n) for n in list_branches(path)])
+    return True
+
+
+def _create_columns(g: h5py.Group, columns: Mapping[str, np.ndarray], *, chunk_rows: int,
+                    scales: Mapping[str, h5py.Dataset] | None = None) -> dict[str, h5py.Dataset]:
+    out = {}
+    for key, value in columns.items():
+        value = np.asarray(value)
+        if value.dtype.kind in "US":
+            value = value.astype(_KIND_DTYPE)
+        shape = value.shape
+        tail = shape[1:]
+        chunks = (1, *tail) if tail else (chunk_rows,)
+        out[key] = g.create_dataset(key, data=value, maxshape=(None, *tail), chunks=chunks)
+    c = g.create_dataset("committed", data=np.array([len(next(iter(columns.values()))) if columns else 0]),
+                         dtype="i8")
+    out["committed"] = c
+    return out
+
+
+def _write_whole(f: h5py.File, b: StoredBranch) -> h5py.Group:
+    """Write a complete branch in one go (no SWMR)."""
+    g = f["branches"].create_group(b.name)
+    attrs = dict(b.attrs)
+    attrs.update(param=b.param, status=int(b.status), message=str(b.message))
+    attrs.setdefault("complete", b.status != StoredBranch.INTERRUPTED)
+    _set_attrs(g, attrs)
+    n = b.n_points
+    rec = {"point": np.arange(n, dtype=np.int64), **{k: np.asarray(v, float) for k, v in b.records.items()}}
+    ds = _create_columns(g.create_group("records"), rec, chunk_rows=256)
+    _attach_scales(ds, b.param)
+    if b.solutions:
+        _create_columns(g.create_group("solutions"), b.solutions, chunk_rows=64)
+    else:
+        g.create_group("solutions").create_dataset("committed", data=np.array([0]), dtype="i8")
+    if b.special:
+        _create_columns(g.create_group("special"), b.special, chunk_rows=64)
+    else:
+        _create_columns(g.create_group("special"), _empty_special(b.records), chunk_rows=64)
+    return g
+
+
+def _empty_special(records: Mapping[str, Any]) -> dict[str, np.ndarray]:
+    return {"kind": np.zeros(0, _KIND_DTYPE), "point": np.zeros(0, np.int64),
+            **{k: np.zeros(0) for k in records}}
+
+
+def _attach_scales(ds: Mapping[str, h5py.Dataset], param: str) -> None:
+    ds["point"].make_scale("point")
+    ds[param].make_scale(param)
+    for key, d in ds.items():
+        if key in ("committed", "point", param):
+            continue  # a dimension scale cannot carry scales itself
+        d.dims[0].attach_scale(ds["point"])
+        d.dims[0].attach_scale(ds[param])
+
+
+def write_branch(path, branch: StoredBranch, *, overwrite: bool = False) -> None:
+    """Store a complete branch in ``path`` (created if missing).
+
+    Raises
+    ------
+    BranchExistsError
+        If ``path`` already holds a branch of that name and ``overwrite`` is False.
+    """
+    path = Path(path)
+    existing = list_branches(path)
+    if branch.name in existing:
+        if not overwrite:
+            raise BranchExistsError(f"branch {branch.name!r} already exists in {path}; pass overwrite=True "
+                                    f"(--overwrite) to replace it")
+        _atomic_rewrite(path, [read_branch(path, n) for n in existing if n != branch.name] + [branch])
+        return
+    repair(path)
+    with h5py.File(path, "a", libver="latest") as f:
+        _init_file(f)
+        _write_whole(f, branch)
+
+
+def _init_file(f: h5py.File) -> None:
+    if "schema" not in f.attrs:
+        f.attrs["schema"] = SCHEMA
+        f.attrs["nanoptera_version"] = __version__
+    if "branches" not in f:
+        f.create_group("branches")
+
+
+class BranchWriter:
+    """Append a branch point by point, crash-safely (SWMR, flush per point).
+
+    Parameters
+    ----------
+    path : path-like
+        The HDF5 file (created if missing; other branches in it are kept).
+    name : str
+        Branch group name.
+    param : str
+        Continuation parameter (a record column, also a dimension scale).
+    attrs : mapping
+        Branch attributes (lattice, grid, box_phase, tolerances, command, ...).
+    overwrite : bool
+        Replace an existing branch of that name (otherwise ``BranchExistsError``).
+    resume : bool
+        Append to an existing branch of that name instead (its ``complete`` flag is
+        cleared until :meth:`close`).
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> p = os.path.join(tempfile.mkdtemp(), "f.h5")
+    >>> with BranchWriter(p, "b", param="nu") as w:
+    ...     w.append({"nu": 0.1, "amplitude": 1.0}, u=np.zeros(4))
+    ...     w.close(0, "done")
+    >>> read_branch(p, "b").records["nu"]
+    array([0.1])
+    """
+
+    def __init__(self, path, name: str, *, param: str, attrs: Mapping[str, Any] | None = None,
+                 overwrite: bool = False, resume: bool = False):
+        self.path = Path(path)
+        self.name = str(name)
+        self.param = str(param)
+        existing = list_branches(self.path)
+        if self.name in existing and not resume:
+            if not overwrite:
+                raise BranchExistsError(f"branch {self.name!r} already exists in {self.path}; use "
+                                        f"overwrite=True (--overwrite) to replace it or resume=True (--resume)")
+            _atomic_rewrite(self.path, [read_branch(self.path, n) for n in existing if n != self.name])
+        elif resume and self.name not in existing:
+            raise ValueError(f"name must be one of {existing} to resume in {self.path}; got {self.name!r}")
+        repair(self.path)
+        self._f = h5py.File(self.path, "a", libver="latest")
+        _init_file(self._f)
+        self._ds: dict[str, dict[str, h5py.Dataset]] = {}
+        if resume:
+            g = self._f["branches"][self.name]
+            stored_param = str(g.attrs["param"])
+            if stored_param != self.param:
+                self._f.close()
+                raise ValueError(f"param must be {stored_param!r} to resume {self.name!r}; got {self.param!r}")
+            self._g = g
+            g.attrs["complete"] = False
+            g.attrs["status"] = StoredBranch.INTERRUPTED
+            g.attrs["message"] = "running"
+            if attrs:
+                _set_attrs(g, {k: v for k, v in attrs.items() if k not in ("created",)})
+            if "records" in g and "point" in g["records"]:
+                self._bind()
+        else:
+            self._g = self._f["branches"].create_group(self.name)
+            a = dict(attrs or {})
+            a.setdefault("created", _now())
+            a.setdefault("nanoptera_version", __version__)
+            a.update(param=self.param, status=StoredBranch.INTERRUPTED, message="running", complete=False)
+            _set_attrs(self._g, a)
+        self._f.flush()
+        self._closed = False
+
+    # -- structure -----------------------------------------------------------------
+    def _bind(self) -> None:
+        for grp in ("records", "solutions", "special"):
+            self._ds[grp] = {k: d for k, d in self._g[grp].items()}
+        if not self._f.swmr_mode:
+            self._f.swmr_mode = True
+
+    def _create(self, record: Mapping[str, float], u, profiles) -> None:
+        g = self._g
+        rec = {"point": np.zeros(0, np.int64), **{k: np.zeros(0) for k in record}}
+        ds = _create_columns(g.create_group("records"), rec, chunk_rows=256)
+        _attach_scales(ds, self.param)
+        sol: dict[str, np.ndarray] = {"point": np.zeros(0, np.int64)}
+        if u is not None:
+            sol["u"] = np.zeros((0, np.size(u)))
+        for key, arr in (profiles or {}).items():
+            sol[key] = np.zeros((0, np.size(arr)))
+        _create_columns(g.create_group("solutions"), sol, chunk_rows=64)
+        _create_columns(g.create_group("special"), _empty_special(record), chunk_rows=64)
+        self._f.flush()
+        self._bind()
+
+    @staticmethod
+    def _append_rows(ds: Mapping[str, h5py.Dataset], row: Mapping[str, Any]) -> None:
+        n = int(ds["committed"][0])
+        missing = set(ds) - set(row) - {"committed"}
+        extra = set(row) - set(ds)
+        if missing or extra:
+            raise ValueError(f"record columns must be {sorted(set(ds) - {'committed'})}; "
+                             f"missing {sorted(missing)}, unexpected {sorted(extra)}")
+        for key, value in row.items():
+            d = ds[key]
+            d.resize((n + 1, *d.shape[1:]))
+            d[n] = value
+            d.flush()
+        ds["committed"][0] = n + 1
+        ds["committed"].flush()
+
+    # -- public --------------------------------------------------------------------
+    @property
+    def n_points(self) -> int:
+        return int(self._ds["records"]["committed"][0]) if "records" in self._ds else 0
+
+    def append(self, record: Mapping[str, float], *, u=None, profiles: Mapping[str, np.ndarray] | None = None) -> int:
+        """Append one point (and, if given, its solution); returns its index."""
+        if self._closed:
+            raise ValueError("writer is closed")
+        record = {k: float(v) for k, v in record.items()}
+        if self.param not in record:
+            raise ValueError(f"record must contain the continuation parameter {self.param!r}")
+        if "records" not in self._ds:
+            self._create(record, u, profiles)
+        i = self.n_points
+        sol = self._ds["solutions"]
+        if u is not None or profiles:
+            row: dict[str, Any] = {"point": i}
+            if u is not None:
+                row["u"] = np.asarray(u, float).ravel()
+            for key, arr in (profiles or {}).items():
+                row[key] = np.asarray(arr, float).ravel()
+            self._append_rows(sol, row)
+        self._append_rows(self._ds["records"], {"point": i, **record})
+        return i
+
+    def add_special(self, kind: str, point: int, values: Mapping[str, float]) -> None:
+        """Store one located special point (``values`` gives every record column)."""
+        if "special" not in self._ds:
+            raise ValueError("add_special needs at least one appended point")
+        cols = set(self._ds["special"]) - {"committed", "kind", "point"}
+        row = {"kind": np.bytes_(str(kind)[:32]), "point": int(point),
+               **{k: float(values.get(k, np.nan)) for k in cols}}
+        self._append_rows(self._ds["special"], row)
+
+    def close(self, status: int = 0, message: str = "") -> None:
+        """Mark the branch complete with its status and message, and close the file."""
+        if self._closed:
+            return
+        self._closed = True
+        self._f.close()
+        with h5py.File(self.path, "a", libver="latest") as f:
+            g = f["branches"][self.name]
+            g.attrs["status"] = int(status)
+            g.attrs["message"] = str(message)
+            g.attrs["complete"] = True
+
+    def abandon(self) -> None:
+        """Close without marking the branch complete (it reads back as interrupted)."""
+        if not self._closed:
+            self._closed = True
+            self._f.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is None:
+            self.close(0, "")
+        else:
+            self.abandon()
+        return False
+
+
+def compact(src, dst, *, every: int = 10, stride: int = 1, names: Iterable[str] | None = None,
+            keep_u: bool = True) -> None:
+    """Copy branches to ``dst`` keeping every ``every``-th solution (plus the last and those
+    next to special points), profiles subsampled by ``stride``; records and special points
+    are kept whole.  Written to a temporary file and renamed (atomic)."""
+    out = []
+    for name in (names or list_branches(src)):
+        b = read_branch(src, name)
+        sol = b.solutions
+        if sol and len(sol.get("point", [])):
+            pts = sol["point"]
+            keep = (np.arange(len(pts)) % every == 0)
+            keep[-1] = True
+            if b.special and len(b.special.get("point", [])):
+                keep |= np.isin(pts, b.special["point"])
+            new = {}
+            for key, arr in sol.items():
+                if key == "u" and not keep_u:
+                    continue
+                a = arr[keep]
+                if key in ("xi", "R", "S") and stride > 1:
+                    a = a[:, ::stride]
+                new[key] = a
+            b.solutions = new
+        attrs = dict(b.attrs)
+        attrs["compacted"] = json.dumps({"every": every, "stride": stride})
+        b.attrs = attrs
+        out.append(b)
+    dst = Path(dst)
+    if dst.exists() and Path(src).resolve() != dst.resolve():
+        raise BranchExistsError(f"dst {dst} exists; remove it first")
+    _atomic_rewrite(dst, out)
