@@ -1,0 +1,196 @@
+"""``nanoptera sweep`` and ``nanoptera attenuation-map``.
+
+Examples
+--------
+::
+
+    nanoptera sweep --eps 0.01:1:100 --nu 0.01:1:100 --observable v_last_max --out map.h5
+    nanoptera sweep --eps 0.01:1:100 --nu 0.01:1:100 --out map.h5 --resume     # after a kill
+    nanoptera sweep --eps 0.05 --nu 0.05,0.9 --json --quiet
+    nanoptera sweep ... --scheduler tcp://10.0.0.5:8786                         # a real cluster
+    nanoptera attenuation-map --out fig5.png --store map.h5
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ._common import emit_json
+
+
+def _add_run_options(p: argparse.ArgumentParser) -> None:
+    from nanoptera.sweeps.observables import METHODS, RunSettings
+
+    d = RunSettings()
+    g = p.add_argument_group("runs")
+    g.add_argument("--method", default=d.method, choices=METHODS, help="lattice integrator (default %(default)s)")
+    g.add_argument("--rtol", type=float, default=None, help=f"relative tolerance (default {d.rtol:g})")
+    g.add_argument("--atol", type=float, default=None, help=f"absolute tolerance (default {d.atol:g})")
+    g.add_argument("--dt", type=float, default=None, help="step of the fixed-step methods")
+    g.add_argument("--n-beads", type=int, default=d.n_beads, help="N (default %(default)s)")
+    g.add_argument("--n-plain", type=int, default=d.n_plain, help="beads without resonator (default %(default)s)")
+    g.add_argument("--v0", type=float, default=d.v0, help="impulse X_1'(0) (default %(default)s)")
+    g.add_argument("--t-max", type=float, default=d.t_max, help="safety horizon of each run (default %(default)s)")
+    x = p.add_argument_group("execution")
+    x.add_argument("--scheduler", default=None,
+                   help="tcp://HOST:PORT of a running Dask scheduler, or 'serial' (default: a local "
+                        "cluster of worker processes on all cores)")
+    x.add_argument("--workers", type=int, default=None, help="processes of the local cluster (default: all cores)")
+    x.add_argument("--chunk-size", type=int, default=None, help="points per Dask task (default: automatic)")
+    x.add_argument("--connect-timeout", type=float, default=5.0,
+                   help="seconds to wait for --scheduler (default %(default)s)")
+    x.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _settings(args, *, rtol=None, atol=None):
+    from nanoptera.sweeps.observables import RunSettings
+
+    d = RunSettings()
+    kw = dict(n_beads=args.n_beads, n_plain=args.n_plain, v0=args.v0, method=args.method,
+              rtol=args.rtol if args.rtol is not None else (rtol or d.rtol),
+              atol=args.atol if args.atol is not None else (atol or d.atol),
+              dt=args.dt, t_max=args.t_max)
+    try:
+        return RunSettings(**kw)
+    except ValueError as exc:  # name the option, not the field
+        msg = str(exc)
+        for field in ("n_beads", "n_plain", "t_max"):
+            msg = msg.replace(field, "--" + field.replace("_", "-"))
+        for field in ("rtol", "atol", "dt", "v0", "method"):
+            if msg.startswith(field + " "):
+                msg = "--" + msg
+        raise ValueError(msg) from None
+
+
+class _Progress:
+    """A tqdm bar over the points of a sweep (rate and ETA), silent when disabled."""
+
+    def __init__(self, enabled: bool, desc: str):
+        self.enabled = enabled
+        self.desc = desc
+        self.bar = None
+
+    def start(self, n_pending: int, n_skipped: int) -> None:
+        if not self.enabled:
+            return
+        from tqdm import tqdm
+
+        if n_skipped:
+            print(f"{n_skipped} points already stored, {n_pending} to compute", file=sys.stderr)
+        self.bar = tqdm(total=n_pending, desc=self.desc, unit="run", file=sys.stderr,
+                        dynamic_ncols=True, smoothing=0.05)
+
+    def update(self, n: int) -> None:
+        if self.bar is not None:
+            self.bar.update(n)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _run(args, grid, observable, settings, store, desc):
+    from nanoptera.sweeps import run_sweep
+
+    bar = _Progress(not args.quiet, desc)
+    try:
+        return run_sweep(grid, observable, settings, store=store, resume=args.resume,
+                         scheduler=args.scheduler, n_workers=args.workers,
+                         chunk_size=args.chunk_size, connect_timeout=args.connect_timeout,
+                         progress=bar.update, on_start=bar.start)
+    finally:
+        bar.close()
+
+
+def _cmd_sweep(args) -> int:
+    from nanoptera.sweeps import Grid, get_observable
+
+    grid = Grid.from_ranges(args.eps, args.nu)
+    try:
+        obs = get_observable(args.observable)
+    except ValueError as exc:
+        raise ValueError("--" + str(exc)) from None
+    settings = _settings(args)
+    if args.resume and args.out is None:
+        raise ValueError("--resume needs --out FILE.h5")
+    try:
+        res = _run(args, grid, obs, settings, args.out, f"sweep {obs.name}")
+    except ConnectionError as exc:
+        print(f"nanoptera sweep: error: {exc}", file=sys.stderr)
+        return 3
+    if args.json:
+        emit_json({
+            "observable": res.observable, "eps": grid.eps, "nu": grid.nu,
+            "values": res.values.ravel(), "status": res.status.ravel(),
+            "n_computed": res.n_computed, "n_skipped": res.n_skipped, "n_failed": res.n_failed,
+            "wall_s": res.wall_s, "where": res.where, "chunk_size": res.chunk_size,
+            "settings": settings.as_attrs(), "out": args.out, "message": res.message,
+        })
+    elif not args.quiet:
+        print(res.message + (f"; stored in {args.out}" if args.out else ""), file=sys.stderr)
+    return 0 if res.status_code in (0, 1) else 1
+
+
+def _cmd_attenuation(args) -> int:
+    from nanoptera.sweeps import attenuation
+
+    settings = _settings(args, rtol=attenuation.MAP_RTOL, atol=attenuation.MAP_ATOL)
+    if args.resume and args.store is None:
+        raise ValueError("--resume needs --store FILE.h5")
+    grid = attenuation.map_grid(args.n) if args.eps is None and args.nu is None else None
+    if grid is None:
+        from nanoptera.sweeps import Grid
+
+        n = args.n
+        grid = Grid.from_ranges(args.eps or f"0.01:1:{n}", args.nu or f"0.01:1:{n}")
+    try:
+        res = _run(args, grid, "v_last_max", settings, args.store, "attenuation map")
+    except ConnectionError as exc:
+        print(f"nanoptera attenuation-map: error: {exc}", file=sys.stderr)
+        return 3
+    amap = attenuation.AttenuationMap.from_sweep(res)
+    from nanoptera.figures.fig_attenuation import plot_attenuation_map
+
+    plot_attenuation_map(amap, args.out)
+    summary = amap.summary()
+    summary.update(out=args.out, store=args.store, wall_s=res.wall_s, n_computed=res.n_computed,
+                   cost_per_run_s=res.cost_per_run_s)
+    if args.json:
+        emit_json(summary)
+    else:
+        print(amap.report(), file=sys.stderr if args.quiet else sys.stdout)
+    return 0
+
+
+def register(subparsers) -> None:
+    from nanoptera.sweeps.observables import OBSERVABLES
+
+    p = subparsers.add_parser(
+        "sweep", help="one observable over an (eps, nu) grid, on Dask, stored in HDF5",
+        description="Run the impact problem of eq. (29)-(291) at every (eps, nu) of a grid and "
+                    "store one observable per run. Ranges are start:stop:count (inclusive), a "
+                    "value, or v1,v2,...")
+    p.add_argument("--eps", required=True, help="eps~ values, e.g. 0.01:1:100")
+    p.add_argument("--nu", required=True, help="nu values, e.g. 0.01:1:100")
+    p.add_argument("--observable", default="v_last_max",
+                   help=f"one of {', '.join(sorted(OBSERVABLES))} (default %(default)s)")
+    p.add_argument("--out", default=None, help="HDF5 file for the results (needed for --resume)")
+    p.add_argument("--resume", action="store_true", help="continue --out, skipping stored points")
+    p.add_argument("--json", action="store_true",
+                   help="print eps, nu and values (flattened, nu varying fastest) as JSON")
+    _add_run_options(p)
+    p.set_defaults(func=_cmd_sweep)
+
+    a = subparsers.add_parser(
+        "attenuation-map", help="Fig. 5: V_N(eps~, nu) normalized, minima located",
+        description="The attenuation map of Fig. 5: V_N over 0 < eps~, nu <= 1 for N = 125, "
+                    "beads 1-40 plain, V0 = 1, normalized by its maximum, drawn as contours.")
+    a.add_argument("--out", required=True, help="PNG file")
+    a.add_argument("--n", type=int, default=100, help="points per axis on 0.01..1 (default %(default)s)")
+    a.add_argument("--eps", default=None, help="override the eps~ range (start:stop:count)")
+    a.add_argument("--nu", default=None, help="override the nu range (start:stop:count)")
+    a.add_argument("--store", default=None, help="HDF5 file to keep (and --resume) the sweep")
+    a.add_argument("--resume", action="store_true", help="continue --store, skipping stored points")
+    a.add_argument("--json", action="store_true", help="print the minima and comparison as JSON")
+    _add_run_options(a)
+    a.set_defaults(func=_cmd_attenuation)

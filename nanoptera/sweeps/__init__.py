@@ -1,0 +1,27 @@
+"""Parameter sweeps of the impact problem (Sec. IV, Fig. 5) on Dask, stored in HDF5.
+
+A sweep evaluates one named observable (:data:`OBSERVABLES`: ``v_last_max``,
+``region2_length``, ``decay_rate``) over a :class:`Grid` of ``(eps, nu)``, runs
+chunks of points on Dask (embedded LocalCluster, a remote scheduler, or a
+passed ``Client``) and stores each finished chunk in a resumable HDF5 file.
+
+Examples
+--------
+>>> from nanoptera.sweeps import Grid, parse_range
+>>> Grid(parse_range("0.01:1:100"), parse_range("0.01:1:100", option="--nu")).shape
+(100, 100)
+"""
+from .attenuation import AttenuationMap, attenuation_map, find_minima
+from .engine import SweepResult, compute_chunk, connect, default_chunk_size, run_sweep
+from .grid import Grid, parse_range
+from .observables import (OBSERVABLES, Observable, PointResult, RunSettings, get_observable,
+                          register_observable)
+from .store import SweepData, SweepStore, load
+
+__all__ = [
+    "Grid", "parse_range", "RunSettings", "PointResult", "Observable", "OBSERVABLES",
+    "register_observable", "get_observable", "SweepResult", "run_sweep", "compute_chunk",
+    "connect", "default_chunk_size", "SweepStore", "SweepData", "load",
+    "attenuation_map", "AttenuationMap", "find_minima",
+]
+

@@ -1,0 +1,368 @@
+"""Chunked execution of a sweep on Dask (or in-process), with an HDF5 store.
+
+A sweep evaluates one :class:`~nanoptera.sweeps.observables.Observable` at every
+point of a :class:`~nanoptera.sweeps.grid.Grid`. Pending points are cut into
+chunks of consecutive flat indices; each chunk is one Dask task that runs its
+points one after the other in a worker process and returns only the numbers
+(value, status, n_rhs, wall time). As each chunk comes back it is written to the
+store and flushed, so a killed sweep keeps every chunk that had returned.
+
+Where the work runs (``scheduler``):
+
+``None`` (default)
+    An embedded ``dask.distributed.LocalCluster`` of worker *processes*, one per
+    core, one thread each, started and stopped by the sweep.
+``"tcp://HOST:PORT"``
+    An existing Dask scheduler (``dask scheduler`` + ``dask worker``, dask-jobqueue...);
+    connection gives up after ``connect_timeout`` seconds with ``ConnectionError``.
+``"serial"``
+    In this process, no Dask (debugging, per-run cost measurements).
+
+or pass a ``dask.distributed.Client`` as ``client`` (it is used, not closed).
+
+Every worker compiles/loads the numba kernels once (``Observable.warm``) before
+its first point, so compilation is not charged to a point and every worker runs
+the same machine code: results are bit-for-bit independent of where a point ran.
+"""
+from __future__ import annotations
+
+import logging
+import math
+import os
+import re
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from nanoptera._validation import check_int, check_real
+
+from .grid import Grid
+from .observables import Observable, RunSettings, get_observable
+
+__all__ = ["SweepResult", "run_sweep", "compute_chunk", "default_chunk_size", "connect"]
+
+_SCHEDULER_RE = re.compile(r"^(tcp|tls|inproc|ucx|ws|wss)://[^\s:/]+(:\d+)?$|^[^\s:/]+:\d+$")
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Outcome of :func:`run_sweep`; 2-D arrays are ``(n_eps, n_nu)`` (``nu`` fastest).
+
+    Attributes
+    ----------
+    values : ndarray
+        The observable (NaN where a run failed or the point is not done).
+    status : ndarray of int8
+        ``SimulationResult.status`` per point (1 settled by the event; -128 not run).
+    done : ndarray of bool
+        Points that are stored / computed.
+    n_computed, n_skipped : int
+        Points computed in this call; points found already stored and skipped.
+    n_failed : int
+        Points whose run did not settle (status != 1) or returned NaN.
+    wall_s : float
+        Wall-clock time of the call (cluster start included).
+    warmup_s : float
+        Largest per-worker compile/load time of this call.
+    status_code : int
+        0 all points done and settled, 1 done but some runs failed, 2 interrupted.
+    """
+
+    grid: Grid
+    observable: str
+    settings: RunSettings
+    values: np.ndarray
+    status: np.ndarray
+    n_rhs: np.ndarray
+    run_wall_s: np.ndarray
+    done: np.ndarray
+    n_computed: int
+    n_skipped: int
+    n_failed: int
+    wall_s: float
+    warmup_s: float
+    chunk_size: int
+    n_chunks: int
+    n_workers: int
+    where: str
+    status_code: int
+    message: str
+    store: str | None = None
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        return self.status_code == 0
+
+    @property
+    def cost_per_run_s(self) -> float:
+        """Mean wall-clock seconds of one run on its worker (compilation excluded)."""
+        w = self.run_wall_s[self.done & np.isfinite(self.run_wall_s)]
+        return float(w.mean()) if w.size else math.nan
+
+
+# --------------------------------------------------------------------------- worker side
+_WARMED: dict[tuple, float] = {}
+
+
+def _ensure_warm(obs: Observable, settings: RunSettings) -> float:
+    key = (obs.name, settings.method)
+    if key not in _WARMED:
+        t0 = time.perf_counter()
+        obs.warm(settings)
+        _WARMED[key] = time.perf_counter() - t0
+        return _WARMED[key]
+    return 0.0
+
+
+def compute_chunk(obs: Observable, settings: RunSettings, points: np.ndarray) -> dict:
+    """Evaluate ``obs`` at ``points`` (``(k, 2)`` array of eps, nu) in this process.
+
+    Returns a dict of per-point arrays ``value``, ``status``, ``n_rhs``, ``wall_s`` plus
+    ``warmup_s`` (compile time spent before the first point in this process) and
+    ``worker`` (the process id).
+    """
+    warm = _ensure_warm(obs, settings)
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    k = pts.shape[0]
+    out = {"value": np.full(k, np.nan), "status": np.zeros(k, dtype=np.int8),
+           "n_rhs": np.zeros(k, dtype=np.int64), "wall_s": np.zeros(k)}
+    for m in range(k):
+        t0 = time.perf_counter()
+        r = obs(pts[m, 0], pts[m, 1], settings)
+        out["value"][m] = r.value
+        out["status"][m] = max(-127, min(127, int(r.status)))
+        out["n_rhs"][m] = r.n_rhs
+        out["wall_s"][m] = time.perf_counter() - t0
+    out["warmup_s"] = warm
+    out["worker"] = os.getpid()
+    return out
+
+
+# --------------------------------------------------------------------------- client side
+def default_chunk_size(n_pending: int, n_workers: int, *, max_chunk: int = 32,
+                       chunks_per_worker: int = 8) -> int:
+    """Points per task: enough tasks to balance the load (``chunks_per_worker`` per worker),
+    few enough points per task that a killed sweep loses little (``max_chunk``).
+
+    Examples
+    --------
+    >>> default_chunk_size(10_000, 2), default_chunk_size(9, 2), default_chunk_size(100, 2)
+    (32, 1, 7)
+    """
+    if n_pending <= 0:
+        return 1
+    return int(max(1, min(max_chunk, math.ceil(n_pending / (max(1, n_workers) * chunks_per_worker)))))
+
+
+def _check_scheduler(address: str) -> str:
+    if not isinstance(address, str) or not _SCHEDULER_RE.match(address.strip()):
+        raise ValueError(f"--scheduler must be 'serial' or an address like tcp://HOST:PORT; got {address!r}")
+    a = address.strip()
+    return a if "://" in a else "tcp://" + a
+
+
+def connect(address: str, timeout: float = 5.0):
+    """A ``dask.distributed.Client`` for ``address``; ``ConnectionError`` after ``timeout`` s."""
+    from distributed import Client
+
+    address = _check_scheduler(address)
+    timeout = check_real("connect_timeout", timeout, 0.0, 600.0, lo_open=True)
+    try:
+        return Client(address, timeout=f"{timeout}s", set_as_default=False)
+    except (OSError, TimeoutError) as exc:  # distributed raises OSError("Timed out ...")
+        raise ConnectionError(f"--scheduler {address}: no Dask scheduler answered within "
+                              f"{timeout:g} s ({type(exc).__name__}: {exc})") from None
+
+
+def _local_cluster(n_workers: int):
+    from distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=logging.ERROR)
+    return cluster, Client(cluster, set_as_default=False)
+
+
+def run_sweep(grid: Grid, observable="v_last_max", settings: RunSettings | None = None, *,
+              store=None, resume: bool = False, client=None, scheduler: str | None = None,
+              n_workers: int | None = None, chunk_size: int | None = None,
+              connect_timeout: float = 5.0,
+              progress: Callable[[int], None] | None = None,
+              on_start: Callable[[int, int], None] | None = None) -> SweepResult:
+    """Evaluate ``observable`` on every point of ``grid``; store and resume by point.
+
+    Parameters
+    ----------
+    grid : Grid
+        The ``eps x nu`` points (eps is eps~ of eq. 30 when ``settings.v0 == 1``).
+    observable : str or Observable
+        A name in :data:`~nanoptera.sweeps.observables.OBSERVABLES` (e.g. ``"v_last_max"``).
+    settings : RunSettings, optional
+        Chain size, impulse, integrator and tolerances shared by all runs.
+    store : path, optional
+        HDF5 file (:mod:`nanoptera.sweeps.store`). A new file is created; an existing
+        one is continued only with ``resume=True`` and only if it holds the same sweep;
+        stored points are skipped, never recomputed or overwritten.
+    client : dask.distributed.Client, optional
+        Run on this client (not closed afterwards).
+    scheduler : str, optional
+        ``"tcp://HOST:PORT"`` of a running scheduler, or ``"serial"``; default: an
+        embedded LocalCluster with ``n_workers`` processes (default: all cores).
+    chunk_size : int, optional
+        Points per task (default :func:`default_chunk_size`).
+    connect_timeout : float
+        Seconds to wait for a remote scheduler before ``ConnectionError``.
+    progress : callable, optional
+        Called with the number of points finished, after each chunk is stored.
+    on_start : callable, optional
+        Called once as ``on_start(n_pending, n_skipped)`` before the first chunk.
+
+    Returns
+    -------
+    SweepResult
+
+    Examples
+    --------
+    >>> from nanoptera.sweeps import Grid, run_sweep
+    >>> r = run_sweep(Grid([0.05], [0.05, 0.9]), "v_last_max", scheduler="serial")  # doctest: +SKIP
+    >>> r.values.shape                                                                # doctest: +SKIP
+    (1, 2)
+    """
+    from .store import SweepStore
+
+    t_start = time.perf_counter()
+    obs = get_observable(observable)
+    settings = settings if settings is not None else RunSettings()
+    if not isinstance(settings, RunSettings):
+        raise ValueError(f"settings must be a RunSettings; got {type(settings).__name__}")
+    if not isinstance(grid, Grid):
+        raise ValueError(f"grid must be a Grid; got {type(grid).__name__}")
+    if chunk_size is not None:
+        chunk_size = check_int("chunk_size", chunk_size, 1, 1_000_000)
+    if n_workers is not None:
+        n_workers = check_int("n_workers", n_workers, 1, 4096)
+    if scheduler is not None and scheduler != "serial":
+        scheduler = _check_scheduler(scheduler)
+    if client is not None and scheduler is not None:
+        raise ValueError("pass either client or scheduler, not both")
+    if resume and store is None:
+        raise ValueError("resume=True needs a store (--out FILE)")
+
+    shape = grid.shape
+    values = np.full(shape, np.nan)
+    status = np.full(shape, -128, dtype=np.int8)
+    n_rhs = np.zeros(shape, dtype=np.int64)
+    run_wall = np.full(shape, np.nan)
+    done = np.zeros(shape, dtype=bool)
+
+    st = None
+    if store is not None:
+        st = SweepStore.open_for_sweep(store, grid, obs.name, settings, resume=resume,
+                                       description=obs.description)
+    try:
+        if st is not None:
+            data = st.read()
+            values[...] = data.value
+            status[...] = data.status
+            n_rhs[...] = data.n_rhs
+            run_wall[...] = data.wall_s
+            done[...] = data.done
+            pending = st.pending()
+        else:
+            pending = np.arange(grid.size)
+        n_skipped = grid.size - pending.size
+
+        own_cluster = own_client = None
+        where = "serial"
+        workers = 1
+        if pending.size and scheduler != "serial":
+            if client is None and scheduler is not None:
+                client = own_client = connect(scheduler, connect_timeout)
+                where = scheduler
+            elif client is None:
+                workers = n_workers or (os.cpu_count() or 1)
+                own_cluster, client = _local_cluster(workers)
+                own_client = client
+                where = f"LocalCluster({workers} processes)"
+            else:
+                where = f"client {client.scheduler.address}"
+            if own_cluster is None:
+                workers = max(1, len(client.scheduler_info(n_workers=-1).get("workers", {})))
+        csize = chunk_size or default_chunk_size(pending.size, workers)
+        chunks = [pending[s:s + csize] for s in range(0, pending.size, csize)]
+        if st is not None and chunks:
+            st.begin_session()
+        if on_start is not None:
+            on_start(int(pending.size), int(n_skipped))
+
+        warmup = 0.0
+        n_computed = 0
+        interrupted = False
+
+        def absorb(idx, out):
+            nonlocal warmup, n_computed
+            i, j = np.divmod(idx, shape[1])
+            values[i, j] = out["value"]
+            status[i, j] = out["status"]
+            n_rhs[i, j] = out["n_rhs"]
+            run_wall[i, j] = out["wall_s"]
+            done[i, j] = True
+            warmup = max(warmup, float(out["warmup_s"]))
+            if st is not None:
+                st.write(idx, out)
+            n_computed += idx.size
+            if progress is not None:
+                progress(int(idx.size))
+
+        try:
+            if not chunks:
+                pass
+            elif scheduler == "serial":
+                for idx in chunks:
+                    absorb(idx, compute_chunk(obs, settings, grid.points(idx)))
+            else:
+                from distributed import as_completed
+
+                token = f"{os.getpid()}-{time.time_ns()}"
+                futures, index_of = [], {}
+                for c, idx in enumerate(chunks):
+                    fut = client.submit(compute_chunk, obs, settings, grid.points(idx), pure=False,
+                                        key=f"nanoptera-sweep-{token}-{c}")
+                    futures.append(fut)
+                    index_of[fut.key] = idx
+                try:
+                    for fut, out in as_completed(futures, with_results=True, loop=client.loop):
+                        absorb(index_of[fut.key], out)
+                        fut.release()
+                finally:
+                    client.cancel(futures)
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            if own_client is not None:
+                own_client.close()
+            if own_cluster is not None:
+                own_cluster.close()
+    finally:
+        if st is not None:
+            st.close()
+
+    failed = done & ((status != 1) | ~np.isfinite(values))
+    n_failed = int(failed.sum())
+    if interrupted:
+        code, msg = 2, f"interrupted: {int(done.sum())} of {grid.size} points done"
+    elif n_failed:
+        code, msg = 1, (f"{n_failed} of {grid.size} runs did not settle (status != 1 or NaN); "
+                        f"see the status array")
+    else:
+        code, msg = 0, f"{grid.size} points done ({n_computed} computed, {n_skipped} already stored)"
+    return SweepResult(grid=grid, observable=obs.name, settings=settings, values=values,
+                       status=status, n_rhs=n_rhs, run_wall_s=run_wall, done=done,
+                       n_computed=n_computed, n_skipped=int(n_skipped), n_failed=n_failed,
+                       wall_s=time.perf_counter() - t_start, warmup_s=warmup,
+                       chunk_size=int(csize), n_chunks=len(chunks), n_workers=int(workers),
+                       where=where, status_code=code, message=msg,
+                       store=None if store is None else str(store))
+

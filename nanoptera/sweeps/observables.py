@@ -1,0 +1,213 @@
+"""Named observables of a sweep: one lattice run -> one number.
+
+Each observable is a module-level function ``f(eps, nu, settings) -> PointResult``
+that builds the chain of eq. (29) (``settings.n_beads`` beads, the first
+``settings.n_plain`` without resonators), starts it with the impulse of eq. (291)
+(``X_1'(0) = V0``), asks the lattice engine to record only what the observable
+needs, and stops the run by an event as soon as that number is settled.
+
+Registered observables
+----------------------
+``v_last_max``
+    V_N: the maximal velocity of the last bead after it has detached (Sec. IV C,
+    Fig. 5); the run stops by ``LastBeadSettled``. Not normalized here (the
+    attenuation map normalizes by the maximum over its grid).
+``region2_length``
+    The number of resonator contacts over which the primary pulse stays
+    single-humped (Region 2 of Figs. 3, 4).
+``decay_rate``
+    The decay rate ``-d ln(A_k)/dk`` of the primary strain amplitude per contact,
+    fitted over Region 2 (the quantity predicted by the map of eq. 18).
+
+Observables are looked up by name in :data:`OBSERVABLES`; a sweep ships the
+:class:`Observable` object itself to its workers, so an observable registered
+with :func:`register_observable` in a module that the workers can import (or
+pickle by value) runs on any cluster.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from nanoptera._validation import check_choice, check_int, check_real, check_tolerance
+
+__all__ = [
+    "RunSettings", "PointResult", "Observable", "OBSERVABLES",
+    "register_observable", "get_observable",
+]
+
+METHODS = ("dop853", "verlet", "yoshida4", "yoshida6")
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """How each run of a sweep is set up and integrated (validated, immutable).
+
+    Parameters
+    ----------
+    n_beads : int
+        N, the number of outer beads (eq. 29: 125).
+    n_plain : int
+        Beads 1..n_plain carry no resonator (eq. 29: 40, the interface is bead 41).
+    v0 : float
+        Impulse ``X_1'(0)`` of eq. (291); with ``v0 = 1`` the swept ``eps`` is eps~ of eq. (30).
+    method : {"dop853", "verlet", "yoshida4", "yoshida6"}
+        Lattice integrator.
+    rtol, atol : float
+        Tolerances of the adaptive method (ignored by fixed-step methods).
+    dt : float or None
+        Step of the fixed-step methods.
+    t_max : float
+        Safety horizon: a run that has not settled by then is reported with status != 1.
+    """
+
+    n_beads: int = 125
+    n_plain: int = 40
+    v0: float = 1.0
+    method: str = "dop853"
+    rtol: float = 1e-8
+    atol: float = 1e-10
+    dt: float | None = None
+    t_max: float = 5000.0
+
+    def __post_init__(self):
+        check_int("n_beads", self.n_beads, 2, 1_000_000)
+        check_int("n_plain", self.n_plain, 0, self.n_beads - 1)
+        check_real("v0", self.v0, 0.0, math.inf, lo_open=True, hi_open=True)
+        check_choice("method", self.method, METHODS)
+        check_tolerance("rtol", self.rtol)
+        check_tolerance("atol", self.atol)
+        if self.dt is not None:
+            check_real("dt", self.dt, 0.0, math.inf, lo_open=True, hi_open=True)
+        check_real("t_max", self.t_max, 0.0, math.inf, lo_open=True, hi_open=True)
+
+    def as_attrs(self) -> dict:
+        """Plain values for HDF5 attributes / JSON (``dt`` None -> NaN)."""
+        return {
+            "n_beads": int(self.n_beads), "n_plain": int(self.n_plain), "v0": float(self.v0),
+            "method": str(self.method), "rtol": float(self.rtol), "atol": float(self.atol),
+            "dt": float("nan") if self.dt is None else float(self.dt), "t_max": float(self.t_max),
+        }
+
+    @classmethod
+    def from_attrs(cls, attrs) -> "RunSettings":
+        dt = float(attrs["dt"])
+        return cls(n_beads=int(attrs["n_beads"]), n_plain=int(attrs["n_plain"]), v0=float(attrs["v0"]),
+                   method=str(attrs["method"]), rtol=float(attrs["rtol"]), atol=float(attrs["atol"]),
+                   dt=None if math.isnan(dt) else dt, t_max=float(attrs["t_max"]))
+
+
+@dataclass(frozen=True)
+class PointResult:
+    """One point of a sweep.
+
+    ``status`` follows ``SimulationResult.status`` (1: stopped by the settling event,
+    0: reached ``t_max`` unsettled, negative: the integrator failed); ``value`` is NaN
+    when the observable could not be computed.
+    """
+
+    value: float
+    status: int
+    n_rhs: int = 0
+    wall_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class Observable:
+    """A named function of one chain's parameters returning one float.
+
+    Parameters
+    ----------
+    name : str
+        Registry key, used as the HDF5 dataset attribute and CLI ``--observable``.
+    func : callable
+        ``func(eps, nu, settings: RunSettings) -> PointResult``; module level (picklable).
+    description : str
+        One line for ``--help`` and the HDF5 file.
+    warmup : callable, optional
+        ``warmup(settings)``: compile/load the kernels once per worker process, so that
+        compilation is not charged to the first point (default: one cheap call of ``func``).
+    """
+
+    name: str
+    func: Callable[[float, float, RunSettings], PointResult]
+    description: str = ""
+    warmup: Callable[[RunSettings], None] | None = None
+
+    def __call__(self, eps: float, nu: float, settings: RunSettings) -> PointResult:
+        return self.func(float(eps), float(nu), settings)
+
+    def warm(self, settings: RunSettings) -> None:
+        if self.warmup is not None:
+            self.warmup(settings)
+
+
+OBSERVABLES: dict[str, Observable] = {}
+
+
+def register_observable(obs: Observable) -> Observable:
+    """Add ``obs`` to :data:`OBSERVABLES` (a name may be registered once)."""
+    if obs.name in OBSERVABLES and OBSERVABLES[obs.name] is not obs:
+        raise ValueError(f"observable {obs.name!r} is already registered")
+    OBSERVABLES[obs.name] = obs
+    return obs
+
+
+def get_observable(name) -> Observable:
+    """The registered observable called ``name`` (an :class:`Observable` passes through)."""
+    if isinstance(name, Observable):
+        return name
+    check_choice("observable", name, OBSERVABLES)
+    return OBSERVABLES[name]
+
+
+# --------------------------------------------------------------------------- lattice
+def _chain_and_impulse(eps: float, nu: float, s: RunSettings):
+    from nanoptera.lattice import Chain, InitialState
+
+    chain = Chain(n_beads=s.n_beads, n_plain=s.n_plain, eps=eps, nu=nu)
+    return chain, InitialState.impulse(chain, s.v0)
+
+
+def _integrator_kwargs(s: RunSettings) -> dict:
+    kw = {"method": s.method}
+    if s.method == "dop853":
+        kw.update(rtol=s.rtol, atol=s.atol)
+    elif s.dt is not None:
+        kw["dt"] = s.dt
+    return kw
+
+
+def _v_last_max(eps: float, nu: float, s: RunSettings) -> PointResult:
+    from nanoptera.lattice import LastBeadMaxVelocity, LastBeadSettled, simulate
+
+    chain, initial = _chain_and_impulse(eps, nu, s)
+    t0 = time.perf_counter()
+    res = simulate(chain, s.t_max, initial=initial, record=(LastBeadMaxVelocity(),),
+                   stop=LastBeadSettled(), **_integrator_kwargs(s))
+    wall = time.perf_counter() - t0
+    value = float(np.asarray(res.records["v_last_max"]).reshape(-1)[0]) if res.status >= 0 else math.nan
+    return PointResult(value=value, status=int(res.status), n_rhs=int(res.n_rhs), wall_s=wall)
+
+
+def _warm_lattice(s: RunSettings) -> None:
+    """One short run per method so that numba has compiled/loaded every kernel used."""
+    from nanoptera.lattice import LastBeadMaxVelocity, LastBeadSettled, simulate
+
+    chain, initial = _chain_and_impulse(0.05, 0.5, RunSettings(n_beads=8, n_plain=4, v0=s.v0,
+                                                                method=s.method, rtol=s.rtol,
+                                                                atol=s.atol, dt=s.dt))
+    simulate(chain, 1.0, initial=initial, record=(LastBeadMaxVelocity(),), stop=LastBeadSettled(),
+             **_integrator_kwargs(s))
+
+
+V_LAST_MAX = register_observable(Observable(
+    name="v_last_max",
+    func=_v_last_max,
+    description="V_N: maximal velocity of the last bead after detachment (Fig. 5), not normalized",
+    warmup=_warm_lattice,
+))

@@ -1,0 +1,284 @@
+"""HDF5 store of a sweep: the grid as coordinates, a ``done`` mask, resumable.
+
+Layout (netCDF-4-like, so ``xarray.open_dataset(path, engine="h5netcdf")`` reads it;
+every 2-D dataset has dimensions ``(eps, nu)`` attached as HDF5 dimension scales)::
+
+    /                 attrs: format="nanoptera-sweep", format_version, observable,
+                      observable_description, the RunSettings fields (n_beads, n_plain,
+                      v0, method, rtol, atol, dt, t_max), nanoptera_version, created,
+                      sessions (how many sweep sessions have written to the file)
+    /eps   (n_eps,)   float64 dimension scale (eps~ of eq. 30)
+    /nu    (n_nu,)    float64 dimension scale (mass ratio)
+    /value (n_eps, n_nu) float64  the observable, NaN where not done
+    /done  (n_eps, n_nu) uint8    1 once the point is stored (written last)
+    /status        int8     SimulationResult.status of the run (-128: not run)
+    /n_rhs         int64    right-hand-side evaluations of the run
+    /wall_s        float64  seconds the run took on its worker
+    /attempts      int32    how many times the point was computed and written
+    /session       int32    which session (1, 2, ...) computed it (0: none)
+    /computed_at   float64  UNIX time at which it was stored
+
+Safety
+------
+All datasets are allocated (written in full with fill values) when the file is
+created, so later writes change raw data only, never HDF5 metadata. A chunk is
+written field by field, flushed, and only then marked ``done`` and flushed again:
+a process killed at any moment leaves every finished chunk readable and at worst
+recomputes the chunk it was writing. Stored points are never overwritten
+(:meth:`SweepStore.write` refuses a point whose ``done`` is set).
+"""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from nanoptera._version import __version__
+
+from .grid import Grid
+from .observables import RunSettings
+
+__all__ = ["SweepStore", "SweepData", "load"]
+
+FORMAT = "nanoptera-sweep"
+FORMAT_VERSION = 1
+
+#: per-point fields: name -> (dtype, fill value)
+FIELDS = {
+    "value": (np.float64, np.nan),
+    "status": (np.int8, -128),
+    "n_rhs": (np.int64, 0),
+    "wall_s": (np.float64, np.nan),
+    "attempts": (np.int32, 0),
+    "session": (np.int32, 0),
+    "computed_at": (np.float64, np.nan),
+    "done": (np.uint8, 0),
+}
+
+_FIELD_DOCS = {
+    "value": "observable value",
+    "status": "SimulationResult.status (1 settled by event, 0 reached t_max, <0 failed, -128 not run)",
+    "n_rhs": "right-hand-side evaluations",
+    "wall_s": "wall-clock seconds of the run on its worker",
+    "attempts": "number of times this point was computed and stored",
+    "session": "sweep session that stored this point (0: none)",
+    "computed_at": "UNIX time at which the point was stored",
+    "done": "1 once the point is stored",
+}
+
+
+@dataclass(frozen=True)
+class SweepData:
+    """Everything a store holds, read into memory (2-D arrays are ``(n_eps, n_nu)``)."""
+
+    path: Path
+    grid: Grid
+    observable: str
+    settings: RunSettings
+    value: np.ndarray
+    done: np.ndarray
+    status: np.ndarray
+    n_rhs: np.ndarray
+    wall_s: np.ndarray
+    attempts: np.ndarray
+    session: np.ndarray
+    computed_at: np.ndarray
+    sessions: int
+    attrs: dict
+
+    @property
+    def complete(self) -> bool:
+        return bool(self.done.all())
+
+
+class SweepStore:
+    """An open sweep file; use :meth:`create`, :meth:`open` or :meth:`open_for_sweep`.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> from nanoptera.sweeps import Grid, RunSettings
+    >>> p = os.path.join(tempfile.mkdtemp(), "s.h5")
+    >>> with SweepStore.create(p, Grid([0.1, 0.2], [0.5]), "v_last_max", RunSettings()) as st:
+    ...     st.pending().tolist()
+    [0, 1]
+    """
+
+    def __init__(self, path, file: h5py.File):
+        self.path = Path(path)
+        self._f = file
+        a = file.attrs
+        if a.get("format") != FORMAT:
+            file.close()
+            raise ValueError(f"{self.path} is not a nanoptera sweep file (format attribute missing)")
+        self.grid = Grid(file["eps"][()], file["nu"][()])
+        self.observable = str(a["observable"])
+        self.settings = RunSettings.from_attrs(a)
+        self.session = 0
+
+    # ------------------------------------------------------------------ opening
+    @classmethod
+    def create(cls, path, grid: Grid, observable: str, settings: RunSettings,
+               description: str = "") -> "SweepStore":
+        """Create a new file; refuses to touch an existing one."""
+        path = Path(path)
+        if path.exists():
+            raise ValueError(f"out file {path} already exists; pass --resume (resume=True) to continue it")
+        if path.parent and not path.parent.exists():
+            raise ValueError(f"out file {path}: directory {path.parent} does not exist")
+        tmp = path.with_name(path.name + f".creating-{os.getpid()}")
+        with h5py.File(tmp, "w") as f:
+            f.attrs["format"] = FORMAT
+            f.attrs["format_version"] = FORMAT_VERSION
+            f.attrs["observable"] = observable
+            f.attrs["observable_description"] = description
+            for k, v in settings.as_attrs().items():
+                f.attrs[k] = v
+            f.attrs["nanoptera_version"] = __version__
+            f.attrs["created"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+            f.attrs["sessions"] = 0
+            e = f.create_dataset("eps", data=np.asarray(grid.eps, dtype=np.float64))
+            n = f.create_dataset("nu", data=np.asarray(grid.nu, dtype=np.float64))
+            e.attrs["long_name"] = "coupling eps~ (eq. 30)"
+            n.attrs["long_name"] = "mass ratio nu (eq. 2)"
+            e.make_scale("eps")
+            n.make_scale("nu")
+            for name, (dtype, fill) in FIELDS.items():
+                d = f.create_dataset(name, data=np.full(grid.shape, fill, dtype=dtype),
+                                     fillvalue=fill)
+                d.attrs["long_name"] = _FIELD_DOCS[name] if name != "value" else observable
+                d.dims[0].attach_scale(e)
+                d.dims[1].attach_scale(n)
+        os.replace(tmp, path)  # the file appears complete or not at all
+        return cls.open(path, mode="r+")
+
+    @classmethod
+    def open(cls, path, mode: str = "r") -> "SweepStore":
+        path = Path(path)
+        if not path.exists():
+            raise ValueError(f"sweep file {path} does not exist")
+        return cls(path, h5py.File(path, mode))
+
+    @classmethod
+    def open_for_sweep(cls, path, grid: Grid, observable: str, settings: RunSettings, *,
+                       resume: bool, description: str = "") -> "SweepStore":
+        """Create ``path``, or (``resume=True``) reopen it after checking it is the same sweep."""
+        path = Path(path)
+        if not path.exists():
+            return cls.create(path, grid, observable, settings, description)
+        if not resume:
+            raise ValueError(f"out file {path} already exists; pass --resume (resume=True) to continue it")
+        st = cls.open(path, mode="r+")
+        try:
+            st._check_same(grid, observable, settings)
+        except ValueError:
+            st.close()
+            raise
+        return st
+
+    def _check_same(self, grid: Grid, observable: str, settings: RunSettings) -> None:
+        if observable != self.observable:
+            raise ValueError(f"--resume: {self.path} holds observable {self.observable!r}, not {observable!r}")
+        for name in ("eps", "nu"):
+            a, b = getattr(self.grid, name), getattr(grid, name)
+            if a.shape != b.shape or not np.array_equal(a, b):
+                raise ValueError(f"--resume: --{name} differs from the grid stored in {self.path}")
+        if settings != self.settings:
+            diff = [k for k, v in settings.as_attrs().items()
+                    if not (v == self.settings.as_attrs()[k]
+                            or (isinstance(v, float) and np.isnan(v) and np.isnan(self.settings.as_attrs()[k])))]
+            raise ValueError(f"--resume: run settings {diff} differ from those stored in {self.path}")
+
+    def close(self) -> None:
+        if self._f.id.valid:
+            self._f.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # ------------------------------------------------------------------ use
+    def begin_session(self) -> int:
+        """Count a new session (stored in the ``sessions`` attribute) and return its number."""
+        n = int(self._f.attrs["sessions"]) + 1
+        self._f.attrs["sessions"] = n
+        self._f.flush()
+        self.session = n
+        return n
+
+    def done_mask(self) -> np.ndarray:
+        return self._f["done"][()].astype(bool)
+
+    def pending(self) -> np.ndarray:
+        """Flat indices (``nu`` fastest) of the points not yet stored, increasing."""
+        return np.flatnonzero(~self.done_mask().ravel())
+
+    def write(self, indices, fields: dict) -> None:
+        """Store finished points ``indices`` (flat) with per-point ``fields`` arrays.
+
+        ``fields`` holds ``value``, ``status``, ``n_rhs`` and ``wall_s``; ``attempts``,
+        ``session``, ``computed_at`` and ``done`` are maintained here. Raises
+        ``RuntimeError`` if any point is already stored (stored data is never overwritten).
+        """
+        idx = np.asarray(indices, dtype=np.int64).ravel()
+        if idx.size == 0:
+            return
+        if self.session == 0:
+            raise RuntimeError("call begin_session() before writing")
+        order = np.argsort(idx, kind="stable")
+        idx = idx[order]
+        if np.any(np.diff(idx) == 0):
+            raise ValueError("write: duplicate point indices")
+        n_nu = self.grid.nu.size
+        done = self._f["done"]
+        runs = _row_runs(idx, n_nu)
+        for i, j0, j1, _ in runs:
+            if np.any(done[i, j0:j1]):
+                raise RuntimeError(f"refusing to overwrite stored point(s) in row {i} of {self.path}")
+        now = time.time()
+        f = self._f
+        per_point = {k: np.asarray(fields[k])[order] for k in ("value", "status", "n_rhs", "wall_s")}
+        for i, j0, j1, sl in runs:
+            for k, v in per_point.items():
+                f[k][i, j0:j1] = v[sl].astype(FIELDS[k][0])
+            f["attempts"][i, j0:j1] = f["attempts"][i, j0:j1] + 1
+            f["session"][i, j0:j1] = self.session
+            f["computed_at"][i, j0:j1] = now
+        f.flush()
+        for i, j0, j1, _ in runs:
+            done[i, j0:j1] = 1
+        f.flush()
+
+    def read(self) -> SweepData:
+        f = self._f
+        arrays = {k: f[k][()] for k in FIELDS}
+        arrays["done"] = arrays["done"].astype(bool)
+        attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
+        return SweepData(path=self.path, grid=self.grid, observable=self.observable,
+                         settings=self.settings, sessions=int(f.attrs["sessions"]), attrs=attrs,
+                         **arrays)
+
+
+def _row_runs(sorted_idx: np.ndarray, n_nu: int):
+    """Split sorted flat indices into (row, j0, j1, slice into sorted_idx) runs of consecutive j."""
+    runs = []
+    start = 0
+    n = sorted_idx.size
+    for k in range(1, n + 1):
+        if k == n or sorted_idx[k] != sorted_idx[k - 1] + 1 or sorted_idx[k] % n_nu == 0:
+            i, j0 = divmod(int(sorted_idx[start]), n_nu)
+            runs.append((i, j0, j0 + (k - start), slice(start, k)))
+            start = k
+    return runs
+
+
+def load(path) -> SweepData:
+    """Read a sweep file into memory."""
+    with SweepStore.open(path) as st:
+        return st.read()

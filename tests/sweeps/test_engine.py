@@ -1,0 +1,81 @@
+"""The sweep engine with a cheap stand-in observable (the lattice is tested elsewhere)."""
+import sys
+import time
+
+import cloudpickle
+import numpy as np
+import pytest
+
+from nanoptera.cli import main
+from nanoptera.sweeps import Grid, Observable, PointResult, RunSettings, default_chunk_size, load, run_sweep
+from nanoptera.sweeps.engine import compute_chunk
+
+# workers of a LocalCluster cannot import test modules: ship this one by value
+cloudpickle.register_pickle_by_value(sys.modules[__name__])
+
+
+def _toy(eps, nu, settings):
+    # a smooth function with irrational-looking digits: any mix-up of points shows
+    return PointResult(value=float(np.sin(7.1 * eps) * np.cos(3.3 * nu) + eps * nu / settings.v0),
+                       status=1, n_rhs=int(1000 * eps))
+
+
+def _toy_failing(eps, nu, settings):
+    return PointResult(value=float("nan") if nu > 0.5 else eps, status=-1 if nu > 0.5 else 1)
+
+
+TOY = Observable("toy", _toy, "stand-in")
+
+
+def _expected(grid, settings=RunSettings()):
+    return np.array([[_toy(e, n, settings).value for n in grid.nu] for e in grid.eps])
+
+
+def test_serial_sweep_matches_pointwise():
+    g = Grid.from_ranges("0.1:1:4", "0.2:0.8:3")
+    r = run_sweep(g, TOY, scheduler="serial")
+    assert r.success and r.n_computed == 12 and r.done.all()
+    np.testing.assert_array_equal(r.values, _expected(g))
+    assert r.n_rhs[1, 0] == int(1000 * g.eps[1])
+
+
+def test_local_cluster_equals_serial_and_stores(tmp_path):
+    g = Grid.from_ranges("0.1:1:5", "0.1:1:4")
+    seen = []
+    r = run_sweep(g, TOY, store=tmp_path / "a.h5", n_workers=2, chunk_size=3, progress=seen.append)
+    assert r.where.startswith("LocalCluster") and r.n_chunks == 7 and sum(seen) == 20
+    np.testing.assert_array_equal(r.values, _expected(g))
+    d = load(tmp_path / "a.h5")
+    np.testing.assert_array_equal(d.value, r.values)
+    assert d.done.all() and (d.attempts == 1).all() and (d.session == 1).all()
+    # a rerun with resume computes nothing and returns the stored numbers
+    r2 = run_sweep(g, TOY, store=tmp_path / "a.h5", resume=True, scheduler="serial")
+    assert r2.n_computed == 0 and r2.n_skipped == 20
+    np.testing.assert_array_equal(r2.values, r.values)
+    assert (load(tmp_path / "a.h5").attempts == 1).all()
+
+
+def test_failed_runs_are_reported_not_hidden():
+    r = run_sweep(Grid([0.1, 0.2], [0.3, 0.9]), Observable("bad", _toy_failing), scheduler="serial")
+    assert r.status_code == 1 and r.n_failed == 2 and "did not settle" in r.message
+    assert np.isnan(r.values[:, 1]).all() and (r.status[:, 1] == -1).all()
+
+
+def test_chunk_size_rule():
+    assert default_chunk_size(10_000, 2) == 32
+    assert default_chunk_size(10, 2) == 1
+    assert default_chunk_size(0, 2) == 1
+    out = compute_chunk(TOY, RunSettings(), np.array([[0.1, 0.2], [0.3, 0.4]]))
+    assert out["value"].shape == (2,) and out["warmup_s"] >= 0
+
+
+@pytest.mark.timeout(60)
+def test_unreachable_scheduler_fails_fast(capsys):
+    t0 = time.perf_counter()
+    with pytest.raises(ConnectionError, match="tcp://127.0.0.1:9"):
+        run_sweep(Grid([0.1], [0.2]), TOY, scheduler="tcp://127.0.0.1:9", connect_timeout=2)
+    rc = main(["sweep", "--eps", "0.1", "--nu", "0.2", "--scheduler", "tcp://127.0.0.1:9",
+               "--connect-timeout", "2", "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 3 and "no Dask scheduler answered" in err and "--scheduler" in err
+    print(f"two unreachable-scheduler attempts took {time.perf_counter() - t0:.1f} s")

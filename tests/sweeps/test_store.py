@@ -1,0 +1,56 @@
+"""The HDF5 store: layout with coordinates, done mask, no overwrite, resume checks."""
+import h5py
+import numpy as np
+import pytest
+
+from nanoptera.sweeps import Grid, RunSettings, SweepStore, load
+
+
+def _fields(k, base=0.0):
+    return {"value": base + np.arange(k, dtype=float), "status": np.ones(k, np.int8),
+            "n_rhs": np.full(k, 7), "wall_s": np.full(k, 0.01)}
+
+
+def test_layout_and_partial_writes(tmp_path):
+    g = Grid([0.1, 0.2, 0.3], [0.5, 0.6, 0.7, 0.8])
+    p = tmp_path / "s.h5"
+    with SweepStore.create(p, g, "toy", RunSettings()) as st:
+        assert st.pending().tolist() == list(range(12))
+        st.begin_session()
+        st.write([3, 4, 5, 11], _fields(4, 10.0))   # crosses a row boundary, scattered
+        assert st.pending().tolist() == [0, 1, 2, 6, 7, 8, 9, 10]
+    d = load(p)
+    assert d.value[0, 3] == 10.0 and d.value[1, 0] == 11.0 and d.value[1, 1] == 12.0 and d.value[2, 3] == 13.0
+    assert np.isnan(d.value[0, 0]) and d.done.sum() == 4 and d.attempts.sum() == 4
+    assert d.session[0, 3] == 1 and d.sessions == 1 and d.status[0, 0] == -128
+    with h5py.File(p) as f:  # the grid is attached as dimension scales (netCDF-like)
+        assert f["value"].dims[0][0].name == "/eps" and f["value"].dims[1][0].name == "/nu"
+        np.testing.assert_array_equal(f["nu"][()], g.nu)
+
+
+def test_never_overwrites(tmp_path):
+    g = Grid([0.1], [0.5, 0.6])
+    p = tmp_path / "s.h5"
+    with SweepStore.create(p, g, "toy", RunSettings()) as st:
+        st.begin_session()
+        st.write([1], _fields(1))
+        with pytest.raises(RuntimeError, match="overwrite"):
+            st.write([0, 1], _fields(2))
+    assert load(p).attempts.tolist() == [[0, 1]]
+    with pytest.raises(ValueError, match="already exists"):
+        SweepStore.create(p, g, "toy", RunSettings())
+    with pytest.raises(ValueError, match="--resume"):
+        SweepStore.open_for_sweep(p, g, "toy", RunSettings(), resume=False)
+
+
+def test_resume_checks_same_sweep(tmp_path):
+    g = Grid([0.1], [0.5, 0.6])
+    p = tmp_path / "s.h5"
+    SweepStore.create(p, g, "toy", RunSettings()).close()
+    with pytest.raises(ValueError, match="--nu"):
+        SweepStore.open_for_sweep(p, Grid([0.1], [0.5, 0.7]), "toy", RunSettings(), resume=True)
+    with pytest.raises(ValueError, match="observable"):
+        SweepStore.open_for_sweep(p, g, "other", RunSettings(), resume=True)
+    with pytest.raises(ValueError, match="rtol"):
+        SweepStore.open_for_sweep(p, g, "toy", RunSettings(rtol=1e-5), resume=True)
+    SweepStore.open_for_sweep(p, g, "toy", RunSettings(), resume=True).close()
