@@ -1,7 +1,16 @@
 """continuation: generic matrix-free numerical continuation.
 
 Never imports ``nanoptera``. Problems implement :class:`continuation.protocol.Problem`.
+See ``docs/continuation.md`` for the user guide.
 """
 from .protocol import Problem, Params
+from .options import NewtonOptions, ContinuationOptions
+from .algorithms import Natural, PseudoArclength
+from .events import Event
+from .branch import Branch, SpecialPoint, Status
+from .newton import NewtonResult, newton
+from .driver import continuation
 
-__all__ = ["Problem", "Params"]
+__all__ = ["Problem", "Params", "NewtonOptions", "ContinuationOptions", "Natural",
+           "PseudoArclength", "Event", "Branch", "SpecialPoint", "Status", "NewtonResult",
+           "newton", "continuation"]

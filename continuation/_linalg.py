@@ -1,0 +1,168 @@
+"""Matrix-free linear algebra: restarted right-preconditioned GMRES and bordered operators.
+
+A bordered operator extends ``K`` (size m, with approximate inverse ``K.psolve``) by one column
+``b``, one linear row functional ``c`` and a corner ``d``::
+
+    [K   b] [x]   [r  ]
+    [c^T d] [t] = [rho]
+
+Its preconditioner is the block elimination (bordering algorithm) with ``K.psolve`` in place of
+``K^{-1}``: ``z1 = P r``, ``z2 = P b``, ``t = (rho - c(z1)) / (d - c(z2))``, ``x = z1 - t z2``;
+it is exact when ``P = K^{-1}``, so the problem's preconditioner for the Jacobian carries over
+to the arclength-augmented system (and, nested once more, to branch-point test systems).
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+import scipy.linalg as sla
+
+__all__ = ["Operator", "jacobian_operator", "bordered", "gmres", "solve", "dense_matrix"]
+
+
+class Operator:
+    """A square linear operator of size ``n`` with ``matvec`` and an approximate inverse ``psolve``."""
+
+    def __init__(self, n: int, matvec: Callable, psolve: Callable | None = None):
+        self.n = int(n)
+        self.matvec = matvec
+        self.psolve = psolve if psolve is not None else (lambda r: r)
+
+
+def jacobian_operator(problem, u, p) -> Operator:
+    """``dF/du`` at ``(u, p)`` with the problem's ``precondition`` (identity if it has none)."""
+    pre = getattr(problem, "precondition", None)
+    psolve = None if pre is None else (lambda r: np.asarray(pre(u, p, r), dtype=float))
+    return Operator(u.size, lambda v: np.asarray(problem.jvp(u, p, v), dtype=float), psolve)
+
+
+def bordered(K: Operator, b: np.ndarray, c: Callable, d: float) -> Operator:
+    """The operator ``[[K, b], [c^T, d]]`` (see the module docstring) with bordering preconditioner."""
+    m = K.n
+    b = np.asarray(b, dtype=float)
+    z2 = None
+
+    def matvec(x):
+        y = np.empty(m + 1)
+        y[:m] = K.matvec(x[:m]) + b * x[m]
+        y[m] = c(x[:m]) + d * x[m]
+        return y
+
+    def psolve(r):
+        nonlocal z2
+        if z2 is None:
+            z2 = np.asarray(K.psolve(b), dtype=float)
+        z1 = np.asarray(K.psolve(r[:m]), dtype=float)
+        den = d - c(z2)
+        scale = abs(d) + abs(c(z2)) + 1e-300
+        out = np.empty(m + 1)
+        if abs(den) <= 1e-13 * scale:      # bordering breaks down: fall back to block-diagonal
+            out[:m] = z1
+            out[m] = r[m] / (d if d != 0 else 1.0)
+        else:
+            t = (r[m] - c(z1)) / den
+            out[:m] = z1 - t * z2
+            out[m] = t
+        return out
+
+    return Operator(m + 1, matvec, psolve)
+
+
+def gmres(A: Operator, rhs: np.ndarray, rtol: float, maxiter: int, restart: int,
+          x0: np.ndarray | None = None):
+    """Right-preconditioned restarted GMRES (modified Gram–Schmidt, Givens rotations).
+
+    Returns ``(x, iterations, converged, relative_residual)``; the residual is Euclidean and
+    relative to ``||rhs||``.
+    """
+    n = rhs.size
+    bnorm = float(np.linalg.norm(rhs))
+    if bnorm == 0.0:
+        return np.zeros(n), 0, True, 0.0
+    x = np.zeros(n) if x0 is None else np.array(x0, dtype=float)
+    target = rtol * bnorm
+    it = 0
+    r = rhs - A.matvec(x) if x0 is not None else rhs.copy()
+    beta = float(np.linalg.norm(r))
+    while True:
+        if beta <= target or not math.isfinite(beta):
+            return x, it, beta <= target, beta / bnorm
+        if it >= maxiter:
+            return x, it, False, beta / bnorm
+        m = min(restart, maxiter - it)
+        V = np.zeros((m + 1, n))
+        Z = np.zeros((m, n))
+        H = np.zeros((m + 1, m))
+        cs = np.zeros(m)
+        sn = np.zeros(m)
+        g = np.zeros(m + 1)
+        g[0] = beta
+        V[0] = r / beta
+        k_done = 0
+        for k in range(m):
+            Z[k] = A.psolve(V[k])
+            w = A.matvec(Z[k])
+            for j in range(k + 1):
+                H[j, k] = float(np.dot(w, V[j]))
+                w -= H[j, k] * V[j]
+            H[k + 1, k] = float(np.linalg.norm(w))
+            if H[k + 1, k] > 0:
+                V[k + 1] = w / H[k + 1, k]
+            for j in range(k):
+                t = cs[j] * H[j, k] + sn[j] * H[j + 1, k]
+                H[j + 1, k] = -sn[j] * H[j, k] + cs[j] * H[j + 1, k]
+                H[j, k] = t
+            den = math.hypot(H[k, k], H[k + 1, k])
+            if den == 0.0:
+                cs[k], sn[k] = 1.0, 0.0
+            else:
+                cs[k], sn[k] = H[k, k] / den, H[k + 1, k] / den
+            H[k, k] = den
+            H[k + 1, k] = 0.0
+            g[k + 1] = -sn[k] * g[k]
+            g[k] = cs[k] * g[k]
+            it += 1
+            k_done = k + 1
+            if abs(g[k + 1]) <= target or H[k, k] == 0.0:
+                break
+        y = np.zeros(k_done)
+        if k_done:
+            Hk = H[:k_done, :k_done]
+            diag_ok = np.all(np.abs(np.diag(Hk)) > 0)
+            y = sla.solve_triangular(Hk, g[:k_done]) if diag_ok else np.linalg.lstsq(Hk, g[:k_done], rcond=None)[0]
+        x = x + y @ Z[:k_done]
+        r = rhs - A.matvec(x)
+        beta_new = float(np.linalg.norm(r))
+        if k_done == 0 or (beta_new >= beta and H[k_done - 1, k_done - 1] == 0.0):
+            return x, it, beta_new <= target, beta_new / bnorm
+        beta = beta_new
+
+
+def dense_matrix(A: Operator) -> np.ndarray:
+    """Columns ``A @ e_j`` (``A.n`` matvecs): for small problems only."""
+    M = np.empty((A.n, A.n))
+    e = np.zeros(A.n)
+    for j in range(A.n):
+        e[j] = 1.0
+        M[:, j] = A.matvec(e)
+        e[j] = 0.0
+    return M
+
+
+def solve(A: Operator, rhs: np.ndarray, newton_options, x0=None):
+    """Solve ``A x = rhs`` with the method of ``newton_options.linear_solver``.
+
+    Returns ``(x, krylov_iterations, converged)``.
+    """
+    if newton_options.linear_solver == "dense":
+        M = dense_matrix(A)
+        try:
+            x = sla.lu_solve(sla.lu_factor(M, check_finite=True), rhs)
+        except (ValueError, sla.LinAlgError):
+            return np.full(A.n, np.nan), 0, False
+        return x, 0, bool(np.all(np.isfinite(x)))
+    x, it, conv, _ = gmres(A, rhs, newton_options.krylov_rtol, newton_options.krylov_maxiter,
+                           newton_options.krylov_restart, x0=x0)
+    return x, it, conv

@@ -1,0 +1,553 @@
+"""The continuation driver: predictor, bordered Newton–Krylov corrector, step control,
+bounds and milestones, test functions and location of special points.
+
+Test functions (evaluated at every accepted point, sign changes located by Illinois
+secant/bisection on the arclength of the step, see ``_locate``):
+
+* fold: ``dp/ds``, the parameter component of the unit tangent ``tau`` (solved from the bordered
+  system ``[[J, F_p], [<d, .>_theta]] tau = [0, 1]``);
+* simple branch point: ``det [[J, F_p], [<tau, .>_theta]]``, which changes sign at a simple branch
+  point but not at a fold. ``bp_method="dense"`` takes its sign from an LU of the dense matrix
+  (``n+1`` jvps) and reports ``sign * |det|**(1/(n+1))``; ``"bordered"`` is matrix-free: with
+  ``A`` that augmented Jacobian and a vector ``b`` it solves ``[[A, b], [b^T, 0]] [v, s] = [0, 1]``,
+  so that ``s = -1 / (b^T A^{-1} b)`` vanishes and changes sign where ``A`` is singular (Govaerts,
+  *Numerical methods for bifurcations of dynamical equilibria*, SIAM 2000, ch. 3); ``b`` is updated
+  to ``v/|v|`` after each point (one inverse-iteration step), which keeps the bordered matrix
+  regular and makes ``v`` the kernel vector of ``A`` at the branch point (used for switching).
+* events: ``fn(u, p) - level`` (crossing) or ``d fn / ds`` (minimum / maximum).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Dict, Mapping, Optional, Sequence
+
+import numpy as np
+
+from . import _linalg
+from .algorithms import Natural, PseudoArclength
+from .branch import Branch, SpecialPoint, Status
+from .events import Event
+from .newton import Arclength, NewtonResult, bordered_jacobian, newton
+from .options import ContinuationOptions
+from .protocol import Problem
+
+__all__ = ["continuation"]
+
+
+@dataclass
+class _Pt:
+    u: np.ndarray
+    lam: float
+    tu: np.ndarray
+    tl: float
+    n_newton: int = 0
+    n_krylov: int = 0
+    s: float = 0.0
+    ds: float = 0.0
+    tests: Dict[str, float] = field(default_factory=dict)
+    extra: Dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def _validate(problem, u0, p0, param, algorithm, options, monitors, events):
+    if not isinstance(problem, Problem):
+        raise ValueError("problem must implement continuation.Problem (residual, jvp, dres_dp, inner)")
+    u0 = np.array(u0, dtype=float, copy=True)
+    if u0.ndim != 1 or u0.size == 0 or not np.all(np.isfinite(u0)):
+        raise ValueError(f"u0 must be a non-empty finite 1-D array; got shape {u0.shape}")
+    try:
+        p0 = {str(k): float(v) for k, v in dict(p0).items()}
+    except (TypeError, ValueError):
+        raise ValueError("p0 must be a mapping of parameter names to real numbers") from None
+    if not all(math.isfinite(v) for v in p0.values()):
+        raise ValueError(f"p0 values must be finite; got {p0}")
+    if param not in p0:
+        raise ValueError(f"param must be one of the parameter names {sorted(p0)}; got {param!r}")
+    if not isinstance(algorithm, (Natural, PseudoArclength)):
+        raise ValueError(f"algorithm must be Natural() or PseudoArclength(); got {algorithm!r}")
+    if not isinstance(options, ContinuationOptions):
+        raise ValueError(f"options must be a ContinuationOptions; got {type(options).__name__}")
+    if not options.p_min <= p0[param] <= options.p_max:
+        raise ValueError(f"p0[{param!r}] must be in [p_min, p_max] = [{options.p_min:g}, "
+                         f"{options.p_max:g}]; got {p0[param]!r}")
+    monitors = dict(monitors or {})
+    for k, f in monitors.items():
+        if not callable(f):
+            raise ValueError(f"monitors[{k!r}] must be callable fn(u, p) -> float")
+    evs = tuple(options.events) + tuple(events)
+    names = set()
+    for ev in evs:
+        if not isinstance(ev, Event):
+            raise ValueError(f"events must be Event instances; got {ev!r}")
+        if ev.name in names:
+            raise ValueError(f"event names must be unique; {ev.name!r} repeated")
+        names.add(ev.name)
+    return u0, p0, monitors, evs
+
+
+class _Run:
+    def __init__(self, problem, p0, param, algorithm, options, monitors, events):
+        self.pb, self.p0, self.param = problem, p0, param
+        self.alg, self.opt, self.nopt = algorithm, options, options.newton
+        self.theta = algorithm.theta if isinstance(algorithm, PseudoArclength) else 0.5
+        self.monitors, self.events = monitors, events
+        self.bp_b: Optional[np.ndarray] = None
+        self.bp_mode = None
+
+    # -- helpers ---------------------------------------------------------------------------
+    def p_at(self, lam):
+        p = dict(self.p0)
+        p[self.param] = float(lam)
+        return p
+
+    def inner_t(self, au, al, bu, bl):
+        return self.theta * float(self.pb.inner(au, bu)) + (1 - self.theta) * al * bl
+
+    def normalize(self, xu, xl):
+        nrm = math.sqrt(max(self.inner_t(xu, xl, xu, xl), 0.0))
+        return xu / nrm, xl / nrm
+
+    def tangent(self, u, lam, row_u, row_l):
+        """Unit tangent at (u, lam) with <tau, row> > 0; returns (tu, tl, krylov)."""
+        A = bordered_jacobian(self.pb, u, self.p_at(lam), self.param, row_u, row_l, self.theta)
+        rhs = np.zeros(u.size + 1)
+        rhs[-1] = 1.0
+        x, kit, _ = _linalg.solve(A, rhs, self.nopt)
+        if not np.all(np.isfinite(x)) or not np.any(x):
+            return None, None, kit
+        tu, tl = self.normalize(x[:-1], float(x[-1]))
+        if self.inner_t(tu, tl, row_u, row_l) < 0:
+            tu, tl = -tu, -tl
+        return tu, tl, kit
+
+    # -- test functions --------------------------------------------------------------------
+    def eval_tests(self, pt: _Pt):
+        opt = self.opt
+        p = self.p_at(pt.lam)
+        t = {"fold_test": pt.tl if opt.detect_folds else math.nan}
+        if opt.detect_branch_points:
+            A = bordered_jacobian(self.pb, pt.u, p, self.param, pt.tu, pt.tl, self.theta)
+            if self.bp_mode == "dense":
+                M = _linalg.dense_matrix(A)
+                sign, logdet = np.linalg.slogdet(M)
+                t["bp_test"] = float(sign * math.exp(logdet / M.shape[0])) if sign != 0 else 0.0
+                pt.extra["bp_matrix"] = M
+            else:
+                b = self.bp_b
+                Mop = _linalg.bordered(A, b, lambda x: float(np.dot(b, x)), 0.0)
+                rhs = np.zeros(A.n + 1)
+                rhs[-1] = 1.0
+                x, kit, _ = _linalg.solve(Mop, rhs, self.nopt)
+                pt.n_krylov += kit
+                t["bp_test"] = float(x[-1])
+                pt.extra["bp_v"] = x[:-1]
+        for ev in self.events:
+            if ev.kind == "crossing":
+                t[ev.column] = float(ev.fn(pt.u, p)) - ev.level
+            else:
+                h = ev.fd_step
+                fp = float(ev.fn(pt.u + h * pt.tu, self.p_at(pt.lam + h * pt.tl)))
+                fm = float(ev.fn(pt.u - h * pt.tu, self.p_at(pt.lam - h * pt.tl)))
+                t[ev.column] = (fp - fm) / (2 * h)
+        pt.tests = t
+
+    def init_bp(self, pt: _Pt):
+        opt = self.opt
+        if not opt.detect_branch_points:
+            return
+        n = pt.u.size
+        mode = opt.bp_method
+        self.bp_mode = ("dense" if n <= opt.dense_max else "bordered") if mode == "auto" else mode
+        if self.bp_mode == "bordered":
+            A = bordered_jacobian(self.pb, pt.u, self.p_at(pt.lam), self.param, pt.tu, pt.tl,
+                                  self.theta)
+            b = np.random.default_rng(12345).standard_normal(n + 1)
+            for _ in range(2):               # inverse iteration towards A's smallest mode
+                b = b / np.linalg.norm(b)
+                x, kit, _ = _linalg.solve(A, b, self.nopt)
+                pt.n_krylov += kit
+                b = x if np.all(np.isfinite(x)) and np.any(x) else b
+            self.bp_b = b / np.linalg.norm(b)
+
+    def accept_bp_state(self, pt: _Pt):
+        v = pt.extra.get("bp_v")
+        if v is not None and np.all(np.isfinite(v)) and np.linalg.norm(v) > 0:
+            self.bp_b = v / np.linalg.norm(v)
+
+    # -- corrector -------------------------------------------------------------------------
+    def correct(self, prev: _Pt, d_u, d_l, h) -> tuple[NewtonResult, float]:
+        """Corrected point at step ``h`` from ``prev`` along ``d`` -> (NewtonResult, lam)."""
+        if isinstance(self.alg, Natural):
+            lam = prev.lam + h * d_l
+            guess = prev.u
+            if self.alg.predictor == "tangent" and abs(prev.tl) > 1e-12:
+                guess = prev.u + (lam - prev.lam) * prev.tu / prev.tl
+            r = newton(self.pb, guess, self.p_at(lam), self.nopt)
+            return r, lam
+        con = Arclength(prev.u, prev.lam, d_u, d_l, h, self.theta)
+        r = newton(self.pb, prev.u + h * d_u, self.p_at(prev.lam + h * d_l), self.nopt,
+                   param=self.param, constraint=con)
+        return r, r.params[self.param]
+
+    def make_point(self, prev: _Pt, r: NewtonResult, lam: float, d_u, d_l, h) -> Optional[_Pt]:
+        row_u, row_l = (prev.tu, prev.tl) if isinstance(self.alg, Natural) else (d_u, d_l)
+        tu, tl, kit = self.tangent(r.u, lam, row_u, row_l)
+        if tu is None:
+            return None
+        du, dl = r.u - prev.u, lam - prev.lam
+        dist = math.sqrt(max(self.inner_t(du, dl, du, dl), 0.0))
+        pt = _Pt(r.u, lam, tu, tl, r.n_newton, r.n_krylov + kit, prev.s + dist, h)
+        self.eval_tests(pt)
+        return pt
+
+    def trial(self, prev, d_u, d_l, h):
+        r, lam = self.correct(prev, d_u, d_l, h)
+        if not r.converged:
+            return None, r
+        return self.make_point(prev, r, lam, d_u, d_l, h), r
+
+    # -- location --------------------------------------------------------------------------
+    def locate(self, prev: _Pt, new: _Pt, d_u, d_l, key: Callable[[_Pt], float]):
+        """Illinois secant/bisection for key(point) = 0 on the step from prev to new."""
+        a, ga = 0.0, key(prev)
+        b, gb = new.ds, key(new)
+        best, side, reached, h_old = new, 0, False, None
+        for _ in range(self.opt.locate_max_iter):
+            if abs(b - a) <= self.opt.locate_tol:
+                reached = True
+                break
+            h = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
+            if not (min(a, b) < h < max(a, b)):
+                h = 0.5 * (a + b)
+            pt, _ = self.trial(prev, d_u, d_l, h)
+            if pt is None:
+                h = 0.5 * (a + b)
+                pt, _ = self.trial(prev, d_u, d_l, h)
+                if pt is None:
+                    break
+            g = key(pt)
+            best = pt
+            if g == 0.0 or (h_old is not None and abs(h - h_old) <= self.opt.locate_tol):
+                reached = True
+                break
+            h_old = h
+            if g * gb > 0:
+                b, gb = h, g
+                if side == -1:
+                    ga *= 0.5
+                side = -1
+            else:
+                a, ga = h, g
+                if side == +1:
+                    gb *= 0.5
+                side = +1
+        return best, reached
+
+    # -- special points --------------------------------------------------------------------
+    def detect(self, prev: _Pt, new: _Pt, d_u, d_l, index: int) -> list:
+        found = []
+        tp, tn = prev.tests, new.tests
+
+        def changed(k, kind="crossing"):
+            a, b = tp.get(k, math.nan), tn.get(k, math.nan)
+            if not (math.isfinite(a) and math.isfinite(b)):
+                return False
+            if kind == "minimum":
+                return a < 0 <= b
+            if kind == "maximum":
+                return a > 0 >= b
+            return (a < 0 <= b) or (a > 0 >= b)
+
+        todo = []
+        if self.opt.detect_folds and changed("fold_test"):
+            todo.append(("fold", "fold", "fold_test", None))
+        if self.opt.detect_branch_points and changed("bp_test"):
+            todo.append(("bp", "bp", "bp_test", None))
+        for ev in self.events:
+            if changed(ev.column, ev.kind):
+                todo.append(("event", ev.name, ev.column, ev))
+        for kind, name, col, ev in todo:
+            if self.opt.locate:
+                pt, ok = self.locate(prev, new, d_u, d_l, lambda q, c=col: q.tests[c])
+            else:
+                pt, ok = new, False
+            if kind == "bp" and self.bp_mode == "bordered":
+                g = abs(pt.tests[col])
+                if g > max(abs(tp[col]), abs(tn[col])):   # a pole of s, not a zero: not a BP
+                    continue
+            sp = SpecialPoint(kind, index, self.p_at(pt.lam), pt.u.copy(), bool(ok), name, pt.s,
+                              pt.tu.copy(), float(pt.tl), float(pt.tests[col]))
+            if kind == "bp":
+                nu_, nl_ = self.null_direction(pt)
+                if nu_ is not None:
+                    sp.data["null_u"], sp.data["null_p"] = nu_, float(nl_)
+            if ev is not None:
+                sp.data["event_kind"] = ev.kind
+                sp.data["level"] = ev.level
+                sp.data["stop"] = ev.stop
+            found.append(sp)
+        found.sort(key=lambda sp: sp.s)
+        return found
+
+    def null_direction(self, pt: _Pt):
+        """Kernel direction of the augmented Jacobian at a branch point, theta-orthogonal to tau."""
+        if self.bp_mode == "dense":
+            M = pt.extra.get("bp_matrix")
+            if M is None:
+                return None, None
+            v = np.linalg.svd(M)[2][-1]
+        else:
+            v = pt.extra.get("bp_v")
+            if v is None:
+                return None, None
+        vu, vl = v[:-1].copy(), float(v[-1])
+        c = self.inner_t(vu, vl, pt.tu, pt.tl)
+        vu, vl = vu - c * pt.tu, vl - c * pt.tl
+        return self.normalize(vu, vl)
+
+    # -- milestones and bounds -------------------------------------------------------------
+    def crossing_target(self, prev: _Pt, new: _Pt):
+        targets = list(self.opt.milestones)
+        bounds = [b for b in (self.opt.p_min, self.opt.p_max) if math.isfinite(b)]
+        best = None
+        for m in targets + bounds:
+            a, b = prev.lam - m, new.lam - m
+            if (a * b < 0) or (b == 0 and a != 0):
+                if best is None or abs(m - prev.lam) < abs(best - prev.lam):
+                    best = m
+        if best is None:
+            return None
+        return best, best in bounds
+
+    def land(self, prev: _Pt, new: _Pt, m: float, d_u, d_l):
+        """A point with the parameter exactly ``m`` between prev and new -> (pt, exact)."""
+        w = (m - prev.lam) / (new.lam - prev.lam)
+        guess = prev.u + w * (new.u - prev.u)
+        r = newton(self.pb, guess, self.p_at(m), self.nopt)
+        if r.converged:
+            row_u, row_l = (prev.tu, prev.tl) if isinstance(self.alg, Natural) else (d_u, d_l)
+            tu, tl, kit = self.tangent(r.u, m, row_u, row_l)
+            if tu is not None:
+                du, dl = r.u - prev.u, m - prev.lam
+                dist = math.sqrt(max(self.inner_t(du, dl, du, dl), 0.0))
+                h = w * new.ds
+                pt = _Pt(r.u, float(m), tu, tl, new.n_newton + r.n_newton,
+                         new.n_krylov + r.n_krylov + kit, prev.s + dist, h)
+                self.eval_tests(pt)
+                return pt, True
+        pt, ok = self.locate(prev, new, d_u, d_l, lambda q: q.lam - m)
+        return pt, False
+
+
+def _save(rule, i, u, p) -> bool:
+    if isinstance(rule, bool):
+        return rule
+    if callable(rule):
+        return bool(rule(i, u, p))
+    return rule > 0 and i % rule == 0
+
+
+def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
+                 algorithm=PseudoArclength(), options: ContinuationOptions = ContinuationOptions(),
+                 monitors: Optional[Mapping[str, Callable]] = None, events: Sequence[Event] = (),
+                 callback: Optional[Callable[[Branch], bool]] = None,
+                 initial_tangent: Optional[tuple] = None) -> Branch:
+    """Trace the branch of ``F(u, p) = 0`` through ``(u0, p0)`` in the parameter ``param``.
+
+    Parameters
+    ----------
+    problem : Problem
+        ``residual``, ``jvp``, ``dres_dp``, ``inner`` and optionally ``precondition``.
+    u0 : array_like
+        Initial guess of the first point (corrected by Newton at fixed ``p0``).
+    p0 : mapping
+        All parameters; ``param`` varies, the others stay fixed.
+    param : str
+        The continuation parameter (a key of ``p0``).
+    algorithm : Natural or PseudoArclength
+    options : ContinuationOptions
+    monitors : dict name -> fn(u, p) -> float, optional
+        Quantities recorded at every point (record columns of the same names).
+    events : sequence of Event
+        Located on the branch (together with ``options.events``).
+    callback : callable, optional
+        ``callback(branch)`` after each accepted point (the branch so far); a true return value
+        ends the run (status ``CALLBACK_STOP``). Use it to append points to a file as they come.
+    initial_tangent : (ndarray, float), optional
+        Orientation at the first point (``(du, dp)``), e.g. the last tangent of a branch being
+        resumed; by default the parameter starts moving in the direction of ``sign(options.ds)``.
+
+    Returns
+    -------
+    Branch
+        Never raises on numerical failure: see ``Branch.status`` / ``Branch.message``.
+
+    Raises
+    ------
+    ValueError
+        Invalid problem, start, parameter name, algorithm, options, monitors or events.
+
+    Examples
+    --------
+    The unit circle ``u^2 + p^2 = 1`` followed through its fold at ``p = 1``:
+
+    >>> import numpy as np
+    >>> from continuation import continuation, ContinuationOptions
+    >>> class Circle:
+    ...     def residual(self, u, p): return u**2 + p["p"]**2 - 1
+    ...     def jvp(self, u, p, v): return 2*u*v
+    ...     def dres_dp(self, u, p, name): return np.array([2*p["p"]])
+    ...     def inner(self, a, b): return float(np.dot(a, b))
+    >>> br = continuation(Circle(), [1.0], {"p": 0.0}, "p",
+    ...                   options=ContinuationOptions(ds=0.1, ds_max=0.2, max_steps=30))
+    >>> fold = br.folds[0]
+    >>> round(fold.param("p"), 10), round(abs(float(fold.u[0])), 4)
+    (1.0, 0.0)
+    """
+    t0 = time.perf_counter()
+    u0, p0, monitors, evs = _validate(problem, u0, p0, param, algorithm, options, monitors, events)
+    run = _Run(problem, p0, param, algorithm, options, monitors, evs)
+    info = {"algorithm": algorithm.name, "theta": run.theta, "n": int(u0.size),
+            "param": param, "n_rejected": 0}
+    branch = Branch(param, p0, info=info)
+
+    def finish(status, message):
+        branch.status, branch.message = int(status), message
+        branch.info["wall_s"] = time.perf_counter() - t0
+        rec = branch.records
+        if len(branch):
+            branch.info["newton_total"] = int(np.nansum(rec["n_newton"]))
+            branch.info["krylov_total"] = int(np.nansum(rec["n_krylov"]))
+        return branch
+
+    r0 = newton(problem, u0, p0, options.newton)
+    if not r0.converged:
+        return finish(Status.START_FAILED, f"Newton failed at the start {param}={p0[param]:g}: {r0.message}")
+    lam0 = p0[param]
+    if initial_tangent is not None:
+        row_u = np.asarray(initial_tangent[0], dtype=float)
+        row_l = float(initial_tangent[1])
+        if row_u.shape != u0.shape:
+            raise ValueError(f"initial_tangent[0] must have shape {u0.shape}; got {row_u.shape}")
+    else:
+        row_u, row_l = np.zeros_like(u0), math.copysign(1.0, options.ds)
+    tu, tl, kit = run.tangent(r0.u, lam0, row_u, row_l)
+    if tu is None:
+        return finish(Status.START_FAILED, "tangent at the start could not be computed (singular)")
+    if initial_tangent is None and isinstance(algorithm, Natural):
+        tl = tl  # orientation already from row_l
+    cur = _Pt(r0.u, lam0, tu, tl, r0.n_newton, r0.n_krylov + kit)
+    run.init_bp(cur)
+    run.eval_tests(cur)
+    run.accept_bp_state(cur)
+
+    def record(pt: _Pt):
+        i = len(branch)
+        p = run.p_at(pt.lam)
+        row = {param: pt.lam, "s": pt.s, "ds": pt.ds, "n_newton": pt.n_newton,
+               "n_krylov": pt.n_krylov,
+               "norm": math.sqrt(max(float(problem.inner(pt.u, pt.u)), 0.0))}
+        row.update(pt.tests)
+        for k, f in monitors.items():
+            row[k] = float(f(pt.u, p))
+        branch.append(row, pt.u if _save(options.save_solutions, i, pt.u, p) else None)
+
+    record(cur)
+    if callback is not None and callback(branch):
+        return finish(Status.CALLBACK_STOP, "stopped by the callback at point 0")
+
+    natural = isinstance(algorithm, Natural)
+    ds = abs(options.ds)
+    direction = math.copysign(1.0, options.ds)
+    prev_pt: Optional[_Pt] = None
+    status, message = Status.MAX_STEPS, f"{options.max_steps} steps done"
+    cos_max = math.cos(options.max_turn)
+    bar = None
+    if options.progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=options.max_steps, desc=f"continuation in {param}", leave=False)
+    try:
+        for step in range(1, options.max_steps + 1):
+            # -- predictor direction
+            if natural:
+                d_u, d_l = np.zeros_like(cur.u), direction
+            elif algorithm.tangent == "secant" and prev_pt is not None:
+                d_u, d_l = run.normalize(cur.u - prev_pt.u, cur.lam - prev_pt.lam)
+            else:
+                d_u, d_l = cur.tu, cur.tl
+            # -- step with rejection
+            while True:
+                new, r = run.trial(cur, d_u, d_l, ds)
+                why = None
+                if new is None:
+                    why = r.message if not r.converged else "tangent solve failed"
+                elif run.inner_t(new.tu, new.tl, cur.tu, cur.tl) < cos_max:
+                    why = f"tangent turned by more than max_turn={options.max_turn:.3g} rad"
+                if why is None:
+                    break
+                branch.info["n_rejected"] += 1
+                ds *= options.ds_shrink
+                if ds < options.ds_min:
+                    status = Status.STEP_TOO_SMALL
+                    message = (f"step rejected down to ds_min={options.ds_min:g} at point "
+                               f"{len(branch) - 1} ({param}={cur.lam:.12g}): {why}")
+                    new = None
+                    break
+            if new is None:
+                break
+            n_it = new.n_newton
+            # -- milestones and bounds
+            hit_bound = False
+            tgt = run.crossing_target(cur, new)
+            if tgt is not None:
+                m, hit_bound = tgt
+                landed, exact = run.land(cur, new, m, d_u, d_l)
+                new = landed
+                branch.special_points.append(SpecialPoint(
+                    "milestone" if not hit_bound else "bound", len(branch), run.p_at(new.lam),
+                    new.u.copy(), exact, "milestone" if not hit_bound else "bound", new.s,
+                    new.tu.copy(), new.tl, new.lam - m))
+            # -- special points
+            sps = run.detect(cur, new, d_u, d_l, len(branch))
+            stop_sp = next((sp for sp in sps if sp.kind == "event" and sp.data.get("stop")), None)
+            if stop_sp is not None:
+                sps = [sp for sp in sps if sp.s <= stop_sp.s]
+            branch.special_points.extend(sps)
+            run.accept_bp_state(new)
+            prev_pt, cur = cur, new
+            record(cur)
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix({param: f"{cur.lam:.6g}", "ds": f"{ds:.2g}"})
+            if stop_sp is not None:
+                status = Status.EVENT_STOP
+                message = (f"event {stop_sp.name!r} located at {param}={stop_sp.param(param):.12g}"
+                           f" (before point {len(branch) - 1})")
+                break
+            if hit_bound:
+                status = Status.P_BOUND
+                message = f"reached the bound {param}={cur.lam:.12g} at point {len(branch) - 1}"
+                break
+            if not (np.all(np.isfinite(cur.u)) and math.isfinite(cur.lam)):
+                status, message = Status.NONFINITE, f"non-finite solution at point {len(branch) - 1}"
+                break
+            if callback is not None and callback(branch):
+                status, message = Status.CALLBACK_STOP, f"stopped by the callback at point {len(branch) - 1}"
+                break
+            # -- step-size adaptation from the corrector's work
+            if n_it < options.newton_target:
+                ds = min(ds * options.ds_grow, options.ds_max)
+            elif n_it > options.newton_target:
+                ds = max(ds * options.ds_shrink, options.ds_min)
+    finally:
+        if bar is not None:
+            bar.close()
+    last = len(branch) - 1
+    if last not in branch.solutions and options.save_solutions is not False and not callable(options.save_solutions):
+        if options.save_solutions:   # keep the last point of an every-k rule
+            branch.solutions[last] = cur.u.copy()
+    branch.info["last_tangent_u"] = cur.tu.copy()
+    branch.info["last_tangent_p"] = float(cur.tl)
+    branch.info["last_ds"] = ds
+    return finish(status, message)

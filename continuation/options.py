@@ -1,0 +1,171 @@
+"""Frozen, validated option sets for the Newton corrector and the continuation driver.
+
+Variants are made with :func:`dataclasses.replace`, which re-runs the checks.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Tuple, Union
+
+from . import _checks
+
+__all__ = ["NewtonOptions", "ContinuationOptions"]
+
+
+@dataclass(frozen=True)
+class NewtonOptions:
+    """Options of the (bordered) Newton–Krylov corrector.
+
+    Parameters
+    ----------
+    tol : float
+        Convergence when the residual norm ``sqrt(inner(F, F) + N**2)`` (``N`` the arclength
+        constraint, absent for plain Newton) is ``<= tol``. In (0, 1).
+    max_iter : int
+        Newton iterations at most (>= 1).
+    krylov_rtol : float
+        Relative tolerance of each GMRES solve, in (0, 1).
+    krylov_maxiter : int
+        GMRES iterations at most per linear solve (>= 1), over all restarts.
+    krylov_restart : int
+        GMRES restart length (>= 1).
+    linear_solver : {"gmres", "dense"}
+        ``"dense"`` builds the (bordered) Jacobian column by column from ``jvp`` and uses LU:
+        only for small problems, but exact.
+    divergence_factor : float
+        Stop (not converged) when the residual exceeds ``divergence_factor`` times the first one.
+    """
+
+    tol: float = 1e-10
+    max_iter: int = 10
+    krylov_rtol: float = 1e-10
+    krylov_maxiter: int = 200
+    krylov_restart: int = 50
+    linear_solver: str = "gmres"
+    divergence_factor: float = 1e6
+
+    def __post_init__(self):
+        _checks.real("tol", self.tol, 0.0, 1.0, lo_open=True, hi_open=True)
+        _checks.integer("max_iter", self.max_iter, 1)
+        _checks.real("krylov_rtol", self.krylov_rtol, 0.0, 1.0, lo_open=True, hi_open=True)
+        _checks.integer("krylov_maxiter", self.krylov_maxiter, 1)
+        _checks.integer("krylov_restart", self.krylov_restart, 1)
+        _checks.choice("linear_solver", self.linear_solver, ("gmres", "dense"))
+        _checks.real("divergence_factor", self.divergence_factor, 1.0, math.inf, lo_open=True)
+
+
+SaveRule = Union[bool, int, Callable[[int, Any, Any], bool]]
+
+
+@dataclass(frozen=True)
+class ContinuationOptions:
+    """Options of :func:`continuation.continuation`.
+
+    Parameters
+    ----------
+    ds : float
+        First step (arclength for pseudo-arclength, parameter step for natural continuation).
+        Its sign chooses the direction in which the continuation parameter starts to move.
+    ds_min, ds_max : float
+        Bounds of ``|ds|``; ``0 < ds_min <= |ds| <= ds_max``. A step that fails is halved and
+        retried; the branch ends (status ``STEP_TOO_SMALL``) when it would go below ``ds_min``.
+    max_steps : int
+        Accepted continuation steps at most (the starting point is point 0).
+    p_min, p_max : float
+        Bounds of the continuation parameter: the branch lands exactly on a bound and stops.
+    milestones : tuple of float
+        Parameter values the branch must land on exactly (each crossing yields a point with the
+        parameter equal to the milestone, recorded as a special point of kind ``"milestone"``).
+    detect_folds, detect_branch_points : bool
+        Monitor the fold test function (``dp/ds`` of the tangent) and the branch-point test
+        function (sign of the determinant of the bordered Jacobian, or a bordered matrix-free
+        estimate, see ``bp_method``), and locate their sign changes.
+    bp_method : {"auto", "dense", "bordered"}
+        ``"dense"``: determinant of the (n+1)x(n+1) bordered Jacobian from ``n+1`` jvps and LU;
+        ``"bordered"``: matrix-free bordered test function (one extra GMRES solve per step);
+        ``"auto"``: dense for ``n <= dense_max``.
+    dense_max : int
+        Largest problem size handled densely by ``bp_method="auto"``.
+    events : tuple of Event
+        User events (also accepted by the driver's ``events`` argument; both are used).
+    locate : bool
+        Locate special points (otherwise only the bracketing step is reported).
+    locate_tol : float
+        Location stops when the bracket in arclength is shorter than ``locate_tol`` (or the test
+        function vanishes exactly); ``SpecialPoint.tolerance_reached`` says whether it did.
+    locate_max_iter : int
+        Secant/bisection (Illinois) iterations at most per special point.
+    newton_target : int
+        Newton iterations that leave the step unchanged: fewer -> ``ds *= ds_grow``,
+        more -> ``ds *= ds_shrink``.
+    ds_grow, ds_shrink : float
+        Step-size factors (grow > 1, 0 < shrink < 1).
+    max_turn : float
+        Largest angle (radians) between the tangents at consecutive points; a step that turns
+        more is rejected and retried with a smaller step (guards against branch jumping).
+    progress : bool
+        Show a tqdm progress bar.
+    save_solutions : bool, int or callable
+        Which solutions to store in the Branch: ``True`` all, ``False``/``0`` none (special points
+        keep theirs), ``k`` every k-th point (and the last), or ``f(index, u, p) -> bool``.
+    newton : NewtonOptions
+        Corrector options.
+    """
+
+    ds: float = 0.01
+    ds_min: float = 1e-8
+    ds_max: float = 0.1
+    max_steps: int = 100
+    p_min: float = -math.inf
+    p_max: float = math.inf
+    milestones: Tuple[float, ...] = ()
+    detect_folds: bool = True
+    detect_branch_points: bool = True
+    bp_method: str = "auto"
+    dense_max: int = 200
+    events: tuple = ()
+    locate: bool = True
+    locate_tol: float = 1e-10
+    locate_max_iter: int = 60
+    newton_target: int = 3
+    ds_grow: float = 1.5
+    ds_shrink: float = 0.5
+    max_turn: float = math.pi / 4
+    progress: bool = False
+    save_solutions: SaveRule = True
+    newton: NewtonOptions = field(default_factory=NewtonOptions)
+
+    def __post_init__(self):
+        _checks.real("ds_min", self.ds_min, 0.0, math.inf, lo_open=True, hi_open=True)
+        _checks.real("ds_max", self.ds_max, self.ds_min, math.inf, hi_open=True)
+        ds = _checks.real("ds", self.ds)
+        if not self.ds_min <= abs(ds) <= self.ds_max:
+            raise ValueError(f"|ds| must be in [ds_min, ds_max] = [{self.ds_min:g}, {self.ds_max:g}];"
+                             f" got ds={self.ds!r}")
+        _checks.integer("max_steps", self.max_steps, 0)
+        lo = -math.inf if self.p_min == -math.inf else _checks.real("p_min", self.p_min)
+        if self.p_max != math.inf:
+            _checks.real("p_max", self.p_max, lo, math.inf, lo_open=True)
+        elif lo == math.inf:
+            raise ValueError("p_min must be finite or -inf; got inf")
+        ms = tuple(float(_checks.real("milestones", m)) for m in self.milestones)
+        object.__setattr__(self, "milestones", tuple(sorted(set(ms))))
+        for m in self.milestones:
+            if not self.p_min <= m <= self.p_max:
+                raise ValueError(f"milestones must lie in [p_min, p_max] = [{self.p_min:g}, "
+                                 f"{self.p_max:g}]; got {m!r}")
+        _checks.choice("bp_method", self.bp_method, ("auto", "dense", "bordered"))
+        _checks.integer("dense_max", self.dense_max, 0)
+        object.__setattr__(self, "events", tuple(self.events))
+        _checks.real("locate_tol", self.locate_tol, 0.0, math.inf, lo_open=True, hi_open=True)
+        _checks.integer("locate_max_iter", self.locate_max_iter, 1)
+        _checks.integer("newton_target", self.newton_target, 1)
+        _checks.real("ds_grow", self.ds_grow, 1.0, math.inf, hi_open=True)
+        _checks.real("ds_shrink", self.ds_shrink, 0.0, 1.0, lo_open=True, hi_open=True)
+        _checks.real("max_turn", self.max_turn, 0.0, math.pi, lo_open=True)
+        sv = self.save_solutions
+        if not (isinstance(sv, bool) or callable(sv)):
+            _checks.integer("save_solutions", sv, 0)
+        if not isinstance(self.newton, NewtonOptions):
+            raise ValueError(f"newton must be a NewtonOptions; got {type(self.newton).__name__}")
