@@ -1,0 +1,114 @@
+"""``nanoptera simulate``: one impact run of the mass-in-mass chain (eq. 29, Sec. IV)."""
+from __future__ import annotations
+
+import argparse
+
+_HELP = """Simulate the impact of bead 1 (X_1'(0) = V0, eq. 291) on the locally resonant chain
+(eq. 29): beads 1..K plain, K+1..N with a resonator (eps = kappa~, mass ratio nu).
+Records the first strain peak of every contact and the largest velocity of the last
+bead, both located on the integrator's dense output.
+
+Accuracy of the defaults (DOP853, rtol 1e-10, atol 1e-12), measured on the paper's case
+(N=125, K=40, eps=0.05, nu=0.128, V0=1, t_end=400) against rtol 1e-13: v_last_max and the
+primary peak amplitudes to ~2e-8 relative (<= 1e-7), peak times to ~3e-7 absolute.
+See docs/lattice.md."""
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("simulate", help="simulate an impact on the locally resonant chain",
+                              description=_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--beads", type=int, default=125, help="number of beads N (>= 2; default 125)")
+    p.add_argument("--plain", type=int, default=40,
+                   help="beads 1..K carry no resonator (0..N; default 40; K = N: plain Hertz chain)")
+    p.add_argument("--eps", type=float, default=0.05, help="coupling eps >= 0 (default 0.05)")
+    p.add_argument("--nu", type=float, default=0.128, help="mass ratio nu > 0 (default 0.128)")
+    p.add_argument("--p", type=float, default=1.5, dest="p", help="contact exponent (default 1.5)")
+    p.add_argument("--v0", type=float, default=1.0, help="impulse velocity of bead 1 (default 1)")
+    p.add_argument("--t-end", type=float, default=400.0, help="final time (> 0; default 400)")
+    p.add_argument("--method", default="dop853", choices=["dop853", "verlet", "yoshida4", "yoshida6"],
+                   help="integrator (default dop853)")
+    p.add_argument("--rtol", type=float, default=None, help="DOP853 relative tolerance (default 1e-10)")
+    p.add_argument("--atol", type=float, default=None, help="DOP853 absolute tolerance (default 1e-12)")
+    p.add_argument("--dt", type=float, default=None,
+                   help="step of the symplectic methods (default verlet 0.002, yoshida4 0.01, "
+                        "yoshida6 0.02); with dop853: fixed steps, no error control")
+    p.add_argument("--stop-settled", action="store_true",
+                   help="stop once the last bead's maximal velocity can no longer change")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plot", metavar="FILE.png", default=None,
+                   help="draw the space-time plot of the strains (as Figs. 3/16a)")
+    p.add_argument("--plot-every", type=float, default=0.25, help="sampling interval of the plot")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from nanoptera._validation import check_real
+    from nanoptera.cli._common import emit_json
+    from nanoptera.lattice import (Chain, EnergyCheckpoints, InitialState, LastBeadMaxVelocity,
+                                   LastBeadSettled, PrimaryPeaks, StrainSamples, simulate)
+
+    chain = Chain(n_beads=args.beads, n_plain=args.plain, eps=args.eps, nu=args.nu, p=args.p)
+    v0 = check_real("v0", args.v0, 0.0, float("inf"), lo_open=True, hi_open=True)
+    record = [PrimaryPeaks(), LastBeadMaxVelocity()]
+    if args.plot:
+        record.append(StrainSamples(None, every=check_real("plot_every", args.plot_every, 0.0,
+                                                           float("inf"), lo_open=True, hi_open=True)))
+    res = simulate(chain, args.t_end, initial=InitialState.impulse(chain, v0), record=record,
+                   method=args.method, rtol=args.rtol, atol=args.atol, dt=args.dt,
+                   stop=LastBeadSettled() if args.stop_settled else None)
+    rec = res.records
+    out = {
+        "status": res.status,
+        "message": res.message,
+        "success": res.success,
+        "t_final": res.t_final,
+        "v_last_max": rec["v_last_max"],
+        "t_last_max": rec["t_last_max"],
+        "primary_amplitudes": rec["primary_amplitude"],
+        "primary_times": rec["primary_time"],
+        "energy_initial": res.energy_initial,
+        "energy_final": res.energy_final,
+        "energy_relative_drift": res.energy_relative_drift,
+        "momentum_drift": res.momentum_final - res.momentum_initial,
+        "rhs_evals": res.n_rhs,
+        "steps": res.n_steps,
+        "rejected_steps": res.n_rejected,
+        "wall_s": res.wall_s,
+        "method": getattr(res.method, "name", str(args.method)),
+        "chain": {"n_beads": chain.n_beads, "n_plain": chain.n_plain, "eps": chain.eps,
+                  "nu": chain.nu, "p": chain.p, "v0": v0},
+    }
+    if args.plot:
+        _plot(args.plot, rec, chain, v0)
+        out["plot"] = args.plot
+    if args.json:
+        emit_json(out)
+    else:
+        print(f"{res.message}; t_final = {res.t_final:g}")
+        print(f"v_last_max = {out['v_last_max']:.12g} at t = {out['t_last_max']:.6g}")
+        print(f"energy relative drift = {out['energy_relative_drift']:.3e}; "
+              f"{res.n_steps} steps ({res.n_rejected} rejected), {res.n_rhs} rhs, {res.wall_s:.3f} s")
+    return 0 if res.success else 1
+
+
+def _plot(path, rec, chain, v0):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    t = rec["strain_t"]
+    s = np.maximum(rec["strain"], 0.0)
+    fig, ax = plt.subplots(figsize=(8, 5))
+    im = ax.imshow(s.T, origin="lower", aspect="auto", cmap="viridis",
+                   extent=(t[0], t[-1], 0.5, chain.n_contacts + 0.5))
+    if chain.n_plain < chain.n_beads:
+        ax.axhline(chain.n_plain + 0.5, color="w", lw=0.8, ls="--")
+    ax.set_xlabel(r"time $\tau$")
+    ax.set_ylabel("contact $i$ (between beads $i$, $i+1$)")
+    ax.set_title(rf"strain $\Delta_i$; $N={chain.n_beads}$, $K={chain.n_plain}$, "
+                 rf"$\varepsilon={chain.eps:g}$, $\nu={chain.nu:g}$, $V_0={v0:g}$")
+    fig.colorbar(im, ax=ax, label=r"$\Delta_i$")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

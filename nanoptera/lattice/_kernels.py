@@ -1,0 +1,670 @@
+"""Numba kernels of the mass-in-mass chain (eq. 29): right-hand side, energy, integrators.
+
+Everything here is a pure ``@njit(cache=True)`` function on flat float64 arrays; the
+Python layer (:mod:`nanoptera.lattice.simulate`) validates input and builds the arrays.
+The kernels trust their arguments.
+
+State layout (``n = 2 N + 2 M``, ``M`` resonators at beads ``ridx``)::
+
+    y[0:N]            X   outer displacements
+    y[N:2N]           V   outer velocities
+    y[2N:2N+M]        x   inner displacements (of the beads ridx)
+    y[2N+M:2N+2M]     v   inner velocities
+
+Observers are configured by arrays (no Python callbacks): after every accepted step the
+driver asks :func:`_obs_need_dense` whether any observer needs the continuous extension
+in this step, builds it only then, and calls :func:`_obs_process`.  The continuous
+extension of every integrator is stored in the nested form used by scipy's DOP853,
+``y(theta) = y_old + theta (F0 + (1-theta)(F1 + theta (F2 + (1-theta)(F3 + ...))))``,
+with ``nrows = 7`` rows for DOP853 (order 7) and ``nrows = 3`` (cubic Hermite, order 3)
+for the fixed-step symplectic methods.
+
+Integer observer configuration/state ``iobs`` (int64):
+
+====  ==========================================================
+0     peaks on (1/0)          1  peaks per contact kept (K)
+2     v_last_max on           3  stop event LastBeadSettled on
+4     strain samples: inner   5  bead velocities: inner
+6     next strain sample      7  next velocity sample
+8     next energy checkpoint  9  next snapshot
+10    stop stage (0 wait compress, 1 wait open, 2 open)
+====  ==========================================================
+
+Float observer configuration/state ``fobs`` (float64):
+
+====  ==========================================================
+0     peak threshold          1  strain sample interval
+2     velocity sample interval 3  stop hold time
+4     time the last contact opened  5  v_last_max  6  its time
+7     t0 (start time)
+====  ==========================================================
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# status codes of the drivers (also used by SimulationResult)
+RUNNING = 2
+DONE = 0
+STOPPED = 1
+FAIL_STEP = -1
+FAIL_NONFINITE = -2
+FAIL_MAX_STEPS = -3
+
+
+# --------------------------------------------------------------------------- model
+@njit(cache=True)
+def rhs(y, out, fw, N, M, ridx, eps, inv_nu, p, hertz):
+    """Time derivative of the flat state (eq. 29, free ends), written into ``out``.
+
+    ``fw`` (length N-1) receives the contact forces f_j = (X_j - X_{j+1})_+^p, each
+    computed once.
+    """
+    if hertz:
+        for j in range(N - 1):
+            d = y[j] - y[j + 1]
+            d = max(d, 0.0)
+            fw[j] = d * math.sqrt(d)
+    else:
+        for j in range(N - 1):
+            d = y[j] - y[j + 1]
+            fw[j] = d ** p if d > 0.0 else 0.0
+    for i in range(N):
+        out[i] = y[N + i]
+    out[N] = -fw[0]
+    for i in range(1, N - 1):
+        out[N + i] = fw[i - 1] - fw[i]
+    out[2 * N - 1] = fw[N - 2]
+    b = 2 * N
+    for k in range(M):
+        i = ridx[k]
+        s = eps * (y[b + k] - y[i])
+        out[N + i] += s
+        out[b + k] = y[b + M + k]
+        out[b + M + k] = -s * inv_nu
+
+
+@njit(cache=True)
+def energy_momentum(y, N, M, ridx, eps, nu, p):
+    """Total energy and momentum of the flat state (kinetic + contact + spring)."""
+    e = 0.0
+    mom = 0.0
+    for i in range(N):
+        e += 0.5 * y[N + i] * y[N + i]
+        mom += y[N + i]
+    q = p + 1.0
+    for j in range(N - 1):
+        d = y[j] - y[j + 1]
+        if d > 0.0:
+            e += d ** q / q
+    b = 2 * N
+    for k in range(M):
+        v = y[b + M + k]
+        e += 0.5 * nu * v * v
+        mom += nu * v
+        s = y[b + k] - y[ridx[k]]
+        e += 0.5 * eps * s * s
+    return e, mom
+
+
+# --------------------------------------------------------------------------- dense output
+@njit(cache=True)
+def _dense_val(F, nrows, y_old, i, x):
+    y = 0.0
+    for r in range(nrows - 1, -1, -1):
+        y += F[r, i]
+        if (nrows - 1 - r) % 2 == 0:
+            y *= x
+        else:
+            y *= 1.0 - x
+    return y_old[i] + y
+
+
+@njit(cache=True)
+def _dense_der(F, nrows, i, x):
+    """d/dtheta of the interpolant of component i."""
+    y = 0.0
+    dy = 0.0
+    for r in range(nrows - 1, -1, -1):
+        y += F[r, i]
+        if (nrows - 1 - r) % 2 == 0:
+            dy = dy * x + y
+            y *= x
+        else:
+            dy = dy * (1.0 - x) - y
+            y *= 1.0 - x
+    return dy
+
+
+@njit(cache=True)
+def _dense_full(F, nrows, y_old, x, out):
+    for i in range(y_old.shape[0]):
+        out[i] = _dense_val(F, nrows, y_old, i, x)
+
+
+@njit(cache=True)
+def _g(kind, F, nrows, y_old, i1, i2, x):
+    if kind == 0:  # difference of two components
+        return _dense_val(F, nrows, y_old, i1, x) - _dense_val(F, nrows, y_old, i2, x)
+    return _dense_der(F, nrows, i1, x)  # derivative of one component
+
+
+@njit(cache=True)
+def _root(kind, F, nrows, y_old, i1, i2, g0, g1):
+    """Root in [0, 1] of the bracketed g (g0 > 0 >= g1): Illinois regula falsi."""
+    a = 0.0
+    b = 1.0
+    fa = g0
+    fb = g1
+    if fb == 0.0:
+        return 1.0
+    side = 0
+    ftol = 1e-15 * (abs(g0) + abs(g1))
+    for _ in range(200):
+        c = (a * fb - b * fa) / (fb - fa)
+        if not (a < c < b):
+            c = 0.5 * (a + b)
+        fc = _g(kind, F, nrows, y_old, i1, i2, c)
+        if abs(fc) <= ftol:
+            return c
+        if fc > 0.0:
+            a = c
+            fa = fc
+            if side == -1:
+                fb *= 0.5
+            side = -1
+        else:
+            b = c
+            fb = fc
+            if side == 1:
+                fa *= 0.5
+            side = 1
+        if b - a < 1e-14:
+            break
+    return 0.5 * (a + b)
+
+
+# --------------------------------------------------------------------------- observers
+@njit(cache=True)
+def _obs_need_dense(t_old, t_new, y_old, y_new, f_old, f_new, N, iobs, fobs,
+                    peak_count, s_t, b_t, e_t, snap_t):
+    """True if an observer needs the continuous extension in the step (t_old, t_new]."""
+    if iobs[0] == 1:
+        K = iobs[1]
+        thr = 0.5 * fobs[0]
+        for j in range(N - 1):
+            if peak_count[j] < K:
+                s0 = y_old[N + j] - y_old[N + j + 1]
+                s1 = y_new[N + j] - y_new[N + j + 1]
+                if s0 > 0.0 and s1 <= 0.0:
+                    if y_new[j] - y_new[j + 1] > thr or y_old[j] - y_old[j + 1] > thr:
+                        return True
+    if iobs[2] == 1:
+        if f_old[2 * N - 1] > 0.0 and f_new[2 * N - 1] <= 0.0:
+            return True
+    if iobs[6] < s_t.shape[0] and s_t[iobs[6]] <= t_new:
+        return True
+    if iobs[7] < b_t.shape[0] and b_t[iobs[7]] <= t_new:
+        return True
+    if iobs[8] < e_t.shape[0] and e_t[iobs[8]] <= t_new:
+        return True
+    if iobs[9] < snap_t.shape[0] and snap_t[iobs[9]] <= t_new:
+        return True
+    return False
+
+
+@njit(cache=True)
+def _record_samples(t_old, h, y_old, F, nrows, N, M, rpos, ridx, eps, nu, p, iobs,
+                    s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
+                    e_t, e_val, snap_t, snap_val, tmp, t_new, y_new):
+    """Samples whose time falls in (t_old, t_new], read off the continuous extension."""
+    b2 = 2 * N
+    while iobs[6] < s_t.shape[0] and s_t[iobs[6]] <= t_new:
+        k = iobs[6]
+        x = (s_t[k] - t_old) / h
+        for q in range(s_idx.shape[0]):
+            j = s_idx[q]
+            s_val[k, q] = _dense_val(F, nrows, y_old, j, x) - _dense_val(F, nrows, y_old, j + 1, x)
+            if iobs[4] == 1:
+                r1 = rpos[j]
+                r2 = rpos[j + 1]
+                if r1 >= 0 and r2 >= 0:
+                    s_in[k, q] = (_dense_val(F, nrows, y_old, b2 + r1, x)
+                                  - _dense_val(F, nrows, y_old, b2 + r2, x))
+        iobs[6] += 1
+    while iobs[7] < b_t.shape[0] and b_t[iobs[7]] <= t_new:
+        k = iobs[7]
+        x = (b_t[k] - t_old) / h
+        for q in range(b_idx.shape[0]):
+            i = b_idx[q]
+            b_val[k, q] = _dense_val(F, nrows, y_old, N + i, x)
+            if iobs[5] == 1 and rpos[i] >= 0:
+                b_in[k, q] = _dense_val(F, nrows, y_old, b2 + M + rpos[i], x)
+        iobs[7] += 1
+    while iobs[8] < e_t.shape[0] and e_t[iobs[8]] <= t_new:
+        k = iobs[8]
+        if e_t[k] == t_new:
+            en, mo = energy_momentum(y_new, N, M, ridx, eps, nu, p)
+        else:
+            _dense_full(F, nrows, y_old, (e_t[k] - t_old) / h, tmp)
+            en, mo = energy_momentum(tmp, N, M, ridx, eps, nu, p)
+        e_val[k, 0] = en
+        e_val[k, 1] = mo
+        iobs[8] += 1
+    while iobs[9] < snap_t.shape[0] and snap_t[iobs[9]] <= t_new:
+        k = iobs[9]
+        if snap_t[k] == t_new:
+            for i in range(y_new.shape[0]):
+                snap_val[k, i] = y_new[i]
+        else:
+            _dense_full(F, nrows, y_old, (snap_t[k] - t_old) / h, tmp)
+            for i in range(tmp.shape[0]):
+                snap_val[k, i] = tmp[i]
+        iobs[9] += 1
+
+
+@njit(cache=True)
+def _obs_process(t_old, h, y_old, y_new, f_old, f_new, F, nrows, have_dense,
+                 N, M, rpos, ridx, eps, nu, p, iobs, fobs,
+                 peak_amp, peak_time, peak_count,
+                 s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
+                 e_t, e_val, snap_t, snap_val, tmp):
+    """Update every observer with the accepted step (t_old, t_old + h]; returns stop flag."""
+    t_new = t_old + h
+    if have_dense:
+        # --- strain peaks: sign change + -> - of dDelta_j/dt = V_j - V_{j+1}
+        if iobs[0] == 1:
+            K = iobs[1]
+            thr = fobs[0]
+            for j in range(N - 1):
+                c = peak_count[j]
+                if c < K:
+                    s0 = y_old[N + j] - y_old[N + j + 1]
+                    s1 = y_new[N + j] - y_new[N + j + 1]
+                    if s0 > 0.0 and s1 <= 0.0:
+                        if y_new[j] - y_new[j + 1] > 0.5 * thr or y_old[j] - y_old[j + 1] > 0.5 * thr:
+                            x = _root(0, F, nrows, y_old, N + j, N + j + 1, s0, s1)
+                            d = _dense_val(F, nrows, y_old, j, x) - _dense_val(F, nrows, y_old, j + 1, x)
+                            if d > thr:
+                                peak_amp[j, c] = d
+                                peak_time[j, c] = t_old + x * h
+                                peak_count[j] = c + 1
+        # --- maximum of the last bead's velocity inside the step
+        if iobs[2] == 1:
+            i = 2 * N - 1
+            a0 = f_old[i]
+            a1 = f_new[i]
+            if a0 > 0.0 and a1 <= 0.0:
+                g0 = _dense_der(F, nrows, i, 0.0)
+                g1 = _dense_der(F, nrows, i, 1.0)
+                if g0 > 0.0 and g1 <= 0.0:
+                    x = _root(1, F, nrows, y_old, i, i, g0, g1)
+                else:
+                    x = 1.0 if g0 > 0.0 else 0.0
+                v = _dense_val(F, nrows, y_old, i, x)
+                if v > fobs[5]:
+                    fobs[5] = v
+                    fobs[6] = t_old + x * h
+        _record_samples(t_old, h, y_old, F, nrows, N, M, rpos, ridx, eps, nu, p, iobs,
+                        s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
+                        e_t, e_val, snap_t, snap_val, tmp, t_new, y_new)
+    if iobs[2] == 1:
+        v = y_new[2 * N - 1]
+        if v > fobs[5]:
+            fobs[5] = v
+            fobs[6] = t_new
+    # --- stop event: last bead settled
+    if iobs[3] == 1:
+        dl = y_new[N - 2] - y_new[N - 1]
+        st = iobs[10]
+        if st == 0:
+            if dl > fobs[0]:
+                iobs[10] = 1
+        else:
+            vn = y_new[2 * N - 1]
+            r = rpos[N - 1]
+            if r >= 0:  # centre-of-mass velocity of the detached bead + resonator
+                vn = (vn + nu * y_new[2 * N + M + r]) / (1.0 + nu)
+            separating = dl <= 0.0 and y_new[2 * N - 2] < vn
+            if st == 1:
+                if separating:
+                    iobs[10] = 2
+                    fobs[4] = t_new
+            else:
+                if dl > 0.0:
+                    iobs[10] = 1
+                elif separating and t_new - fobs[4] >= fobs[3]:
+                    return True
+    return False
+
+
+@njit(cache=True)
+def _obs_start(y0, t0, N, M, rpos, ridx, eps, nu, p, iobs, fobs,
+               s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in, e_t, e_val, snap_t, snap_val):
+    """Samples at the initial time (no interpolation needed)."""
+    F = np.zeros((1, y0.shape[0]))
+    tmp = np.empty_like(y0)
+    _record_samples(t0 - 1.0, 1.0, y0, F, 1, N, M, rpos, ridx, eps, nu, p, iobs,
+                    s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
+                    e_t, e_val, snap_t, snap_val, tmp, t0, y0)
+    if iobs[2] == 1:
+        fobs[5] = y0[2 * N - 1]
+        fobs[6] = t0
+
+
+# --------------------------------------------------------------------------- DOP853
+@njit(cache=True)
+def _combine(out, y, K, coef, nrows, h):
+    """out = y + h * sum_j coef[j] K[j] over the first nrows stages (zeros skipped)."""
+    n = y.shape[0]
+    for i in range(n):
+        out[i] = y[i]
+    for jj in range(nrows):
+        a = coef[jj]
+        if a != 0.0:
+            ah = a * h
+            Kj = K[jj]
+            for i in range(n):
+                out[i] += ah * Kj[i]
+
+@njit(cache=True)
+def _rms_scaled(a, y, rtol, atol):
+    s = 0.0
+    for i in range(a.shape[0]):
+        w = a[i] / (atol + abs(y[i]) * rtol)
+        s += w * w
+    return math.sqrt(s / a.shape[0])
+
+
+@njit(cache=True)
+def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
+               A, B, C, E3, E5, D,
+               N, M, ridx, rpos, eps, nu, p, hertz, iobs, fobs,
+               peak_amp, peak_time, peak_count,
+               s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
+               e_t, e_val, snap_t, snap_val, stats):
+    """Integrate with DOP853 (Hairer's step control as scipy's) from t0 to t_end in place.
+
+    ``fixed_h > 0`` takes fixed steps of (about) that size without error control
+    (used for convergence-order tests).  ``stats`` (float64[5]) receives
+    [t_final, n_steps, n_rejected, n_rhs, status].
+    """
+    n = y.shape[0]
+    inv_nu = 1.0 / nu
+    K = np.zeros((16, n))
+    y_old = np.empty(n)
+    y_new = np.empty(n)
+    ytmp = np.empty(n)
+    tmp = np.empty(n)
+    e5v = np.empty(n)
+    e3v = np.empty(n)
+    fw = np.empty(max(N - 1, 1))
+    F = np.zeros((7, n))
+    SAFETY = 0.9
+    MIN_FACTOR = 0.2
+    MAX_FACTOR = 10.0
+    expo = -1.0 / 8.0
+    n_rhs = 0
+    n_steps = 0
+    n_rej = 0
+    t = t0
+    status = RUNNING
+    _obs_start(y, t0, N, M, rpos, ridx, eps, nu, p, iobs, fobs,
+               s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in, e_t, e_val, snap_t, snap_val)
+    rhs(y, K[0], fw, N, M, ridx, eps, inv_nu, p, hertz)
+    n_rhs += 1
+    # ---- initial step (scipy's select_initial_step, order 7)
+    if fixed_h > 0.0:
+        n_fixed = int(math.ceil((t_end - t0) / fixed_h - 1e-12))
+        h_abs = (t_end - t0) / n_fixed
+    else:
+        if h_init > 0.0:
+            h_abs = h_init
+        else:
+            scale_d0 = _rms_scaled(y, y, rtol, atol)
+            scale_d1 = _rms_scaled(K[0], y, rtol, atol)
+            if scale_d0 < 1e-5 or scale_d1 < 1e-5:
+                h0 = 1e-6
+            else:
+                h0 = 0.01 * scale_d0 / scale_d1
+            h0 = min(h0, t_end - t0)
+            for i in range(n):
+                ytmp[i] = y[i] + h0 * K[0, i]
+            rhs(ytmp, tmp, fw, N, M, ridx, eps, inv_nu, p, hertz)
+            n_rhs += 1
+            for i in range(n):
+                ytmp[i] = tmp[i] - K[0, i]
+            d2 = _rms_scaled(ytmp, y, rtol, atol) / h0
+            if scale_d1 <= 1e-15 and d2 <= 1e-15:
+                h1 = max(1e-6, h0 * 1e-3)
+            else:
+                h1 = (0.01 / max(scale_d1, d2)) ** (1.0 / 8.0)
+            h_abs = min(100.0 * h0, h1, t_end - t0)
+    while status == RUNNING:
+        if n_steps >= max_steps:
+            status = FAIL_MAX_STEPS
+            break
+        min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+        if h_abs < min_step:
+            h_abs = min_step
+        rejected = False
+        accepted = False
+        while not accepted:
+            if h_abs < min_step:
+                status = FAIL_STEP
+                break
+            h = h_abs
+            t_new = t + h
+            if t_new >= t_end or (fixed_h > 0.0 and t_end - t_new < 1e-9 * h):
+                t_new = t_end
+                h = t_new - t
+            # ---- stages 1..11
+            for s in range(1, 12):
+                _combine(ytmp, y, K, A[s], s, h)
+                rhs(ytmp, K[s], fw, N, M, ridx, eps, inv_nu, p, hertz)
+            _combine(y_new, y, K, B, 12, h)
+            rhs(y_new, K[12], fw, N, M, ridx, eps, inv_nu, p, hertz)
+            n_rhs += 12
+            if fixed_h > 0.0:
+                err = 0.0
+                finite = True
+                for i in range(n):
+                    if not math.isfinite(y_new[i]):
+                        finite = False
+                if not finite:
+                    status = FAIL_NONFINITE
+                    break
+                accepted = True
+                continue
+            # ---- error estimate (scipy's DOP853 norm combining E5 and E3)
+            for i in range(n):
+                e5v[i] = 0.0
+                e3v[i] = 0.0
+            for jj in range(13):
+                c5 = E5[jj]
+                c3 = E3[jj]
+                Kj = K[jj]
+                if c5 != 0.0 or c3 != 0.0:
+                    for i in range(n):
+                        e5v[i] += c5 * Kj[i]
+                        e3v[i] += c3 * Kj[i]
+            e5 = 0.0
+            e3 = 0.0
+            for i in range(n):
+                w = 1.0 / (atol + max(abs(y[i]), abs(y_new[i])) * rtol)
+                s5 = e5v[i] * w
+                s3 = e3v[i] * w
+                e5 += s5 * s5
+                e3 += s3 * s3
+            if e5 == 0.0 and e3 == 0.0:
+                err = 0.0
+            else:
+                err = h * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+            if not math.isfinite(err):
+                h_abs *= MIN_FACTOR
+                rejected = True
+                n_rej += 1
+                continue
+            if err < 1.0:
+                if err == 0.0:
+                    factor = MAX_FACTOR
+                else:
+                    factor = min(MAX_FACTOR, SAFETY * err ** expo)
+                if rejected:
+                    factor = min(1.0, factor)
+                h_abs = h * factor
+                accepted = True
+            else:
+                h_abs = h * max(MIN_FACTOR, SAFETY * err ** expo)
+                rejected = True
+                n_rej += 1
+        if status != RUNNING:
+            break
+        n_steps += 1
+        for i in range(n):
+            y_old[i] = y[i]
+            y[i] = y_new[i]
+        t_old = t
+        t = t_new
+        have_dense = _obs_need_dense(t_old, t, y_old, y, K[0], K[12], N, iobs, fobs,
+                                     peak_count, s_t, b_t, e_t, snap_t)
+        if have_dense:
+            for s in range(13, 16):
+                _combine(ytmp, y_old, K, A[s], s, h)
+                rhs(ytmp, K[s], fw, N, M, ridx, eps, inv_nu, p, hertz)
+            n_rhs += 3
+            for i in range(n):
+                dy = y[i] - y_old[i]
+                F[0, i] = dy
+                F[1, i] = h * K[0, i] - dy
+                F[2, i] = 2.0 * dy - h * (K[12, i] + K[0, i])
+            for r in range(4):
+                for i in range(n):
+                    F[3 + r, i] = 0.0
+                for jj in range(16):
+                    dd = D[r, jj]
+                    if dd != 0.0:
+                        dh = dd * h
+                        for i in range(n):
+                            F[3 + r, i] += dh * K[jj, i]
+        stop = _obs_process(t_old, h, y_old, y, K[0], K[12], F, 7, have_dense,
+                            N, M, rpos, ridx, eps, nu, p, iobs, fobs,
+                            peak_amp, peak_time, peak_count,
+                            s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
+                            e_t, e_val, snap_t, snap_val, tmp)
+        # FSAL
+        for i in range(n):
+            K[0, i] = K[12, i]
+        if stop:
+            status = STOPPED
+        elif t >= t_end:
+            status = DONE
+    stats[0] = t
+    stats[1] = n_steps
+    stats[2] = n_rej
+    stats[3] = n_rhs
+    stats[4] = status
+
+
+# --------------------------------------------------------------------------- symplectic
+@njit(cache=True)
+def symplectic_run(y, t0, t_end, h_req, weights, max_steps,
+                   N, M, ridx, rpos, eps, nu, p, hertz, iobs, fobs,
+                   peak_amp, peak_time, peak_count,
+                   s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
+                   e_t, e_val, snap_t, snap_val, stats):
+    """Fixed-step composition of velocity-Verlet (kick-drift-kick) substeps.
+
+    ``weights`` are the substep fractions (``[1]`` = Verlet, 3 = Yoshida 4, 7 = Yoshida 6).
+    The step is ``(t_end - t0) / ceil((t_end - t0) / h_req)`` so that it lands on t_end.
+    Dense output between steps: cubic Hermite (order 3) from states and derivatives.
+    """
+    n = y.shape[0]
+    inv_nu = 1.0 / nu
+    n_total = int(math.ceil((t_end - t0) / h_req - 1e-12))
+    h = (t_end - t0) / n_total
+    f_old = np.empty(n)
+    f_new = np.empty(n)
+    y_old = np.empty(n)
+    tmp = np.empty(n)
+    fw = np.empty(max(N - 1, 1))
+    F = np.zeros((3, n))
+    nw = weights.shape[0]
+    b = 2 * N
+    n_rhs = 0
+    n_steps = 0
+    status = RUNNING
+    t = t0
+    _obs_start(y, t0, N, M, rpos, ridx, eps, nu, p, iobs, fobs,
+               s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in, e_t, e_val, snap_t, snap_val)
+    rhs(y, f_new, fw, N, M, ridx, eps, inv_nu, p, hertz)
+    n_rhs += 1
+    while status == RUNNING:
+        if n_steps >= max_steps:
+            status = FAIL_MAX_STEPS
+            break
+        for i in range(n):
+            y_old[i] = y[i]
+            f_old[i] = f_new[i]
+        for w in range(nw):
+            hh = weights[w] * h
+            half = 0.5 * hh
+            for i in range(N):      # kick
+                y[N + i] += half * f_new[N + i]
+            for k in range(M):
+                y[b + M + k] += half * f_new[b + M + k]
+            for i in range(N):      # drift
+                y[i] += hh * y[N + i]
+            for k in range(M):
+                y[b + k] += hh * y[b + M + k]
+            rhs(y, f_new, fw, N, M, ridx, eps, inv_nu, p, hertz)
+            for i in range(N):      # kick
+                y[N + i] += half * f_new[N + i]
+            for k in range(M):
+                y[b + M + k] += half * f_new[b + M + k]
+        n_rhs += nw
+        # derivative slots of the position components = the final velocities
+        for i in range(N):
+            f_new[i] = y[N + i]
+        for k in range(M):
+            f_new[b + k] = y[b + M + k]
+        finite = True
+        for i in range(n):
+            if not math.isfinite(y[i]):
+                finite = False
+                break
+        n_steps += 1
+        t_old = t
+        t = t0 + n_steps * h
+        if n_steps == n_total:
+            t = t_end
+        if not finite:
+            status = FAIL_NONFINITE
+            t = t_old
+            break
+        hs = t - t_old
+        have_dense = _obs_need_dense(t_old, t, y_old, y, f_old, f_new, N, iobs, fobs,
+                                     peak_count, s_t, b_t, e_t, snap_t)
+        if have_dense:
+            for i in range(n):
+                dy = y[i] - y_old[i]
+                F[0, i] = dy
+                F[1, i] = hs * f_old[i] - dy
+                F[2, i] = 2.0 * dy - hs * (f_new[i] + f_old[i])
+        stop = _obs_process(t_old, hs, y_old, y, f_old, f_new, F, 3, have_dense,
+                            N, M, rpos, ridx, eps, nu, p, iobs, fobs,
+                            peak_amp, peak_time, peak_count,
+                            s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
+                            e_t, e_val, snap_t, snap_val, tmp)
+        if stop:
+            status = STOPPED
+        elif n_steps >= n_total:
+            status = DONE
+    stats[0] = t
+    stats[1] = n_steps
+    stats[2] = 0
+    stats[3] = n_rhs
+    stats[4] = status

@@ -1,0 +1,66 @@
+"""The adaptive Dormand-Prince 8(5,3) integrator (DOP853) with 7th-order dense output."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+from scipy.integrate._ivp import dop853_coefficients as _c
+
+from .._validation import check_int, check_real, check_tolerance
+
+__all__ = ["DOP853"]
+
+
+@dataclass(frozen=True)
+class DOP853:
+    """Explicit Runge-Kutta of order 8 with embedded 5th/3rd-order error estimators.
+
+    Hairer's step-size control exactly as scipy's ``DOP853``: the error norm combines
+    the E5 and E3 estimates, ``err = h |e5|^2 / sqrt(n (|e5|^2 + 0.01 |e3|^2))`` with
+    weights ``atol + rtol max(|y|, |y_new|)``; new step ``h * min(10, max(0.2,
+    0.9 err^(-1/8)))`` (no growth right after a rejection); initial step by Hairer's
+    heuristic.  The tableau (``A, B, C, E3, E5, D``) is scipy's.  Dense output: the
+    7th-order continuous extension (3 extra stages, computed only in steps where an
+    observer needs it).
+
+    Parameters
+    ----------
+    rtol, atol : float
+        Relative and absolute tolerances in (0, 1).  Defaults 1e-10, 1e-12: V_N and the
+        primary peak amplitudes are then right to ~1e-9 relative (docs/lattice.md).
+    dt : float, optional
+        If given: fixed steps of about ``dt`` (``t_end / ceil(t_end/dt)``) and no error
+        control (used to measure the convergence order).
+    first_step : float, optional
+        Initial step size (default: Hairer's heuristic).
+    max_steps : int
+        Run fails (status -3) after this many steps.
+    """
+
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    dt: float | None = None
+    first_step: float | None = None
+    max_steps: int = 50_000_000
+
+    name: ClassVar[str] = "dop853"
+    order: ClassVar[int] = 8
+    error_estimator_order: ClassVar[int] = 7
+    dense_order: ClassVar[int] = 7
+    A: ClassVar[np.ndarray] = np.ascontiguousarray(_c.A, dtype=np.float64)
+    B: ClassVar[np.ndarray] = np.ascontiguousarray(_c.B, dtype=np.float64)
+    C: ClassVar[np.ndarray] = np.ascontiguousarray(_c.C, dtype=np.float64)
+    E3: ClassVar[np.ndarray] = np.ascontiguousarray(_c.E3, dtype=np.float64)
+    E5: ClassVar[np.ndarray] = np.ascontiguousarray(_c.E5, dtype=np.float64)
+    D: ClassVar[np.ndarray] = np.ascontiguousarray(_c.D, dtype=np.float64)
+
+    def __post_init__(self):
+        object.__setattr__(self, "rtol", check_tolerance("rtol", self.rtol))
+        object.__setattr__(self, "atol", check_tolerance("atol", self.atol))
+        if self.dt is not None:
+            object.__setattr__(self, "dt", check_real("dt", self.dt, 0.0, np.inf, lo_open=True, hi_open=True))
+        if self.first_step is not None:
+            object.__setattr__(self, "first_step",
+                               check_real("first_step", self.first_step, 0.0, np.inf, lo_open=True, hi_open=True))
+        object.__setattr__(self, "max_steps", check_int("max_steps", self.max_steps, 1, None))

@@ -1,0 +1,316 @@
+"""The driver: validate, build the observer arrays, run a numba integrator, wrap the result."""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._validation import check_choice, check_real
+from . import _kernels as _k
+from .chain import Chain
+from .dop853 import DOP853
+from .observers import (BeadVelocities, EnergyCheckpoints, LastBeadMaxVelocity, LastBeadSettled,
+                        PrimaryPeaks, Snapshots, StrainSamples)
+from .state import InitialState
+from .symplectic import SymplecticIntegrator, Verlet, Yoshida4, Yoshida6
+
+__all__ = ["simulate", "SimulationResult", "METHODS"]
+
+METHODS = {"dop853": DOP853, "verlet": Verlet, "yoshida4": Yoshida4, "yoshida6": Yoshida6}
+
+_MESSAGES = {
+    0: "reached t_end",
+    1: "stopped by event",
+    -1: "step size underflow",
+    -2: "non-finite state",
+    -3: "maximum number of steps reached",
+}
+
+
+@dataclass
+class SimulationResult:
+    """Outcome of :func:`simulate`.
+
+    Attributes
+    ----------
+    status : int
+        0 reached t_end, 1 stopped by the stop event, negative: failure
+        (-1 step-size underflow, -2 non-finite state, -3 max_steps).
+    message : str
+        Human-readable status, naming the time reached on failure.
+    records : dict
+        Observer outputs (see :mod:`nanoptera.lattice.observers` for the names).
+    n_steps, n_rejected, n_rhs : int
+        Accepted steps, rejected steps, right-hand-side (force) evaluations.
+    wall_s : float
+        Wall time of the integration kernel (excluding validation/compilation).
+    final_state : InitialState
+        State at ``t_final`` (usable as initial data of a continuation run).
+    energy_initial, energy_final, momentum_initial, momentum_final : float
+        Conserved quantities at the start and at ``t_final`` (exact step end).
+    """
+
+    status: int
+    message: str
+    t_final: float
+    records: dict
+    n_steps: int
+    n_rejected: int
+    n_rhs: int
+    wall_s: float
+    final_state: InitialState
+    chain: Chain
+    method: Any
+    energy_initial: float
+    energy_final: float
+    momentum_initial: float
+    momentum_final: float
+
+    @property
+    def success(self) -> bool:
+        return self.status >= 0
+
+    @property
+    def energy_relative_drift(self) -> float:
+        """|E(t_final) - E(0)| / |E(0)| (NaN if E(0) = 0)."""
+        e0 = self.energy_initial
+        return abs(self.energy_final - e0) / abs(e0) if e0 != 0 else math.nan
+
+    def __getitem__(self, name):
+        return self.records[name]
+
+    def __repr__(self):
+        keys = ", ".join(self.records)
+        return (f"SimulationResult(status={self.status}, message={self.message!r}, "
+                f"t_final={self.t_final:g}, n_steps={self.n_steps}, n_rhs={self.n_rhs}, "
+                f"records=[{keys}])")
+
+
+def _make_method(method, rtol, atol, dt):
+    if isinstance(method, (DOP853, SymplecticIntegrator)):
+        if rtol is not None or atol is not None or dt is not None:
+            raise ValueError("rtol/atol/dt must be set on the integrator object when method is an instance")
+        return method
+    check_choice("method", method, tuple(METHODS))
+    cls = METHODS[method]
+    if cls is DOP853:
+        kw = {}
+        if rtol is not None:
+            kw["rtol"] = rtol
+        if atol is not None:
+            kw["atol"] = atol
+        if dt is not None:
+            kw["dt"] = dt
+        return DOP853(**kw)
+    if rtol is not None or atol is not None:
+        raise ValueError(f"rtol/atol apply to method 'dop853' only; method {method!r} takes dt")
+    return cls() if dt is None else cls(dt=dt)
+
+
+def _sample_times(every, t_end):
+    n = int(math.floor(t_end / every * (1 + 1e-13))) + 1
+    return np.arange(n) * every
+
+
+def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
+             record=None, method="dop853", rtol: float | None = None,
+             atol: float | None = None, dt: float | None = None,
+             stop: LastBeadSettled | None = None, v0: float = 1.0) -> SimulationResult:
+    """Integrate the mass-in-mass chain (eq. 29) from t = 0 to ``t_end``.
+
+    Parameters
+    ----------
+    chain : Chain
+    t_end : float
+        Final time (> 0).
+    initial : InitialState, optional
+        Initial data; default ``InitialState.impulse(chain, v0)`` (eq. 291).
+    record : sequence of observers, optional
+        What to record (see :mod:`nanoptera.lattice.observers`); default
+        ``(PrimaryPeaks(), LastBeadMaxVelocity())``.
+    method : {"dop853", "verlet", "yoshida4", "yoshida6"} or an integrator object
+    rtol, atol : float, optional
+        DOP853 tolerances (defaults 1e-10 and 1e-12).
+    dt : float, optional
+        Step of the symplectic methods (defaults: verlet 0.002, yoshida4 0.01,
+        yoshida6 0.02); for DOP853 a fixed step without error control.
+    stop : LastBeadSettled, optional
+        Stop event; the run then ends with status 1 when it fires.
+    v0 : float
+        Impulse of the default initial state.
+
+    Returns
+    -------
+    SimulationResult
+
+    Examples
+    --------
+    >>> from nanoptera.lattice import Chain, simulate, LastBeadMaxVelocity, LastBeadSettled
+    >>> r = simulate(Chain(), 400.0, record=[LastBeadMaxVelocity()], stop=LastBeadSettled())
+    >>> r.success, 0 < r.records["v_last_max"] < 1
+    (True, True)
+    """
+    if not isinstance(chain, Chain):
+        raise ValueError(f"chain must be a Chain; got {type(chain).__name__}")
+    t_end = check_real("t_end", t_end, 0.0, math.inf, lo_open=True, hi_open=True)
+    integ = _make_method(method, rtol, atol, dt)
+    if initial is None:
+        initial = InitialState.impulse(chain, v0)
+    if not isinstance(initial, InitialState):
+        raise ValueError(f"initial must be an InitialState; got {type(initial).__name__}")
+    y = initial.to_flat(chain)
+    if record is None:
+        record = (PrimaryPeaks(), LastBeadMaxVelocity())
+    elif not isinstance(record, (list, tuple)):
+        record = (record,)
+    if stop is not None and not isinstance(stop, LastBeadSettled):
+        raise ValueError(f"stop must be None or LastBeadSettled(); got {stop!r}")
+
+    N = chain.n_beads
+    nc = N - 1
+    M = chain.n_resonators
+    ridx = chain.resonator_index
+    rpos = np.full(N, -1, dtype=np.int64)
+    rpos[ridx] = np.arange(M)
+    p = chain.p
+    hertz = p == 1.5
+    vscale = float(np.max(np.abs(initial.V))) if np.any(initial.V) else 1.0
+    default_thr = 1e-6 * vscale ** (2.0 / (p + 1.0))
+
+    iobs = np.zeros(11, dtype=np.int64)
+    fobs = np.zeros(8)
+    fobs[0] = default_thr
+    fobs[5] = -np.inf
+    fobs[6] = math.nan
+    empty_f = np.zeros(0)
+    empty_2 = np.zeros((0, 0))
+    empty_i = np.zeros(0, dtype=np.int64)
+    peak_amp = peak_time = empty_2
+    peak_count = empty_i
+    s_idx, s_t, s_val, s_in = empty_i, empty_f, empty_2, empty_2
+    b_idx, b_t, b_val, b_in = empty_i, empty_f, empty_2, empty_2
+    e_t, e_val = empty_f, empty_2
+    snap_t, snap_val = empty_f, empty_2
+    names = set()
+    for obs in record:
+        kind = type(obs).__name__
+        if kind in names:
+            raise ValueError(f"record lists {kind} twice")
+        names.add(kind)
+        if isinstance(obs, PrimaryPeaks):
+            iobs[0] = 1
+            iobs[1] = obs.max_peaks
+            if obs.threshold is not None:
+                fobs[0] = obs.threshold
+            peak_amp = np.full((nc, obs.max_peaks), np.nan)
+            peak_time = np.full((nc, obs.max_peaks), np.nan)
+            peak_count = np.zeros(nc, dtype=np.int64)
+        elif isinstance(obs, StrainSamples):
+            c = np.arange(nc) if obs.contacts is None else np.asarray(obs.contacts, dtype=np.int64)
+            if c.min() < 0 or c.max() > nc - 1:
+                raise ValueError(f"contacts must be in [0, {nc - 1}]; got {obs.contacts}")
+            s_idx = c.astype(np.int64)
+            s_t = _sample_times(obs.every, t_end)
+            s_val = np.full((s_t.size, c.size), np.nan)
+            s_in = np.full((s_t.size, c.size), np.nan) if obs.inner else empty_2
+            iobs[4] = int(obs.inner)
+        elif isinstance(obs, BeadVelocities):
+            b = np.arange(N) if obs.beads is None else np.asarray(obs.beads, dtype=np.int64)
+            if b.min() < 0 or b.max() > N - 1:
+                raise ValueError(f"beads must be in [0, {N - 1}]; got {obs.beads}")
+            b_idx = b.astype(np.int64)
+            b_t = _sample_times(obs.every, t_end)
+            b_val = np.full((b_t.size, b.size), np.nan)
+            b_in = np.full((b_t.size, b.size), np.nan) if obs.inner else empty_2
+            iobs[5] = int(obs.inner)
+        elif isinstance(obs, LastBeadMaxVelocity):
+            iobs[2] = 1
+        elif isinstance(obs, EnergyCheckpoints):
+            e_t = np.array([t for t in obs.times if t <= t_end], dtype=float)
+            e_val = np.full((e_t.size, 2), np.nan)
+        elif isinstance(obs, Snapshots):
+            snap_t = np.array([t for t in obs.times if t <= t_end], dtype=float)
+            snap_val = np.full((snap_t.size, y.size), np.nan)
+        else:
+            raise ValueError(f"record entries must be observers from nanoptera.lattice.observers; got {obs!r}")
+    if stop is not None:
+        iobs[3] = 1
+        if stop.hold is not None:
+            fobs[3] = stop.hold
+        elif chain.resonator_mask[-1] and chain.eps > 0:
+            fobs[3] = 2 * math.pi / chain.omega_tail
+        else:
+            fobs[3] = 0.0
+
+    e0, m0 = _k.energy_momentum(y, N, M, ridx, chain.eps, chain.nu, p)
+    stats = np.zeros(5)
+    common = (N, M, ridx, rpos, chain.eps, chain.nu, p, hertz, iobs, fobs,
+              peak_amp, peak_time, peak_count,
+              s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
+              e_t, e_val, snap_t, snap_val, stats)
+    t0 = time.perf_counter()
+    if isinstance(integ, DOP853):
+        _k.dop853_run(y, 0.0, t_end, integ.rtol, integ.atol,
+                      integ.first_step or 0.0, integ.dt or 0.0, integ.max_steps,
+                      integ.A, integ.B, integ.C, integ.E3, integ.E5, integ.D, *common)
+    else:
+        _k.symplectic_run(y, 0.0, t_end, integ.dt, integ.weights, integ.max_steps, *common)
+    wall = time.perf_counter() - t0
+    t_final, n_steps, n_rej, n_rhs, status = stats
+    status = int(status)
+    e1, m1 = _k.energy_momentum(y, N, M, ridx, chain.eps, chain.nu, p)
+    msg = _MESSAGES[status]
+    if status < 0:
+        msg = f"{msg} at t = {t_final:.17g} (t_end = {t_end:g})"
+    elif status == 1:
+        msg = f"stopped by event LastBeadSettled at t = {t_final:.17g}"
+
+    rec: dict[str, Any] = {}
+    if iobs[0]:
+        rec["primary_amplitude"] = peak_amp[:, 0].copy()
+        rec["primary_time"] = peak_time[:, 0].copy()
+        rec["peak_amplitudes"] = peak_amp
+        rec["peak_times"] = peak_time
+        rec["peak_threshold"] = float(fobs[0])
+    if s_idx.size:
+        k = int(iobs[6])
+        rec["strain_t"] = s_t[:k]
+        rec["strain"] = s_val[:k]
+        rec["strain_contacts"] = s_idx
+        if iobs[4]:
+            rec["inner_strain"] = s_in[:k]
+    if b_idx.size:
+        k = int(iobs[7])
+        rec["velocity_t"] = b_t[:k]
+        rec["velocity"] = b_val[:k]
+        rec["velocity_beads"] = b_idx
+        if iobs[5]:
+            rec["inner_velocity"] = b_in[:k]
+    if iobs[2]:
+        rec["v_last_max"] = float(fobs[5])
+        rec["t_last_max"] = float(fobs[6])
+    if "EnergyCheckpoints" in names:
+        k = int(iobs[8])
+        rec["energy_t"] = e_t[:k]
+        rec["energy"] = e_val[:k, 0]
+        rec["momentum"] = e_val[:k, 1]
+    if "Snapshots" in names:
+        k = int(iobs[9])
+        rec["snapshot_t"] = snap_t[:k]
+        st = [InitialState.from_flat(chain, snap_val[i]) for i in range(k)]
+        n = chain.n_beads
+        rec["snapshot_X"] = np.array([s.X for s in st]).reshape(k, n)
+        rec["snapshot_V"] = np.array([s.V for s in st]).reshape(k, n)
+        rec["snapshot_x"] = np.array([s.x for s in st]).reshape(k, n)
+        rec["snapshot_v"] = np.array([s.v for s in st]).reshape(k, n)
+        rec["snapshot_strain"] = rec["snapshot_X"][:, :-1] - rec["snapshot_X"][:, 1:]
+        rec["snapshot_inner_strain"] = rec["snapshot_x"][:, :-1] - rec["snapshot_x"][:, 1:]
+    return SimulationResult(
+        status=status, message=msg, t_final=float(t_final), records=rec,
+        n_steps=int(n_steps), n_rejected=int(n_rej), n_rhs=int(n_rhs), wall_s=wall,
+        final_state=InitialState.from_flat(chain, y), chain=chain, method=integ,
+        energy_initial=float(e0), energy_final=float(e1),
+        momentum_initial=float(m0), momentum_final=float(m1))
