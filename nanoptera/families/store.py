@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
+import math
 import os
 import tempfile
 from dataclasses import dataclass, field
@@ -48,11 +49,12 @@ from nanoptera._version import __version__
 
 __all__ = [
     "SCHEMA", "StoredBranch", "BranchWriter", "BranchExistsError", "write_branch",
-    "read_branch", "list_branches", "repair", "compact",
+    "read_branch", "list_branches", "repair", "compact", "branch_to_stored", "stored_to_branch",
+    "save_branch", "load_branch", "encode_json", "decode_json", "special_row",
 ]
 
 SCHEMA = "nanoptera.families/1"
-_KIND_DTYPE = "S32"
+_STR = h5py.string_dtype()
 _JSON_ATTRS = ("fixed", "lattice", "grid", "tolerances", "options")
 
 
@@ -125,6 +127,37 @@ class StoredBranch:
 
 
 # --------------------------------------------------------------------------- helpers
+def encode_json(obj) -> str:
+    """JSON with numpy arrays tagged so that :func:`decode_json` gives them back as arrays."""
+    def enc(o):
+        if isinstance(o, dict):
+            return {str(k): enc(v) for k, v in o.items()}
+        if isinstance(o, (list, tuple)):
+            return [enc(v) for v in o]
+        if isinstance(o, np.ndarray):
+            return {"__ndarray__": o.tolist(), "dtype": str(o.dtype)}
+        if isinstance(o, np.generic):
+            return o.item()
+        if isinstance(o, float) and not math.isfinite(o):
+            return {"__float__": repr(o)}
+        return o
+    return json.dumps(enc(obj))
+
+
+def decode_json(text: str):
+    def dec(o):
+        if isinstance(o, dict):
+            if "__ndarray__" in o:
+                return np.asarray(o["__ndarray__"], dtype=o.get("dtype", "float64"))
+            if "__float__" in o:
+                return float(o["__float__"])
+            return {k: dec(v) for k, v in o.items()}
+        if isinstance(o, list):
+            return [dec(v) for v in o]
+        return o
+    return dec(json.loads(text))
+
+
 def _now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
 
@@ -191,9 +224,10 @@ def _read_columns(group: h5py.Group) -> dict[str, np.ndarray]:
     for key, ds in group.items():
         if key == "committed":
             continue
-        a = ds[:n]
-        if a.dtype.kind == "S":
-            a = a.astype(str)
+        if ds.dtype.kind == "O" or h5py.check_string_dtype(ds.dtype) is not None:
+            a = np.array([x.decode() if isinstance(x, bytes) else str(x) for x in ds[:n]], dtype=object)
+        else:
+            a = ds[:n]
         out[key] = a
     return out
 
@@ -295,12 +329,13 @@ def _create_columns(g: h5py.Group, columns: Mapping[str, np.ndarray], *, chunk_r
     out = {}
     for key, value in columns.items():
         value = np.asarray(value)
-        if value.dtype.kind in "US":
-            value = value.astype(_KIND_DTYPE)
+        if value.dtype.kind in "USO":
+            value = np.array([str(x) for x in value], dtype=object)
         shape = value.shape
         tail = shape[1:]
         chunks = (1, *tail) if tail else (chunk_rows,)
-        out[key] = g.create_dataset(key, data=value, maxshape=(None, *tail), chunks=chunks)
+        dtype = _STR if value.dtype == object else value.dtype
+        out[key] = g.create_dataset(key, data=value, maxshape=(None, *tail), chunks=chunks, dtype=dtype)
     c = g.create_dataset("committed", data=np.array([len(next(iter(columns.values()))) if columns else 0]),
                          dtype="i8")
     out["committed"] = c
@@ -325,13 +360,23 @@ def _write_whole(f: h5py.File, b: StoredBranch) -> h5py.Group:
     if b.special:
         _create_columns(g.create_group("special"), b.special, chunk_rows=64)
     else:
-        _create_columns(g.create_group("special"), _empty_special(b.records), chunk_rows=64)
+        _create_columns(g.create_group("special"), _empty_special([*b.records, *SPECIAL_EXTRA]), chunk_rows=64)
     return g
 
 
-def _empty_special(records: Mapping[str, Any]) -> dict[str, np.ndarray]:
-    return {"kind": np.zeros(0, _KIND_DTYPE), "point": np.zeros(0, np.int64),
-            **{k: np.zeros(0) for k in records}}
+#: float columns every special point has besides the record columns and parameters
+SPECIAL_EXTRA = ("tolerance_reached", "test_value", "tangent_p")
+
+
+def _empty_special(columns: Iterable[str], n_u: int | None = None) -> dict[str, np.ndarray]:
+    out: dict[str, np.ndarray] = {"kind": np.zeros(0, _STR), "name": np.zeros(0, _STR),
+                                  "data": np.zeros(0, _STR), "point": np.zeros(0, np.int64)}
+    for k in columns:
+        out.setdefault(k, np.zeros(0))
+    if n_u:
+        out["u"] = np.zeros((0, n_u))
+        out["tangent_u"] = np.zeros((0, n_u))
+    return out
 
 
 def _attach_scales(ds: Mapping[str, h5py.Dataset], param: str) -> None:
@@ -389,6 +434,10 @@ class BranchWriter:
         Branch attributes (lattice, grid, box_phase, tolerances, command, ...).
     overwrite : bool
         Replace an existing branch of that name (otherwise ``BranchExistsError``).
+    special_columns : iterable of str
+        Float columns of special points besides the record columns and :data:`SPECIAL_EXTRA`.
+    special_solutions : bool
+        Store the solution and tangent of each special point (``special/u``, ``special/tangent_u``).
     resume : bool
         Append to an existing branch of that name instead (its ``complete`` flag is
         cleared until :meth:`close`).
@@ -405,8 +454,11 @@ class BranchWriter:
     """
 
     def __init__(self, path, name: str, *, param: str, attrs: Mapping[str, Any] | None = None,
-                 overwrite: bool = False, resume: bool = False):
+                 overwrite: bool = False, resume: bool = False, special_columns: Iterable[str] = (),
+                 special_solutions: bool = False):
         self.path = Path(path)
+        self._special_solutions = bool(special_solutions)
+        self._special_columns = tuple(special_columns)
         self.name = str(name)
         self.param = str(param)
         existing = list_branches(self.path)
@@ -463,7 +515,9 @@ class BranchWriter:
         for key, arr in (profiles or {}).items():
             sol[key] = np.zeros((0, np.size(arr)))
         _create_columns(g.create_group("solutions"), sol, chunk_rows=64)
-        _create_columns(g.create_group("special"), _empty_special(record), chunk_rows=64)
+        cols = [*record, *self._special_columns, *SPECIAL_EXTRA]
+        _create_columns(g.create_group("special"), _empty_special(cols, np.size(u) if u is not None and self._special_solutions else None),
+                        chunk_rows=64)
         self._f.flush()
         self._bind()
 
@@ -479,9 +533,11 @@ class BranchWriter:
             d = ds[key]
             d.resize((n + 1, *d.shape[1:]))
             d[n] = value
-            d.flush()
+        # the whole file (raw data, chunk index, global heap of the strings) reaches the OS
+        # before the counter that makes the row visible
+        ds["committed"].file.flush()
         ds["committed"][0] = n + 1
-        ds["committed"].flush()
+        ds["committed"].file.flush()
 
     # -- public --------------------------------------------------------------------
     @property
@@ -509,14 +565,28 @@ class BranchWriter:
         self._append_rows(self._ds["records"], {"point": i, **record})
         return i
 
-    def add_special(self, kind: str, point: int, values: Mapping[str, float]) -> None:
-        """Store one located special point (``values`` gives every record column)."""
+    def add_special(self, kind: str, point: int, values: Mapping[str, float], *, name: str | None = None,
+                    u=None, tangent_u=None, data: Mapping[str, Any] | None = None) -> None:
+        """Store one located special point.
+
+        ``values`` gives the float columns (record columns, parameters, ``tolerance_reached``,
+        ``test_value``, ``tangent_p``; missing ones are NaN); ``data`` is stored as JSON
+        (arrays kept as arrays).
+        """
         if "special" not in self._ds:
             raise ValueError("add_special needs at least one appended point")
-        cols = set(self._ds["special"]) - {"committed", "kind", "point"}
-        row = {"kind": np.bytes_(str(kind)[:32]), "point": int(point),
-               **{k: float(values.get(k, np.nan)) for k in cols}}
-        self._append_rows(self._ds["special"], row)
+        ds = self._ds["special"]
+        row: dict[str, Any] = {"kind": str(kind), "name": str(name or kind), "point": int(point),
+                               "data": encode_json(data or {})}
+        for k, d in ds.items():
+            if k in row or k == "committed":
+                continue
+            if k in ("u", "tangent_u"):
+                v = u if k == "u" else tangent_u
+                row[k] = np.full(d.shape[1:], np.nan) if v is None else np.asarray(v, float).ravel()
+            else:
+                row[k] = float(values.get(k, np.nan))
+        self._append_rows(ds, row)
 
     def close(self, status: int = 0, message: str = "") -> None:
         """Mark the branch complete with its status and message, and close the file."""
@@ -579,3 +649,87 @@ def compact(src, dst, *, every: int = 10, stride: int = 1, names: Iterable[str] 
     if dst.exists() and Path(src).resolve() != dst.resolve():
         raise BranchExistsError(f"dst {dst} exists; remove it first")
     _atomic_rewrite(dst, out)
+
+
+# --------------------------------------------------------------------------- Branch <-> store
+def special_row(sp, monitors: Mapping[str, float] | None = None) -> dict[str, float]:
+    """Float columns of a :class:`continuation.SpecialPoint` (parameters, ``s``, extras, monitors)."""
+    row = {k: float(v) for k, v in sp.params.items()}
+    row.update(s=float(sp.s), tolerance_reached=float(bool(sp.tolerance_reached)),
+               test_value=float(sp.test_value), tangent_p=float(sp.tangent_p))
+    row.update({k: float(v) for k, v in (monitors or {}).items()})
+    return row
+
+
+def branch_to_stored(branch, name: str, *, attrs: Mapping[str, Any] | None = None) -> StoredBranch:
+    """A :class:`continuation.Branch` as a :class:`StoredBranch` (nothing is lost)."""
+    rec = branch.records
+    idx = np.array(sorted(branch.solutions), dtype=np.int64)
+    solutions = {}
+    if len(idx):
+        solutions = {"point": idx, "u": np.stack([branch.solutions[i] for i in idx])}
+    n_u = solutions["u"].shape[1] if solutions else None
+    sps = list(branch.special_points)
+    cols = list(dict.fromkeys([*rec, *branch.params, "s", *SPECIAL_EXTRA]))
+    special = _empty_special(cols, n_u)
+    if sps:
+        rows = [special_row(sp, sp.data.get("monitors")) for sp in sps]
+        for k in set().union(*rows):
+            if k not in special:
+                special[k] = np.zeros(0)
+        special["kind"] = np.array([sp.kind for sp in sps], dtype=object)
+        special["name"] = np.array([sp.name for sp in sps], dtype=object)
+        special["data"] = np.array([encode_json(sp.data) for sp in sps], dtype=object)
+        special["point"] = np.array([sp.index for sp in sps], dtype=np.int64)
+        for k in list(special):
+            if k in ("kind", "name", "data", "point"):
+                continue
+            if k in ("u", "tangent_u"):
+                special[k] = np.stack([np.full(n_u, np.nan) if getattr(sp, k) is None else np.asarray(getattr(sp, k), float)
+                                       for sp in sps])
+            else:
+                special[k] = np.array([r.get(k, np.nan) for r in rows])
+    a = dict(attrs or {})
+    a["params"] = dict(branch.params)
+    return StoredBranch(name=name, param=branch.param, records=rec, solutions=solutions, special=special,
+                        attrs=a, status=int(branch.status), message=str(branch.message))
+
+
+def stored_to_branch(stored: StoredBranch):
+    """The :class:`continuation.Branch` that was stored (records, solutions, special points)."""
+    from continuation.branch import Branch, SpecialPoint
+
+    params = stored.attrs.get("params")
+    if isinstance(params, str):
+        params = json.loads(params)
+    params = dict(params or {stored.param: float(stored.records[stored.param][0]) if stored.n_points else 0.0})
+    d = {"param": stored.param, "params": params, "records": stored.records,
+         "solution_indices": stored.solutions.get("point", np.zeros(0, np.int64)),
+         "solutions": stored.solutions.get("u", np.zeros((0, 0))),
+         "status": int(stored.status), "message": stored.message,
+         "info": {k: v for k, v in stored.attrs.items()}, "special_points": []}
+    sp = stored.special
+    for j in range(len(sp.get("kind", []))):
+        u = sp["u"][j] if "u" in sp else None
+        tu = sp["tangent_u"][j] if "tangent_u" in sp else None
+        d["special_points"].append(SpecialPoint(
+            kind=str(sp["kind"][j]), index=int(sp["point"][j]),
+            params={k: float(sp[k][j]) for k in params},
+            u=None if u is None or np.all(np.isnan(u)) else np.asarray(u, float),
+            tolerance_reached=bool(sp["tolerance_reached"][j]), name=str(sp["name"][j]),
+            s=float(sp["s"][j]),
+            tangent_u=None if tu is None or np.all(np.isnan(tu)) else np.asarray(tu, float),
+            tangent_p=float(sp["tangent_p"][j]), test_value=float(sp["test_value"][j]),
+            data=decode_json(sp["data"][j])).to_dict())
+    return Branch.from_dict(d)
+
+
+def save_branch(path, branch, name: str, *, attrs: Mapping[str, Any] | None = None,
+                overwrite: bool = False) -> None:
+    """Store a :class:`continuation.Branch` (see :func:`load_branch`)."""
+    write_branch(path, branch_to_stored(branch, name, attrs=attrs), overwrite=overwrite)
+
+
+def load_branch(path, name: str | None = None):
+    """Read a stored branch back as a :class:`continuation.Branch` (equal to the one written)."""
+    return stored_to_branch(read_branch(path, name))

@@ -13,7 +13,7 @@ import pytest
 
 from nanoptera.families.store import (
     SCHEMA, BranchExistsError, BranchWriter, StoredBranch, compact, list_branches, read_branch,
-    repair, write_branch,
+    decode_json, repair, write_branch,
 )
 
 
@@ -26,8 +26,10 @@ def synthetic(name="b", n=7, n_u=16, seed=0) -> StoredBranch:
                  "ds": rng.random(n), "n_newton": rng.integers(1, 6, n).astype(float)},
         solutions={"point": np.arange(0, n, 2), "u": rng.random((len(range(0, n, 2)), n_u)),
                    "R": rng.random((len(range(0, n, 2)), n_u // 2))},
-        special={"kind": np.array(["fold", "event:tail_min"]), "point": np.array([3, 5]),
-                 **{k: rng.random(2) for k in ("nu", "c", "amplitude", "tail_amplitude", "ds", "n_newton")}},
+        special={"kind": np.array(["fold", "event"], dtype=object), "name": np.array(["fold", "tail_min"], dtype=object),
+                 "data": np.array(["{}", '{"event_kind": "minimum"}'], dtype=object), "point": np.array([3, 5]),
+                 **{k: rng.random(2) for k in ("nu", "c", "amplitude", "tail_amplitude", "ds", "n_newton",
+                                               "tolerance_reached", "test_value", "tangent_p")}},
         attrs={"grid": {"n": n_u // 2, "wavelengths": 10}, "box_phase": 0.5, "tolerances": {"newton": 1e-10},
                "lattice": {"p": 1.5, "kappa": 1.0}, "fixed": {"c": 1.0}, "command": "pytest",
                "nanoptera_version": "0.1.0", "complete": True},
@@ -44,7 +46,8 @@ def _write_with_writer(path, b: StoredBranch):
                      u=None if j is None else b.solutions["u"][j],
                      profiles=None if j is None else {"R": b.solutions["R"][j]})
         for j, kind in enumerate(b.special["kind"]):
-            w.add_special(kind, b.special["point"][j], {k: b.special[k][j] for k in b.records})
+            w.add_special(kind, b.special["point"][j], {k: b.special[k][j] for k in b.special},
+                          name=b.special["name"][j], data=decode_json(b.special["data"][j]))
         w.close(b.status, b.message)
 
 

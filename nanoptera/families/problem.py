@@ -1,0 +1,221 @@
+"""The traveling-wave problem seen by the continuation driver, with the monitors of a family.
+
+:class:`FamilyProblem` wraps :class:`nanoptera.waves.WaveProblem` in the mode where the box
+follows the tail (m wavelengths and box phase phi fixed, L(p) = 2 pi (m + phi)/k0(p)
+recomputed from p, eqn7 with k0 = sqrt(1 + 1/nu)/c) and adds what a family records at each
+point (:meth:`FamilyProblem.monitors`):
+
+``amplitude``
+    max R (the core sits at xi = 0);
+``tail_amplitude``, ``tail_phase``
+    least-squares fit of the far field, ``R(xi) ~ d + a cos(k0 xi) + b sin(k0 xi)`` on
+    ``tail_start <= xi <= L/2``: amplitude ``sqrt(a^2 + b^2)`` and phase ``atan2(b, a)``
+    (so that ``R ~ d + A cos(k0 xi - phase)``); this is the *computed* tail, it knows
+    nothing of the anti-resonance formula;
+``residual``
+    ``||G(u)||_inf / ||u||_inf`` of the spectral system eqn7;
+``L``, ``k0``, ``wavelengths``
+    the box.
+
+On request (``extra=True``): ``real_space_residual`` (eqn5/eqn6 evaluated with R, S and
+their trigonometric interpolants at xi +- 1, relative to max R).
+"""
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import numpy as np
+
+from .._validation import check_choice, check_int, check_real
+from ..waves import symbol
+from ..waves.problem import WaveProblem, hertz_force
+
+__all__ = ["FamilyProblem", "PARAMETERS", "fit_tail"]
+
+PARAMETERS = ("nu", "c")
+#: default start of the far-field window (the nu = 0 core is ~5 sites wide and decays
+#: super-exponentially; at xi = 8 it is below 1e-16 of the amplitude)
+TAIL_START = 8.0
+
+
+def fit_tail(xi: np.ndarray, R: np.ndarray, k0: float, xi_min: float) -> tuple[float, float, float]:
+    """Fit ``R ~ d + a cos(k0 xi) + b sin(k0 xi)`` on ``xi >= xi_min``.
+
+    Returns
+    -------
+    amplitude, phase, offset : float
+        ``sqrt(a^2 + b^2)``, ``atan2(b, a)`` and ``d``.
+
+    Examples
+    --------
+    >>> xi = np.linspace(0, 30, 601)
+    >>> A, ph, d = fit_tail(xi, 0.1 + 2e-3 * np.cos(3.0 * xi - 0.4), 3.0, 10.0)
+    >>> round(A, 12), round(ph, 12), round(d, 12)
+    (0.002, 0.4, 0.1)
+    """
+    sel = xi >= xi_min
+    if sel.sum() < 4:
+        raise ValueError(f"xi_min must leave at least 4 points of the far field; got {xi_min!r}")
+    x = xi[sel]
+    basis = np.column_stack([np.ones_like(x), np.cos(k0 * x), np.sin(k0 * x)])
+    (d, a, b), *_ = np.linalg.lstsq(basis, R[sel], rcond=None)
+    return float(math.hypot(a, b)), float(math.atan2(b, a)), float(d)
+
+
+class FamilyProblem:
+    """A :class:`continuation.Problem` for a family in ``param`` (``"nu"`` or ``"c"``).
+
+    Parameters
+    ----------
+    n_points : int
+        Full periodic grid size N (even); the unknown is R on the half grid (N/2 + 1 values).
+    wavelengths : int
+        Tail wavelengths m in the box (held fixed along a segment of the branch).
+    box_phase : float in (0, 1)
+        phi in L = 2 pi (m + phi)/k0.
+    param : {"nu", "c"}
+        The continuation parameter (used for metadata; the protocol accepts either).
+    tail_start : float
+        Start of the far-field window of :func:`fit_tail`.
+    backend : str
+        FFT backend of the wave problem.
+    """
+
+    parameters = PARAMETERS
+
+    def __init__(self, n_points: int, wavelengths: int, *, box_phase: float = 0.5, param: str = "nu",
+                 tail_start: float = TAIL_START, backend: str = "pyfftw"):
+        self.param = check_choice("param", param, PARAMETERS)
+        self.wave = WaveProblem(n_points, wavelengths=check_int("wavelengths", wavelengths, 1),
+                                box_phase=box_phase, backend=backend)
+        self.N = self.wave.N
+        self.n = self.wave.n
+        self.wavelengths = self.wave.wavelengths
+        self.box_phase = self.wave.box_phase
+        self.tail_start = check_real("tail_start", tail_start, 0.0)
+        self.backend = backend
+
+    # -- the Problem protocol (delegated) -------------------------------------------------
+    def residual(self, u, p):
+        return self.wave.residual(u, p)
+
+    def jvp(self, u, p, v):
+        return self.wave.jvp(u, p, v)
+
+    def dres_dp(self, u, p, name):
+        return self.wave.dres_dp(u, p, name)
+
+    def inner(self, a, b):
+        return self.wave.inner(a, b)
+
+    def precondition(self, u, p, r):
+        return self.wave.precondition(u, p, r)
+
+    # -- geometry ---------------------------------------------------------------------------
+    def L(self, p) -> float:
+        return self.wave.L(p)
+
+    def grid(self, p) -> np.ndarray:
+        return self.wave.grid(p)
+
+    def with_wavelengths(self, wavelengths: int) -> "FamilyProblem":
+        """The same problem in a box of ``wavelengths`` tail wavelengths (same N, phase)."""
+        return FamilyProblem(self.N, wavelengths, box_phase=self.box_phase, param=self.param,
+                             tail_start=self.tail_start, backend=self.backend)
+
+    def transfer(self, u: np.ndarray, p, target: "FamilyProblem") -> np.ndarray:
+        """Initial guess on ``target``'s box from a solution ``u`` on this box (same p).
+
+        The core (xi < tail_start) is interpolated; the far field is continued by its fitted
+        tail d + A cos(k0 xi - phase), which is symmetric about L/2 in both boxes because they
+        share the box phase.
+        """
+        from scipy.interpolate import CubicSpline
+
+        xi, xt = self.grid(p), target.grid(p)
+        k0 = symbol.k0(float(p["nu"]), float(p["c"]))
+        A, ph, d = fit_tail(xi, u, k0, self.tail_start)
+        core = CubicSpline(xi, u, bc_type=((1, 0.0), (1, 0.0)))(np.minimum(xt, xi[-1]))
+        tail = d + A * np.cos(k0 * xt - ph)
+        w = np.clip((xt - self.tail_start) / 2.0, 0.0, 1.0)  # blend over two sites
+        return (1 - w) * core + w * tail
+
+    # -- monitors -----------------------------------------------------------------------------
+    def monitors(self, u, p, *, extra: bool = False) -> dict[str, float]:
+        """Monitored quantities at (u, p) (see the module docstring)."""
+        nu, c = float(p["nu"]), float(p["c"])
+        xi = self.grid(p)
+        k0 = symbol.k0(nu, c)
+        A, ph, _ = fit_tail(xi, u, k0, self.tail_start)
+        umax = float(np.max(np.abs(u)))
+        G = self.residual(u, p)
+        out = {
+            "amplitude": float(np.max(u)),
+            "tail_amplitude": A,
+            "tail_phase": ph,
+            "residual": float(np.max(np.abs(G)) / umax) if umax > 0 else math.inf,
+            "L": self.L(p),
+            "k0": k0,
+            "wavelengths": float(self.wavelengths),
+        }
+        if extra:
+            out["real_space_residual"] = self.real_space_residual(u, p)
+        return out
+
+    def S(self, u, p) -> np.ndarray:
+        """S on the half grid (eqn8, without the division)."""
+        return self.wave.S_of(u, p)
+
+    def profiles(self, u, p, stride: int = 1) -> dict[str, np.ndarray]:
+        """``xi``, ``R``, ``S`` on the half grid, every ``stride``-th point."""
+        s = slice(None, None, int(stride))
+        return {"xi": self.grid(p)[s], "R": np.asarray(u)[s], "S": self.S(u, p)[s]}
+
+    def real_space_residual(self, u, p) -> float:
+        """max |eqn5| + max |eqn6| on the grid, relative to max R.
+
+        Second derivatives and the shifts xi -> xi +- 1 are taken from the trigonometric
+        interpolants of R, S and F = R_+^{3/2} on the full periodic grid, i.e. eqn5/eqn6 are
+        evaluated in real space rather than through the combined multiplier of eqn7.
+        """
+        nu, c = float(p["nu"]), float(p["c"])
+        L, N = self.L(p), self.N
+        S = self.S(u, p)
+
+        def full(f):  # even extension to the full periodic grid 0..N-1
+            return np.concatenate([f, f[-2:0:-1]])
+
+        k = 2 * math.pi * np.fft.rfftfreq(N, d=L / N)
+        Rf, Sf, Ff = (np.fft.rfft(full(x)) for x in (u, S, hertz_force(u)))
+        d2R = np.fft.irfft(-k ** 2 * Rf, N)
+        d2S = np.fft.irfft(-k ** 2 * Sf, N)
+        Fp = np.fft.irfft(Ff * np.exp(1j * k), N)   # F(xi + 1)
+        Fm = np.fft.irfft(Ff * np.exp(-1j * k), N)  # F(xi - 1)
+        R, Sv, F = full(u), full(S), full(hertz_force(u))
+        e5 = c * c * d2R - (Fp + Fm - 2 * F) + (R - Sv)
+        e6 = c * c * nu * d2S + (Sv - R)
+        scale = float(np.max(np.abs(R)))
+        return float((np.max(np.abs(e5)) + np.max(np.abs(e6))) / scale)
+
+    def attrs(self) -> dict:
+        """Metadata of the box and lattice for the store."""
+        return {
+            "grid": {"n_points": self.N, "n_unknowns": self.n, "wavelengths": self.wavelengths,
+                     "symmetry": "even, half grid xi_j = j L/N, j = 0..N/2", "tail_start": self.tail_start,
+                     "backend": str(self.backend)},
+            "box_phase": self.box_phase,
+            "lattice": {"hertz_exponent": 1.5, "kappa": 1.0, "equations": "eqn5-eqn8 (strain form)"},
+        }
+
+
+def parameters(nu: float | None, c: float | None) -> dict[str, float]:
+    """Validated parameter mapping."""
+    return {"nu": check_real("nu", nu, 0.0, math.inf, lo_open=True),
+            "c": check_real("c", c, 0.0, math.inf, lo_open=True)}
+
+
+def box_for(p: Mapping[str, float], L_target: float, box_phase: float) -> int:
+    """Wavelength count m with L = 2 pi (m + phi)/k0 closest to ``L_target`` (at least 1)."""
+    k0 = symbol.k0(float(p["nu"]), float(p["c"]))
+    return max(1, int(round(L_target * k0 / (2 * math.pi) - box_phase)))
