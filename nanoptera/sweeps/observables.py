@@ -36,7 +36,7 @@ import numpy as np
 from nanoptera._validation import check_choice, check_int, check_real, check_tolerance
 
 __all__ = [
-    "RunSettings", "PointResult", "Observable", "OBSERVABLES",
+    "region2_contacts", "RunSettings", "PointResult", "Observable", "OBSERVABLES",
     "register_observable", "get_observable",
 ]
 
@@ -209,5 +209,73 @@ V_LAST_MAX = register_observable(Observable(
     name="v_last_max",
     func=_v_last_max,
     description="V_N: maximal velocity of the last bead after detachment (Fig. 5), not normalized",
+    warmup=_warm_lattice,
+))
+
+
+def _primary_peaks(eps: float, nu: float, s: RunSettings, max_peaks: int = 4):
+    from nanoptera.lattice import LastBeadSettled, PrimaryPeaks, simulate
+
+    chain, initial = _chain_and_impulse(eps, nu, s)
+    t0 = time.perf_counter()
+    res = simulate(chain, s.t_max, initial=initial, record=(PrimaryPeaks(max_peaks=max_peaks),),
+                   stop=LastBeadSettled(), **_integrator_kwargs(s))
+    return res, time.perf_counter() - t0
+
+
+def region2_contacts(peak_amplitudes: np.ndarray, n_plain: int) -> np.ndarray:
+    """Contact indices (0-based; contact j joins beads j and j+1) of Region 2.
+
+    Region 2 (Figs. 3, 4) starts at the first contact between two beads with
+    resonators (index ``n_plain``) and ends before the first contact at which a later
+    hump exceeds the primary one (the primary pulse is no longer the largest); the last
+    contact (free end) is excluded.
+    """
+    amp = np.asarray(peak_amplitudes, dtype=float)
+    if amp.ndim == 1:
+        amp = amp[:, None]
+    n_contacts = amp.shape[0]
+    first = amp[:, 0]
+    later = np.nanmax(np.where(np.isfinite(amp[:, 1:]), amp[:, 1:], -np.inf), axis=1) \
+        if amp.shape[1] > 1 else np.full(n_contacts, -np.inf)
+    stop = n_contacts - 1
+    for j in range(n_plain, n_contacts - 1):
+        if not np.isfinite(first[j]) or later[j] > first[j]:
+            stop = j
+            break
+    return np.arange(n_plain, stop)
+
+
+def _region2_length(eps: float, nu: float, s: RunSettings) -> PointResult:
+    res, wall = _primary_peaks(eps, nu, s)
+    if res.status < 0:
+        return PointResult(math.nan, int(res.status), int(res.n_rhs), wall)
+    c = region2_contacts(res.records["peak_amplitudes"], s.n_plain)
+    return PointResult(float(c.size), int(res.status), int(res.n_rhs), wall)
+
+
+def _decay_rate(eps: float, nu: float, s: RunSettings) -> PointResult:
+    res, wall = _primary_peaks(eps, nu, s)
+    if res.status < 0:
+        return PointResult(math.nan, int(res.status), int(res.n_rhs), wall)
+    c = region2_contacts(res.records["peak_amplitudes"], s.n_plain)
+    amp = np.asarray(res.records["primary_amplitude"], dtype=float)[c]
+    if c.size < 3 or not np.all(amp > 0):
+        return PointResult(math.nan, int(res.status), int(res.n_rhs), wall)
+    slope = np.polyfit(c.astype(float), np.log(amp), 1)[0]
+    return PointResult(float(-slope), int(res.status), int(res.n_rhs), wall)
+
+
+REGION2_LENGTH = register_observable(Observable(
+    name="region2_length",
+    func=_region2_length,
+    description="number of resonator contacts over which the primary pulse stays the largest hump (Region 2)",
+    warmup=_warm_lattice,
+))
+
+DECAY_RATE = register_observable(Observable(
+    name="decay_rate",
+    func=_decay_rate,
+    description="-d ln(primary strain amplitude)/d(contact) fitted over Region 2 (cf. eq. 18)",
     warmup=_warm_lattice,
 ))

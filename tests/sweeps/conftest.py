@@ -1,0 +1,83 @@
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import pytest
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _stop(procs, grace=10.0):
+    for p in procs:
+        if p.poll() is None:
+            p.terminate()
+    t0 = time.monotonic()
+    for p in procs:
+        try:
+            p.wait(timeout=max(0.1, grace - (time.monotonic() - t0)))
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait(timeout=10)
+
+
+@pytest.fixture
+def dask_two_workers(tmp_path):
+    """A real `dask scheduler` and two `dask worker` processes on 127.0.0.1 (random ports).
+
+    Yields the scheduler address; everything is stopped afterwards, whatever happened.
+    """
+    from distributed import Client
+
+    port = free_port()
+    addr = f"tcp://127.0.0.1:{port}"
+    env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONUNBUFFERED="1")
+    logs = []
+    procs = []
+    try:
+        log = open(tmp_path / "scheduler.log", "w")
+        logs.append(log)
+        procs.append(subprocess.Popen(
+            [sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1",
+             "--port", str(port), "--no-dashboard"],
+            stdout=log, stderr=subprocess.STDOUT, env=env))
+        for k in range(2):
+            log = open(tmp_path / f"worker{k}.log", "w")
+            logs.append(log)
+            procs.append(subprocess.Popen(
+                [sys.executable, "-m", "dask", "worker", addr, "--nthreads", "1",
+                 "--nworkers", "1", "--no-nanny", "--no-dashboard", "--host", "127.0.0.1",
+                 "--death-timeout", "60", "--name", f"w{k}"],
+                stdout=log, stderr=subprocess.STDOUT, env=env))
+        with Client(addr, timeout="60s", set_as_default=False) as c:
+            c.wait_for_workers(2, timeout=90)
+        yield addr
+    finally:
+        _stop(procs)
+        for log in logs:
+            log.close()
+
+
+@pytest.fixture
+def killable():
+    """Start subprocesses in their own process group; kill the group (SIGKILL) at the end."""
+    started = []
+
+    def start(argv, **kw):
+        p = subprocess.Popen(argv, start_new_session=True, **kw)
+        started.append(p)
+        return p
+
+    yield start
+    for p in started:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        p.wait(timeout=30)
