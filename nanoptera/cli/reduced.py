@@ -1,0 +1,75 @@
+"""``nanoptera map``: the reduced models of Section III (and, with --compare, the lattice)."""
+from __future__ import annotations
+
+import argparse
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "map", help="primary-pulse decay predicted by the nonlinear map and long-wave laws",
+        description="Predict the primary pulse amplitudes in the resonator region with the "
+                    "reductions of Section III (eqs. 18, 21, 22, 100, 103); with --compare, run "
+                    "the lattice impact experiment (eq. 29) and report per-contact errors.")
+    p.add_argument("--eps", type=float, default=0.05, help="rescaled coupling eps~ (>= 0)")
+    p.add_argument("--nu", type=float, default=0.05, help="mass ratio nu (> 0)")
+    p.add_argument("--contacts", type=int, default=60, help="resonator contacts to predict")
+    p.add_argument("--a0", type=float, default=None,
+                   help="interface peak strain to start from (default: measured with --compare, "
+                        "else the peak of the unit-impulse solitary wave, 0.7423)")
+    p.add_argument("--compare", action="store_true", help="run the lattice and compare")
+    p.add_argument("--n-beads", type=int, default=125)
+    p.add_argument("--n-plain", type=int, default=40)
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.set_defaults(func=run)
+
+
+#: Peak strain of the solitary wave formed by a unit impulse (measured on the lattice, eq. 291).
+UNIT_IMPULSE_PEAK = 0.7423
+
+
+def run(args: argparse.Namespace) -> int:
+    from nanoptera.reduced import REDUCTIONS, compare_to_lattice, map_constants, predict
+
+    from ._common import emit_json
+
+    c = map_constants("cos4")
+    out = {"eps": args.eps, "nu": args.nu, "contacts": args.contacts,
+           "ansatz": {k: c.as_dict()[k] for k in ("B", "alpha", "f1", "f2", "f3", "g1000")},
+           "ansatz_exact": {k: v for k, v in map_constants("exact").as_dict().items() if k != "kind"},
+           "ansatz_paper": {k: v for k, v in map_constants("paper").as_dict().items() if k != "kind"}}
+    if args.compare:
+        n = min(args.contacts, args.n_beads - args.n_plain - 1)
+        cmp = compare_to_lattice(args.eps, args.nu, n_beads=args.n_beads, n_plain=args.n_plain,
+                                 n_contacts=n)
+        peak0 = float(cmp.lattice_peak[0])
+        preds = cmp.predictions
+        out.update({"lattice": {"peak": cmp.lattice_peak, "region2_length": cmp.region2_length,
+                                "region2_ended": cmp.region2_ended, "wall_s": cmp.lattice_wall_s,
+                                "status": cmp.status, "message": cmp.message},
+                    "errors": cmp.errors, "summary": cmp.summary})
+    else:
+        peak0 = UNIT_IMPULSE_PEAK if args.a0 is None else args.a0
+        preds = predict(peak0, args.eps, args.nu, args.contacts)
+    out["peak0"] = peak0
+    out["predictions"] = {k: {"description": REDUCTIONS[k], "peak": v.peak, "A": v.A,
+                              "status": v.status, "message": v.message, "flags": list(v.flags)}
+                          for k, v in preds.items()}
+    if args.json:
+        emit_json(out)
+        return 0
+    a = out["ansatz"]
+    print(f"cos4 ansatz: B = {a['B']:.6f}  alpha = {a['alpha']:.6f}  f1 = {a['f1']:.6f}  "
+          f"f2 = {a['f2']:.6f}  f3 = {a['f3']:.6f}  g1000 = {a['g1000']:.6f}")
+    print(f"eps = {args.eps:g}  nu = {args.nu:g}  interface peak = {peak0:.6f}")
+    names = list(preds)
+    print("contact " + " ".join(f"{n:>11s}" for n in names) + ("     lattice" if args.compare else ""))
+    for j in range(args.contacts + 1 if not args.compare else len(cmp.contacts)):
+        row = " ".join(f"{preds[n].peak[j]:11.6f}" for n in names)
+        lat = f" {cmp.lattice_peak[j]:11.6f}" if args.compare else ""
+        print(f"{j:7d} {row}{lat}")
+    if args.compare:
+        print(f"Region 2: contacts 1..{cmp.region2_length}"
+              + ("" if cmp.region2_ended else " (did not end)"))
+        for n, s in cmp.summary.items():
+            print(f"  {n:11s} max |err| = {s['max']:.4f}  mean |err| = {s['mean']:.4f}")
+    return 0

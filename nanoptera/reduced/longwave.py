@@ -1,0 +1,121 @@
+"""Long-wave laws: the first-order ODE of eq. (103) and the closed form of eq. (22).
+
+Eq. (101) replaces ``D_{i+-1}`` by ``D +- D'`` (``h = 1``) in the homogenized map
+(eq. 100), giving (eq. 102/103)
+
+    D' = -eps B^{-1/2} D^{3/5} [C(omega0 D^{-1/5}) - r] D^{2/5} / (f1 - f3),
+
+with ``r = 3 pi/(16 alpha) - g1000`` (zero for consistent constants). The same
+expansion of the map eq. (18) (where ``D_{i+1}`` was already set to ``D_i``)
+has ``f1`` in place of ``f1 - f3``; choose with ``denominator``. Eq. (22) is the
+long-wave law of eq. (21): ``A(xi) = (A0^{1/2} - (2/5) eps B^{-1/2} g1000 xi / f1)^2``
+-- it uses ``f1``, i.e. it is the long-wave limit of the *map*, not of eq. (100).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._validation import check_choice, check_real
+from .integrals import map_constants
+from .maps import (DECAY_SMALL, OMEGA0_SMALL, MapResult, _check_common, _coefficients, _eps_flags,
+                   omega0_of)
+
+__all__ = ["long_wave", "closed_form"]
+
+
+def _decay_flag(A):
+    D = np.asarray(A, dtype=float) ** 1.25
+    good = np.isfinite(D)
+    D = D[good]
+    if D.size < 2:
+        return ()
+    rel = np.abs(np.diff(D)) / np.maximum(D[:-1], 1e-300)
+    return ("decay_per_contact_not_small",) if np.max(rel) > DECAY_SMALL else ()
+
+
+def long_wave(A0: float, eps: float, nu: float, n_contacts: int, *, ansatz="cos4",
+              denominator: str = "f1-f3", rtol: float = 1e-11) -> MapResult:
+    """Integrate the long-wave ODE of eq. (103) and sample it at the contacts ``0..n``.
+
+    Parameters
+    ----------
+    denominator : {"f1-f3", "f1"}
+        ``"f1-f3"`` is eq. (103) as printed (long-wave limit of eq. 100);
+        ``"f1"`` is the long-wave limit of the map eq. (18).
+
+    Returns
+    -------
+    MapResult
+        ``reduction = "eq103"``; flagged ``"decay_per_contact_not_small"`` where the
+        long-wave assumption (small change per contact) is violated.
+    """
+    from scipy.integrate import solve_ivp
+
+    A0, eps, n = _check_common(A0, eps, n_contacts)
+    nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
+    check_choice("denominator", denominator, ("f1-f3", "f1"))
+    c = map_constants(ansatz)
+    _, r = _coefficients(c)
+    om = omega0_of(eps, nu)
+    den = c.f1 - c.f3 if denominator == "f1-f3" else c.f1
+    kB = eps / math.sqrt(c.B) / den
+
+    def rhs(_, y):
+        D = max(y[0], 1e-300)
+        A = D ** 0.8
+        Cv = c.g1000 if om == 0.0 else c.C(om / A ** 0.25)
+        return [-kB * A ** 0.75 * (Cv - r)]
+
+    def extinct(_, y):
+        return y[0] - 1e-12 * A0 ** 1.25
+    extinct.terminal = True
+
+    D0 = A0 ** 1.25
+    xs = np.arange(n + 1, dtype=float)
+    A = np.full(n + 1, np.nan)
+    status, msg = 0, "ok"
+    if n == 0 or eps == 0.0:
+        A[:] = A0
+    else:
+        sol = solve_ivp(rhs, (0.0, float(n)), [D0], method="DOP853", t_eval=xs, rtol=rtol,
+                        atol=1e-14 * D0, events=extinct)
+        if sol.status < 0:
+            status, msg = -1, f"eq. (103) integration failed: {sol.message}"
+        m = sol.y.shape[1]
+        A[:m] = np.clip(sol.y[0], 0.0, None) ** 0.8
+        if sol.status == 1:
+            A[m:] = 0.0
+            msg = f"amplitude reaches zero at xi = {sol.t_events[0][0]:.4g}"
+    flags = _eps_flags(eps) + _decay_flag(A)
+    return MapResult("eq103", A, eps, nu, om, c, status, msg, flags)
+
+
+def closed_form(A0: float, eps: float, n_contacts: int, *, nu: float | None = None,
+                ansatz="cos4", xi=None) -> MapResult:
+    """Eq. (22): ``A(xi) = (A0^{1/2} - (2/5) eps B^{-1/2} g1000 xi / f1)^2``, clamped at zero.
+
+    Evaluated at ``xi = 0..n_contacts`` (or at the given ``xi``). Flags:
+    ``"extinct"`` where the bracket changes sign (the formula would grow again;
+    we clamp to 0), ``"omega0_not_small"`` when ``nu`` is given and
+    ``sqrt(eps/nu)`` is not small, ``"decay_per_contact_not_small"``.
+    """
+    A0, eps, n = _check_common(A0, eps, n_contacts)
+    flags = list(_eps_flags(eps))
+    om = math.nan
+    if nu is not None:
+        nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
+        om = omega0_of(eps, nu)
+        if om > OMEGA0_SMALL:
+            flags.append("omega0_not_small")
+    else:
+        nu = math.nan
+    c = map_constants(ansatz)
+    x = np.arange(n + 1, dtype=float) if xi is None else np.asarray(xi, dtype=float)
+    root = math.sqrt(A0) - 0.4 * eps / math.sqrt(c.B) * c.g1000 * x / c.f1
+    if np.any(root < 0):
+        flags.append("extinct")
+    A = np.clip(root, 0.0, None) ** 2
+    flags += list(_decay_flag(A))
+    return MapResult("eq22", A, eps, nu, om, c, 0, "ok", tuple(flags))

@@ -1,0 +1,303 @@
+"""The nonlinear maps of Section III: eq. (18) (= eq. 20), its homogenized form (eq. 100) and
+the nu = O(1) map (eq. 21).
+
+Conventions
+-----------
+Amplitudes ``A_i`` are *normalized*: the primary peak strain at contact ``i`` of
+the resonator region is ``B * A_i`` (eq. 10). ``A[0]`` is the amplitude at the
+interface (the start value, usually measured), ``A[i]`` the prediction ``i``
+contacts into the resonator region. ``D = A^{5/4}`` (eq. 100).
+
+With ``k = eps / (f1 sqrt(B))`` and ``omega0 = sqrt(eps/nu)``, eq. (18) reads
+
+    c1 A_i^{5/4} + k A_i^{3/4} [C(omega0 A_i^{-1/4}) - r] - A_{i-1}^{5/4} = 0,
+
+``c1 = 2 f2/f1 - mu`` and ``r = 3 pi/(16 alpha) - g1000`` as printed. For
+consistently computed constants ``c1 = 1`` and ``r = 0`` exactly (see
+:mod:`nanoptera.reduced.integrals`), so the map is
+
+    A_{i-1}^{5/4} - A_i^{5/4} = k A_i^{3/4} C(omega0 A_i^{-1/4}).
+
+Eq. (21) is its ``omega0 -> 0`` limit, ``C -> g1000`` (the chain on an elastic foundation).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._validation import check_int, check_real
+from .integrals import MapConstants, map_constants
+
+__all__ = [
+    "MapResult", "NoRootError", "solve_step", "nonlinear_map", "foundation_map",
+    "homogenized_map", "omega0_of", "EPS_SMALL", "OMEGA0_SMALL", "DECAY_SMALL",
+]
+
+#: Thresholds above which a result is flagged as outside a reduction's assumptions.
+EPS_SMALL = 0.1        # eps~ "small" (all reductions)
+OMEGA0_SMALL = 0.3     # omega0 = sqrt(eps/nu) "small" (eqs. 21, 22: nu = O(1) or larger)
+DECAY_SMALL = 0.05     # relative decay of D per contact "small" (long-wave laws, eqs. 101-103, 22)
+
+
+class NoRootError(RuntimeError):
+    """Eq. (18) has no root ``A_i`` in the searched interval."""
+
+
+@dataclass(frozen=True, eq=False)
+class MapResult:
+    """Predicted primary amplitudes of one reduction.
+
+    Attributes
+    ----------
+    reduction : str
+        ``"eq18"``, ``"eq100"``, ``"eq103"``, ``"eq21"`` or ``"eq22"``.
+    A : ndarray
+        Normalized amplitudes, ``A[0]`` at the interface (NaN after a failure).
+    eps, nu, omega0 : float
+        Parameters (``nu`` may be NaN for nu-independent reductions).
+    constants : MapConstants
+        The shape constants used (``constants.kind`` tells which ansatz).
+    status : int
+        0 success, -1 no root / no convergence.
+    message : str
+    flags : tuple of str
+        Assumptions of the reduction that the parameters violate (results are still returned).
+    """
+
+    reduction: str
+    A: np.ndarray
+    eps: float
+    nu: float
+    omega0: float
+    constants: MapConstants
+    status: int = 0
+    message: str = "ok"
+    flags: tuple = field(default_factory=tuple)
+
+    @property
+    def success(self) -> bool:
+        return self.status == 0
+
+    @property
+    def peak(self) -> np.ndarray:
+        """Predicted peak strains ``B * A``."""
+        return self.constants.B * self.A
+
+    @property
+    def D(self) -> np.ndarray:
+        return self.A ** 1.25
+
+    @property
+    def contacts(self) -> np.ndarray:
+        return np.arange(self.A.size)
+
+    def as_dict(self) -> dict:
+        return {"reduction": self.reduction, "ansatz": self.constants.kind, "A": self.A,
+                "peak": self.peak, "status": self.status, "message": self.message,
+                "flags": list(self.flags)}
+
+
+def omega0_of(eps: float, nu: float) -> float:
+    """``omega0 = sqrt(eps/nu)`` (eq. 7)."""
+    return math.sqrt(eps / nu)
+
+
+def _check_common(A0, eps, n_contacts):
+    A0 = check_real("A0", A0, 0.0, math.inf, lo_open=True)
+    eps = check_real("eps", eps, 0.0, math.inf)
+    n = check_int("n_contacts", n_contacts, 0)
+    return A0, eps, n
+
+
+def _eps_flags(eps):
+    return ("eps_not_small",) if eps > EPS_SMALL else ()
+
+
+def _coefficients(c: MapConstants):
+    c1 = 2.0 * c.f2 / c.f1 - c.mu
+    r = 3.0 * math.pi / (16.0 * c.alpha) - c.g1000 if c.kind in ("cos4", "paper") else 0.0
+    return c1, r
+
+
+def solve_step(A_prev: float, k: float, loss, c1: float = 1.0, *, contact: int | None = None) -> float:
+    """Solve ``c1 A^{5/4} + k loss(A) - A_prev^{5/4} = 0`` for the root nearest ``A_prev``.
+
+    ``loss(A)`` is the resonator term (``A^{3/4} [C(omega0 A^{-1/4}) - r]`` for eq. 18,
+    ``g1000 A^{3/4}`` for eq. 21). The bracket grows geometrically away from ``A_prev``
+    (down, or up where the loss is negative) and ``scipy.optimize.brentq`` refines it.
+
+    Raises
+    ------
+    NoRootError
+        If no sign change is found in ``(0, 2 A_prev]``.
+    """
+    from scipy.optimize import brentq
+
+    target = A_prev ** 1.25
+
+    def F(A):
+        return c1 * A ** 1.25 + k * loss(A) - target
+
+    f0 = F(A_prev)
+    if f0 == 0.0:
+        return A_prev
+    where = "" if contact is None else f" at contact {contact}"
+    direction = -1.0 if f0 > 0 else 1.0
+    lo = A_prev
+    flo = f0
+    step = 1e-3
+    while step <= 1.0 + 1e-12:
+        hi = A_prev * (1.0 + direction * min(step, 1.0 - 1e-12 if direction < 0 else step))
+        fhi = F(hi)
+        if math.copysign(1.0, fhi) != math.copysign(1.0, flo) or fhi == 0.0:
+            a, b = (hi, lo) if hi < lo else (lo, hi)
+            return brentq(F, a, b, xtol=1e-15 * A_prev, rtol=4 * np.finfo(float).eps, maxiter=200)
+        lo, flo = hi, fhi
+        step *= 4.0
+    raise NoRootError(f"eq. (18) has no root A_i in (0, 2 A_prev]{where} "
+                      f"(A_prev = {A_prev:.6g}, k = {k:.3g}, c1 = {c1:.6g}): "
+                      f"F(A_prev) = {f0:.3g} and F keeps its sign")
+
+
+def _iterate(A0, n, k, loss, c1):
+    A = np.full(n + 1, np.nan)
+    A[0] = A0
+    for i in range(1, n + 1):
+        try:
+            A[i] = solve_step(A[i - 1], k, loss, c1, contact=i)
+        except NoRootError as exc:
+            return A, -1, str(exc)
+    return A, 0, "ok"
+
+
+def nonlinear_map(A0: float, eps: float, nu: float, n_contacts: int, *, ansatz="cos4") -> MapResult:
+    """The nonlinear map of eq. (18): ``A_{i-1} -> A_i``, iterated over ``n_contacts`` contacts.
+
+    Parameters
+    ----------
+    A0 : float
+        Normalized amplitude at the interface (peak strain / B), ``> 0``.
+    eps : float
+        Rescaled coupling eps~ (``>= 0``; ``eps = 0`` leaves ``A`` unchanged).
+    nu : float
+        Mass ratio (``> 0``).
+    n_contacts : int
+        Number of resonator contacts to predict.
+    ansatz : {"cos4", "exact", "paper"} or shape object
+        ``"cos4"``: eq. (18) with our B, alpha and quadrature constants;
+        ``"exact"``: the same map with every integral taken over the exact
+        solitary profile (the "exact-profile map"); ``"paper"``: printed constants.
+
+    Returns
+    -------
+    MapResult
+        ``status = -1`` and NaN amplitudes from the contact where no root exists.
+
+    Examples
+    --------
+    >>> r = nonlinear_map(1.0, 0.0, 0.05, 3, ansatz="paper")
+    >>> r.A.tolist()
+    [1.0, 1.0, 1.0, 1.0]
+    """
+    A0, eps, n = _check_common(A0, eps, n_contacts)
+    nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
+    c = map_constants(ansatz)
+    c1, r = _coefficients(c)
+    om = omega0_of(eps, nu)
+    k = eps / (c.f1 * math.sqrt(c.B))
+    if om == 0.0:
+        def loss(A):
+            return A ** 0.75 * (c.g1000 - r)
+    else:
+        def loss(A):
+            return A ** 0.75 * (c.C(om / A ** 0.25) - r)
+    A, status, msg = _iterate(A0, n, k, loss, c1)
+    return MapResult("eq18", A, eps, nu, om, c, status, msg, _eps_flags(eps))
+
+
+def foundation_map(A0: float, eps: float, n_contacts: int, *, nu: float | None = None,
+                   ansatz="cos4") -> MapResult:
+    """The nu = O(1) map of eq. (21) (chain on an elastic foundation, eq. 25).
+
+    ``A_{i-1}^{5/4} - (2 f2/f1 - mu) A_i^{5/4} = (eps/(f1 sqrt B)) g1000 A_i^{3/4}``.
+    It does not depend on ``nu``; pass ``nu`` only to have ``omega0 = sqrt(eps/nu)``
+    checked against its assumption (flag ``"omega0_not_small"``).
+    """
+    A0, eps, n = _check_common(A0, eps, n_contacts)
+    flags = list(_eps_flags(eps))
+    om = math.nan
+    if nu is not None:
+        nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
+        om = omega0_of(eps, nu)
+        if om > OMEGA0_SMALL:
+            flags.append("omega0_not_small")
+    else:
+        nu = math.nan
+    c = map_constants(ansatz)
+    c1, _ = _coefficients(c)
+    k = eps / (c.f1 * math.sqrt(c.B))
+    g = c.g1000
+
+    def loss(A):
+        return g * A ** 0.75
+
+    A, status, msg = _iterate(A0, n, k, loss, c1)
+    return MapResult("eq21", A, eps, nu, om, c, status, msg, tuple(flags))
+
+
+def homogenized_map(A0: float, eps: float, nu: float, n_contacts: int, *, ansatz="cos4",
+                    tol: float = 1e-13, max_iter: int = 50) -> MapResult:
+    """The homogenized three-term form of eq. (100), solved as a boundary-value problem.
+
+    ``0 = f1 D_{i-1} - 2 f2 D_i + f3 D_{i+1} - eps B^{-1/2} D_i^{3/5} [C(omega0 D_i^{-1/5}) - r] D_i^{2/5}``
+    for ``i = 1..n`` with ``D_0 = A0^{5/4}`` and the closure ``D_{n+1} = D_n``.
+    Unlike eq. (18) it keeps ``D_{i+1}`` (eq. 18 sets ``D_{i+1} = D_i``, an
+    ``O(eps mu)`` change). As a forward recurrence it is violently unstable (its
+    parasitic root is ``f1/f3 ~ 22``), hence the global Newton solve (tridiagonal).
+    """
+    from scipy.linalg import solve_banded
+
+    A0, eps, n = _check_common(A0, eps, n_contacts)
+    nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
+    first = nonlinear_map(A0, eps, nu, n, ansatz=ansatz)
+    c = first.constants
+    if n == 0 or not first.success:
+        return MapResult("eq100", first.A, eps, nu, first.omega0, c, first.status, first.message,
+                         first.flags)
+    _, r = _coefficients(c)
+    om = first.omega0
+    kB = eps / math.sqrt(c.B)
+
+    def q(D):
+        A = D ** 0.8
+        Cv = c.g1000 if om == 0.0 else c.C(om / A ** 0.25)
+        return A ** 0.75 * (Cv - r)
+
+    D0 = A0 ** 1.25
+    D = first.D[1:].copy()
+    status, msg = -1, f"Newton did not converge in {max_iter} iterations"
+    for it in range(max_iter):
+        Dm = np.concatenate(([D0], D[:-1]))
+        Dp = np.concatenate((D[1:], [D[-1]]))
+        qv = np.array([q(d) for d in D])
+        res = c.f1 * Dm - 2 * c.f2 * D + c.f3 * Dp - kB * qv
+        h = 1e-6 * D
+        dq = np.array([(q(d + e) - q(d - e)) / (2 * e) for d, e in zip(D, h)])
+        ab = np.zeros((3, n))
+        ab[0, 1:] = c.f3
+        ab[1, :] = -2 * c.f2 - kB * dq
+        ab[1, -1] += c.f3
+        ab[2, :-1] = c.f1
+        delta = solve_banded((1, 1), ab, -res)
+        D = D + delta
+        if np.any(D <= 0):
+            status, msg = -1, "Newton left the positive amplitudes"
+            break
+        if np.max(np.abs(delta)) <= tol * max(1.0, D0):
+            status, msg = 0, f"ok ({it + 1} Newton iterations)"
+            break
+    A = np.concatenate(([A0], np.clip(D, 0, None) ** 0.8)) if status == 0 else np.full(n + 1, np.nan)
+    A[0] = A0
+    return MapResult("eq100", A, eps, nu, om, c, status, msg, first.flags)

@@ -1,0 +1,50 @@
+"""The lattice comparison harness (short chains only; the paper's sets live in scripts/)."""
+import numpy as np
+import pytest
+
+pytest.importorskip("nanoptera.lattice")
+
+from nanoptera.reduced import REDUCTIONS, compare_to_lattice  # noqa: E402
+from nanoptera.reduced.compare import region2_length  # noqa: E402
+
+
+def test_region2_from_peak_table():
+    nan = np.nan
+    peaks = np.array([[1.0, 0.1], [0.9, 0.3], [0.8, 0.5], [0.7, 0.75], [0.6, 0.9]])
+    assert region2_length(peaks) == (2, True)
+    assert region2_length(np.array([[1.0, nan], [0.9, nan], [0.8, 0.1]])) == (2, False)
+
+
+def test_without_coupling_every_reduction_is_exact():
+    c = compare_to_lattice(0.0, 0.05, n_beads=60, n_plain=30, n_contacts=20)
+    assert c.status == 0 and not c.region2_ended and c.region2_length == 20
+    for name, s in c.summary.items():
+        if name == "eq18_paper":               # printed constants drift by 5.5e-5 per contact
+            assert s["max"] == pytest.approx(20 * 5.5e-5, rel=0.15)
+        else:                                  # steady pulse, identity maps
+            assert s["max"] < 2e-4, name
+
+
+def test_small_coupling_short_chain():
+    c = compare_to_lattice(0.01, 0.05, n_beads=60, n_plain=20, n_contacts=25)
+    assert c.status == 0 and set(c.predictions) == set(REDUCTIONS)
+    assert c.region2_length == 25
+    assert np.all(np.diff(c.lattice_peak[2:]) < 0)       # the primary pulse decays
+    for name in ("eq18_cos4", "eq18_exact", "eq100", "eq103"):
+        assert c.summary[name]["max"] < 0.03, name
+    assert c.errors["eq18_cos4"].shape == (26,)
+    d = c.as_dict()
+    assert d["summary"]["eq18_exact"]["n"] == 25
+
+
+def test_region2_ends_for_comparable_masses():
+    c = compare_to_lattice(0.1, 1.0, n_beads=70, n_plain=30, n_contacts=20)
+    assert c.region2_ended and 3 <= c.region2_length <= 10
+    assert "omega0_not_small" in c.summary["eq21"]["flags"]
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="nu"):
+        compare_to_lattice(0.05, 0.0)
+    with pytest.raises(ValueError, match="n_contacts"):
+        compare_to_lattice(0.05, 0.05, n_beads=30, n_plain=20, n_contacts=50)

@@ -1,0 +1,157 @@
+"""The nonlinear map eq. (18), eq. (21), eq. (100) and the long-wave laws eqs. (103), (22)."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from nanoptera.reduced import (NoRootError, closed_form, cos4_ansatz, foundation_map,
+                               homogenized_map, long_wave, map_constants, nonlinear_map,
+                               paper_constants, solve_step)
+
+
+@pytest.fixture(scope="module")
+def shapes(unit_profile):
+    return {"cos4": cos4_ansatz(unit_profile), "exact": unit_profile}
+
+
+def _order(x, y):
+    return np.polyfit(np.log(x), np.log(y), 1)[0]
+
+
+@pytest.mark.parametrize("kind", ["cos4", "exact"])
+def test_map_is_identity_without_coupling(shapes, kind):
+    r = nonlinear_map(0.8, 0.0, 0.05, 20, ansatz=shapes[kind])
+    assert r.success
+    assert np.all(r.A == 0.8)
+    assert np.all(foundation_map(0.8, 0.0, 20, ansatz=shapes[kind]).A == 0.8)
+
+
+def test_printed_constants_drift_without_coupling():
+    # with the paper's rounded constants 2 f2/f1 - mu = 0.99993 != 1: A grows by (1/c1)^{4/5} per contact
+    r = nonlinear_map(1.0, 0.0, 0.05, 10, ansatz="paper")
+    c = paper_constants()
+    c1 = 2 * c.f2 / c.f1 - c.mu
+    assert np.allclose(r.A, c1 ** (-0.8 * np.arange(11)), rtol=1e-13)
+    assert r.A[-1] - 1 == pytest.approx(5.5e-4, abs=2e-5)
+
+
+@pytest.mark.parametrize("kind", ["cos4", "exact"])
+def test_each_step_solves_eq18(shapes, kind):
+    eps, nu = 0.05, 0.05
+    r = nonlinear_map(0.7, eps, nu, 30, ansatz=shapes[kind])
+    c = r.constants
+    om = math.sqrt(eps / nu)
+    k = eps / (c.f1 * math.sqrt(c.B))
+    A = r.A
+    # printed form of eq. (18) (with the g1000 bracket and the rational term) for cos4
+    if kind == "cos4":
+        K = om ** 4 - 20 * om ** 2 * c.alpha ** 2 * np.sqrt(A[1:]) + 64 * c.alpha ** 4 * A[1:]
+        rat = 24 * c.alpha ** 4 * A[1:] ** 2 * np.sin(om * math.pi / (2 * c.alpha * A[1:] ** 0.25)) / (om * K)
+        res = (A[1:] ** 1.25 * (-2 * c.f2 / c.f1 + c.mu)
+               + k * (A[1:] ** 0.75 * (3 * math.pi / (16 * c.alpha) - c.g1000) - rat) + A[:-1] ** 1.25)
+    else:
+        res = A[:-1] ** 1.25 - A[1:] ** 1.25 - k * np.array([c.loss(a, om) for a in A[1:]])
+    assert np.max(np.abs(res)) < 1e-13
+    assert np.all(np.diff(A) < 0)          # a positive loss: monotone decay
+    assert np.all(-np.diff(A) / A[:-1] < 0.05)  # the root nearest A_{i-1} was taken
+
+
+def test_no_root_is_reported(shapes):
+    # constants with 2 f2/f1 - mu < 0 (inconsistent on purpose): eq. (18) has no positive root
+    bad = dataclasses.replace(map_constants(shapes["cos4"]), f2=0.01)
+    r = nonlinear_map(0.7, 0.05, 0.05, 5, ansatz=bad)
+    assert r.status == -1 and not r.success
+    assert "no root" in r.message and "contact 1" in r.message
+    assert np.isnan(r.A[1:]).all()
+    with pytest.raises(NoRootError, match="no root"):
+        solve_step(1.0, 0.01, lambda A: A ** 0.75, c1=-0.5)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: nonlinear_map(1.0, 0.05, 0.0, 3), "nu"),
+    (lambda: nonlinear_map(1.0, 0.05, -1.0, 3), "nu"),
+    (lambda: nonlinear_map(0.0, 0.05, 0.05, 3), "A0"),
+    (lambda: nonlinear_map(-1.0, 0.05, 0.05, 3), "A0"),
+    (lambda: nonlinear_map(1.0, -0.05, 0.05, 3), "eps"),
+    (lambda: nonlinear_map(1.0, 0.05, 0.05, -3), "n_contacts"),
+    (lambda: homogenized_map(1.0, 0.05, 0.0, 3), "nu"),
+    (lambda: long_wave(1.0, 0.05, -2.0, 3), "nu"),
+    (lambda: long_wave(1.0, 0.05, 0.05, 3, denominator="f2"), "denominator"),
+    (lambda: foundation_map(0.0, 0.05, 3), "A0"),
+    (lambda: foundation_map(1.0, 0.05, 3, nu=0.0), "nu"),
+    (lambda: closed_form(-1.0, 0.05, 3), "A0"),
+])
+def test_bad_input_names_the_parameter(call, name):
+    with pytest.raises(ValueError, match=name):
+        call()
+
+
+def test_eq21_is_eq18_to_second_order(shapes):
+    # nu = O(1): omega0^2 = eps/nu, so dropping the sin expansion costs O(eps^2) over fixed contacts
+    eps = np.array([0.005, 0.01, 0.02, 0.04])
+    d = [np.max(np.abs(foundation_map(1.0, e, 10, ansatz=shapes["cos4"]).A
+                       - nonlinear_map(1.0, e, 1.0, 10, ansatz=shapes["cos4"]).A)) for e in eps]
+    assert 1.85 < _order(eps, d) < 2.15
+
+
+@pytest.mark.parametrize("kind", ["cos4", "exact"])
+def test_eq22_is_eq21_to_second_order(shapes, kind):
+    eps = np.array([0.005, 0.01, 0.02, 0.04])
+    d = [np.max(np.abs(foundation_map(1.0, e, 10, ansatz=shapes[kind]).A
+                       - closed_form(1.0, e, 10, ansatz=shapes[kind]).A)) for e in eps]
+    assert 1.85 < _order(eps, d) < 2.15
+    assert d[0] < 2e-5
+
+
+def test_eq22_solves_the_foundation_long_wave_ode(shapes):
+    # eq. (22) is the exact solution of D' = -eps B^{-1/2} g1000 D^{3/5} / f1 (omega0 -> 0)
+    a = shapes["cos4"]
+    lw = long_wave(1.0, 0.05, 1e10, 20, ansatz=a, denominator="f1")
+    cf = closed_form(1.0, 0.05, 20, ansatz=a)
+    assert np.allclose(lw.A, cf.A, rtol=1e-8)
+
+
+def test_long_wave_tracks_the_map_where_decay_is_small(shapes):
+    a = shapes["cos4"]
+    eps = np.array([0.0025, 0.005, 0.01, 0.02])
+    rel_map, rel_hom = [], []
+    for e in eps:
+        m = nonlinear_map(1.0, e, 0.05, 30, ansatz=a)
+        l1 = long_wave(1.0, e, 0.05, 30, ansatz=a, denominator="f1")
+        h = homogenized_map(1.0, e, 0.05, 30, ansatz=a)
+        l0 = long_wave(1.0, e, 0.05, 30, ansatz=a)          # eq. (103) as printed: f1 - f3
+        rel_map.append(abs(m.A[20] - l1.A[20]) / (1 - m.A[20]))   # relative error of the decay
+        rel_hom.append(abs(h.A[20] - l0.A[20]) / (1 - h.A[20]))
+    # the discrepancy of the decay is proportional to the decay per contact (first order)
+    assert 0.9 < _order(eps, rel_map) < 1.1 and rel_map[0] < 1e-3
+    assert 0.9 < _order(eps, rel_hom) < 1.1 and rel_hom[0] < 1e-3
+
+
+def test_homogenized_map(shapes):
+    a = shapes["cos4"]
+    c = map_constants(a)
+    h = homogenized_map(0.7, 0.02, 0.05, 40, ansatz=a)
+    m = nonlinear_map(0.7, 0.02, 0.05, 40, ansatz=a)
+    assert h.success and "Newton" in h.message
+    # residual of eq. (100) with the closure D_{n+1} = D_n
+    D = h.D
+    Dp = np.append(D[2:], D[-1])
+    om = math.sqrt(0.02 / 0.05)
+    q = np.array([c.loss(x, om) for x in h.A[1:]])
+    res = c.f1 * D[:-1] - 2 * c.f2 * D[1:] + c.f3 * Dp - 0.02 / math.sqrt(c.B) * q
+    assert np.max(np.abs(res)) < 1e-12
+    # keeping D_{i+1} speeds the decay by about f3/(f1 - f3) ~ 4.7% relative to eq. (18)
+    ratio = np.log(h.A[30] / h.A[0]) / np.log(m.A[30] / m.A[0])
+    assert ratio == pytest.approx(c.f1 / (c.f1 - c.f3), rel=0.01)
+
+
+def test_flags(shapes):
+    a = shapes["cos4"]
+    assert "eps_not_small" in nonlinear_map(0.7, 0.25, 0.25, 3, ansatz=a).flags
+    assert nonlinear_map(0.7, 0.05, 0.25, 3, ansatz=a).flags == ()
+    assert "omega0_not_small" in foundation_map(0.7, 0.05, 3, nu=0.05, ansatz=a).flags
+    assert foundation_map(0.7, 0.05, 3, nu=5.0, ansatz=a).flags == ()
+    cf = closed_form(0.7, 0.25, 80, ansatz=a)
+    assert "extinct" in cf.flags and cf.A[-1] == 0.0 and np.all(cf.A >= 0)
+    assert "decay_per_contact_not_small" in long_wave(0.7, 0.25, 0.25, 20, ansatz=a).flags
