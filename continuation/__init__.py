@@ -10,7 +10,11 @@ from .events import Event
 from .branch import Branch, SpecialPoint, Status
 from .newton import NewtonResult, newton
 from .driver import continuation
+from .switching import switch_branch
+from .twoparam import FoldProblem, EventCurveProblem, continue_fold, continue_event
+from .checks import JvpCheck, check_jvp
 
 __all__ = ["Problem", "Params", "NewtonOptions", "ContinuationOptions", "Natural",
            "PseudoArclength", "Event", "Branch", "SpecialPoint", "Status", "NewtonResult",
-           "newton", "continuation"]
+           "newton", "continuation", "switch_branch", "FoldProblem", "EventCurveProblem",
+           "continue_fold", "continue_event", "JvpCheck", "check_jvp"]

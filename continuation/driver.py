@@ -274,7 +274,7 @@ class _Run:
                 pt, ok = new, False
             if kind == "bp" and self.bp_mode == "bordered":
                 g = abs(pt.tests[col])
-                if g > max(abs(tp[col]), abs(tn[col])):   # a pole of s, not a zero: not a BP
+                if g > 1e-2 * min(abs(tp[col]), abs(tn[col])):  # s = -1/(b'A^-1 b) went through a pole
                     continue
             sp = SpecialPoint(kind, index, self.p_at(pt.lam), pt.u.copy(), bool(ok), name, pt.s,
                               pt.tu.copy(), float(pt.tl), float(pt.tests[col]))
@@ -536,10 +536,9 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
                 status, message = Status.CALLBACK_STOP, f"stopped by the callback at point {len(branch) - 1}"
                 break
             # -- step-size adaptation from the corrector's work
-            if n_it < options.newton_target:
-                ds = min(ds * options.ds_grow, options.ds_max)
-            elif n_it > options.newton_target:
-                ds = max(ds * options.ds_shrink, options.ds_min)
+            factor = options.newton_target / n_it if n_it > 0 else options.ds_grow
+            factor = min(max(factor, options.ds_shrink), options.ds_grow)
+            ds = min(max(ds * factor, options.ds_min), options.ds_max)
     finally:
         if bar is not None:
             bar.close()

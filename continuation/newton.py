@@ -158,8 +158,21 @@ def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: st
             return NewtonResult(u, np.array(norms), False, it, n_krylov, 3,
                                 "linear solve gave non-finite values (singular Jacobian?)", p)
         u = u + dx[:u.size]
+        step2 = float(problem.inner(dx[:u.size], dx[:u.size]))
+        size2 = float(problem.inner(u, u))
         if bordered:
             p[param] = p[param] + float(dx[-1])
+            step2 += float(dx[-1]) ** 2
+            size2 += p[param] ** 2
+        if math.sqrt(max(step2, 0.0)) <= options.step_tol * (1.0 + math.sqrt(max(size2, 0.0))):
+            F = np.asarray(problem.residual(u, p), dtype=float)
+            N = constraint.value(problem, u, p[param]) if bordered else 0.0
+            rn = math.sqrt(max(float(problem.inner(F, F)), 0.0) + N * N)
+            norms.append(rn)
+            if math.isfinite(rn) and rn <= max(1e3 * options.tol, norms[0]):
+                return NewtonResult(u, np.array(norms), True, it + 1, n_krylov, 0,
+                                    f"converged in {it + 1} iterations by the step criterion "
+                                    f"(residual {rn:.3g})", p)
     return NewtonResult(u, np.array(norms), False, options.max_iter, n_krylov, 1,
                         f"not converged in {options.max_iter} iterations (residual {norms[-1]:.3g}"
                         f" > tol {options.tol:g})", p)

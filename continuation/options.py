@@ -35,6 +35,11 @@ class NewtonOptions:
         only for small problems, but exact.
     divergence_factor : float
         Stop (not converged) when the residual exceeds ``divergence_factor`` times the first one.
+    step_tol : float
+        Also converged when a Newton step is shorter than ``step_tol * (1 + |x|)`` (norm from
+        ``inner``, plus the parameter for the bordered corrector): the residual of a finely
+        discretized problem has a roundoff floor ~ ``eps |u| / h^2`` that ``tol`` may not reach.
+        0 disables it.
     """
 
     tol: float = 1e-10
@@ -44,6 +49,7 @@ class NewtonOptions:
     krylov_restart: int = 50
     linear_solver: str = "gmres"
     divergence_factor: float = 1e6
+    step_tol: float = 1e-13
 
     def __post_init__(self):
         _checks.real("tol", self.tol, 0.0, 1.0, lo_open=True, hi_open=True)
@@ -53,6 +59,7 @@ class NewtonOptions:
         _checks.integer("krylov_restart", self.krylov_restart, 1)
         _checks.choice("linear_solver", self.linear_solver, ("gmres", "dense"))
         _checks.real("divergence_factor", self.divergence_factor, 1.0, math.inf, lo_open=True)
+        _checks.real("step_tol", self.step_tol, 0.0, 1.0, hi_open=True)
 
 
 SaveRule = Union[bool, int, Callable[[int, Any, Any], bool]]
@@ -97,10 +104,11 @@ class ContinuationOptions:
     locate_max_iter : int
         Secant/bisection (Illinois) iterations at most per special point.
     newton_target : int
-        Newton iterations that leave the step unchanged: fewer -> ``ds *= ds_grow``,
-        more -> ``ds *= ds_shrink``.
+        Newton iterations that leave the step unchanged: after a step that took ``n`` corrector
+        iterations, ``ds *= clip(newton_target / n, ds_shrink, ds_grow)``.
     ds_grow, ds_shrink : float
-        Step-size factors (grow > 1, 0 < shrink < 1).
+        Bounds of that factor (grow > 1, 0 < shrink < 1); a failed step is retried with
+        ``ds * ds_shrink``.
     max_turn : float
         Largest angle (radians) between the tangents at consecutive points; a step that turns
         more is rejected and retried with a smaller step (guards against branch jumping).
@@ -123,7 +131,7 @@ class ContinuationOptions:
     detect_folds: bool = True
     detect_branch_points: bool = True
     bp_method: str = "auto"
-    dense_max: int = 200
+    dense_max: int = 100
     events: tuple = ()
     locate: bool = True
     locate_tol: float = 1e-10

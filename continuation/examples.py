@@ -1,0 +1,122 @@
+"""Small problems with known answers, used by the tests, the benchmark and the docs.
+
+All implement :class:`continuation.Problem`.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg as sla
+
+__all__ = ["Circle", "Pitchfork", "Cusp", "Bratu", "BRATU_FOLD"]
+
+#: Fold of the continuum 1-D Bratu problem ``u'' + lam e^u = 0``, ``u(0) = u(1) = 0``.
+BRATU_FOLD = 3.513830719125162
+
+
+class _Euclid:
+    def inner(self, a, b):
+        return float(np.dot(a, b))
+
+
+class Circle(_Euclid):
+    """``u^2 + p^2 = r^2`` (one unknown, parameter ``"p"``): folds at ``p = +-r``."""
+
+    def __init__(self, r: float = 1.0):
+        self.r = float(r)
+
+    def residual(self, u, p):
+        return u**2 + p["p"]**2 - self.r**2
+
+    def jvp(self, u, p, v):
+        return 2 * u * v
+
+    def dres_dp(self, u, p, name):
+        return np.full_like(u, 2 * p["p"])
+
+
+class Pitchfork(_Euclid):
+    """``F_0 = p u_0 - u_0^3``, ``F_i = u_i - a_i u_0^2`` (i >= 1): the trivial branch ``u = 0``
+    has a supercritical pitchfork at ``p = p_c`` (``F_0 = (p - p_c) u_0 - u_0^3``); the second
+    branch is ``u_0^2 = p - p_c``, ``u_i = a_i u_0^2``.
+    """
+
+    def __init__(self, n: int = 1, p_c: float = 0.0):
+        self.a = np.linspace(0.5, 1.5, max(n - 1, 0))
+        self.p_c = float(p_c)
+
+    def residual(self, u, p):
+        r = np.empty_like(u)
+        r[0] = (p["p"] - self.p_c) * u[0] - u[0]**3
+        r[1:] = u[1:] - self.a * u[0]**2
+        return r
+
+    def jvp(self, u, p, v):
+        r = np.empty_like(u)
+        r[0] = (p["p"] - self.p_c - 3 * u[0]**2) * v[0]
+        r[1:] = v[1:] - 2 * self.a * u[0] * v[0]
+        return r
+
+    def dres_dp(self, u, p, name):
+        r = np.zeros_like(u)
+        r[0] = u[0]
+        return r
+
+
+class Cusp(_Euclid):
+    """``x^3 - mu x - lam = 0``: folds on ``27 lam^2 = 4 mu^3`` (``x^2 = mu/3``), cusp at 0."""
+
+    def residual(self, u, p):
+        return u**3 - p["mu"] * u - p["lam"]
+
+    def jvp(self, u, p, v):
+        return (3 * u**2 - p["mu"]) * v
+
+    def dres_dp(self, u, p, name):
+        return -u.copy() if name == "mu" else -np.ones_like(u)
+
+
+class Bratu:
+    """1-D Bratu ``u'' + lam e^u = 0`` on (0, 1), ``u(0) = u(1) = 0``, second-order differences.
+
+    Unknowns: ``u_i = u(i h)``, ``i = 1..n``, ``h = 1/(n+1)``; parameter ``"lam"``.
+    ``inner(a, b) = h a.b`` (a discrete L2 product). ``precondition`` solves the tridiagonal
+    Jacobian exactly (banded LU, O(n)) when ``exact_preconditioner`` is true; otherwise it
+    solves with ``-D2`` only (the Laplacian, frozen part of the Jacobian).
+    """
+
+    def __init__(self, n: int, exact_preconditioner: bool = True):
+        self.n = int(n)
+        self.h = 1.0 / (self.n + 1)
+        self.exact = bool(exact_preconditioner)
+
+    def residual(self, u, p):
+        h2 = self.h**2
+        r = -2 * u + p["lam"] * h2 * np.exp(u)
+        r[1:] += u[:-1]
+        r[:-1] += u[1:]
+        return r / h2
+
+    def jvp(self, u, p, v):
+        h2 = self.h**2
+        r = (-2 + p["lam"] * h2 * np.exp(u)) * v
+        r[1:] += v[:-1]
+        r[:-1] += v[1:]
+        return r / h2
+
+    def dres_dp(self, u, p, name):
+        return np.exp(u)
+
+    def inner(self, a, b):
+        return self.h * float(np.dot(a, b))
+
+    def jacobian_bands(self, u, p):
+        """``(3, n)`` banded storage of the Jacobian (scipy ``solve_banded`` layout)."""
+        h2 = self.h**2
+        ab = np.empty((3, self.n))
+        ab[0, :] = 1 / h2
+        ab[2, :] = 1 / h2
+        ab[1, :] = (-2 + (p["lam"] * h2 * np.exp(u) if self.exact else 0.0)) / h2
+        return ab
+
+    def precondition(self, u, p, r):
+        return sla.solve_banded((1, 1), self.jacobian_bands(u, p), r, check_finite=False)

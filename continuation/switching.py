@@ -1,0 +1,116 @@
+"""Branch switching at a simple branch point.
+
+At a simple branch point ``x* = (u*, p*)`` the augmented Jacobian ``[J, F_p]`` has a
+two-dimensional kernel spanned by the tangent ``tau`` of the branch that was followed and a
+second direction ``phi`` (theta-orthogonal to ``tau``), stored by the driver in
+``SpecialPoint.data["null_u"], data["null_p"]`` (dense: smallest right singular vector of the
+bordered Jacobian; matrix-free: the vector ``v`` of the bordered branch-point test system).
+
+Switching is the *perturbation + orthogonal tangent* method: one pseudo-arclength corrector
+from the predictor ``x* + ds phi`` on the hyperplane ``<x - x*, phi>_theta = ds``. The second
+branch leaves ``x*`` along ``t2 = alpha tau + beta phi`` with ``beta != 0`` (else it would be the
+first branch), so it crosses that hyperplane at distance ``O(ds / beta)`` while the first
+branch meets it only at distance ``O(sqrt(ds))``; the corrector therefore lands on the second
+branch for small ``ds``. (The algebraic branching equation, which needs second derivatives
+and the left kernel vector, is not used.) The step is halved until the corrector converges
+to a point off the first branch, then the ordinary driver continues from there.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .algorithms import PseudoArclength
+from .branch import Branch, SpecialPoint, Status
+from .driver import continuation
+from .newton import Arclength, newton
+from .options import ContinuationOptions
+
+__all__ = ["switch_branch"]
+
+
+def switch_branch(problem, bp: SpecialPoint, param: str, *, ds: float | None = None,
+                  algorithm=PseudoArclength(), options: ContinuationOptions = ContinuationOptions(),
+                  monitors=None, events=(), callback=None) -> Branch:
+    """Continue the second branch through the simple branch point ``bp``.
+
+    Parameters
+    ----------
+    problem : Problem
+    bp : SpecialPoint
+        A ``kind="bp"`` special point from a Branch (it carries ``u``, ``params`` and the kernel
+        direction in ``data``).
+    param : str
+        The continuation parameter of the branch ``bp`` was found on.
+    ds : float, optional
+        Size of the switching step (default ``options.ds``); its sign chooses the side of the
+        second branch (along ``+phi`` or ``-phi``).
+    algorithm, options, monitors, events, callback :
+        As for :func:`continuation.continuation`, used for the new branch.
+
+    Returns
+    -------
+    Branch
+        The second branch, starting at the first point past ``bp`` (status ``START_FAILED``
+        when no switching step converged).
+
+    Examples
+    --------
+    Pitchfork ``F = p u - u^3``: the trivial branch ``u = 0`` has a branch point at ``p = 0``;
+    the second branch is ``u^2 = p``.
+
+    >>> import numpy as np
+    >>> from continuation import continuation, switch_branch, ContinuationOptions
+    >>> class Pitchfork:
+    ...     def residual(self, u, p): return p["p"]*u - u**3
+    ...     def jvp(self, u, p, v): return (p["p"] - 3*u**2)*v
+    ...     def dres_dp(self, u, p, name): return u.copy()
+    ...     def inner(self, a, b): return float(np.dot(a, b))
+    >>> opts = ContinuationOptions(ds=0.05, ds_max=0.1, max_steps=40, p_max=1.0)
+    >>> trivial = continuation(Pitchfork(), [0.0], {"p": -0.5}, "p", options=opts)
+    >>> bp = trivial.branch_points[0]
+    >>> second = switch_branch(Pitchfork(), bp, "p", options=opts)
+    >>> bool(np.allclose(second.solution(-1)**2, second["p"][-1]))
+    True
+    """
+    if not isinstance(bp, SpecialPoint) or "null_u" not in bp.data:
+        raise ValueError("bp must be a SpecialPoint of kind 'bp' carrying data['null_u'], data['null_p']")
+    if param not in bp.params:
+        raise ValueError(f"param must be one of {sorted(bp.params)}; got {param!r}")
+    if not isinstance(options, ContinuationOptions):
+        raise ValueError(f"options must be a ContinuationOptions; got {type(options).__name__}")
+    theta = getattr(algorithm, "theta", 0.5)
+    h = options.ds if ds is None else float(ds)
+    if not math.isfinite(h) or h == 0:
+        raise ValueError(f"ds must be a non-zero finite number; got {ds!r}")
+    phi_u = np.asarray(bp.data["null_u"], dtype=float) * math.copysign(1.0, h)
+    phi_p = float(bp.data["null_p"]) * math.copysign(1.0, h)
+    u_star, p_star = np.asarray(bp.u, dtype=float), dict(bp.params)
+    lam_star = p_star[param]
+    h = abs(h)
+    last = None
+    while h >= options.ds_min:
+        con = Arclength(u_star, lam_star, phi_u, phi_p, h, theta)
+        p_guess = dict(p_star)
+        p_guess[param] = lam_star + h * phi_p
+        r = newton(problem, u_star + h * phi_u, p_guess, options.newton, param=param, constraint=con)
+        last = r
+        if r.converged:
+            du = r.u - u_star
+            dl = r.params[param] - lam_star
+            # reject a landing back on the first branch (along its tangent)
+            t_u = bp.tangent_u if bp.tangent_u is not None else np.zeros_like(du)
+            t_p = bp.tangent_p if math.isfinite(bp.tangent_p) else 0.0
+            nrm = math.sqrt(theta * float(problem.inner(du, du)) + (1 - theta) * dl * dl)
+            along = abs(theta * float(problem.inner(du, t_u)) + (1 - theta) * dl * t_p) / nrm
+            if along < 0.999:
+                return continuation(problem, r.u, r.params, param, algorithm=algorithm,
+                                    options=options, monitors=monitors, events=events,
+                                    callback=callback, initial_tangent=(du / nrm, dl / nrm))
+        h *= 0.5
+    b = Branch(param, p_star)
+    b.status = int(Status.START_FAILED)
+    b.message = ("branch switching failed: no corrector converged onto a second branch for "
+                 f"ds down to ds_min={options.ds_min:g}" + (f" ({last.message})" if last else ""))
+    return b
