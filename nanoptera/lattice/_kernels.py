@@ -46,6 +46,9 @@ import math
 import numpy as np
 from numba import njit
 
+# IEEE semantics for division (inf/nan instead of exceptions): failures surface as status
+_jit = njit(cache=True, error_model="numpy")
+
 # status codes of the drivers (also used by SimulationResult)
 RUNNING = 2
 DONE = 0
@@ -56,7 +59,7 @@ FAIL_MAX_STEPS = -3
 
 
 # --------------------------------------------------------------------------- model
-@njit(cache=True)
+@_jit
 def rhs(y, out, fw, N, M, ridx, eps, inv_nu, p, hertz):
     """Time derivative of the flat state (eq. 29, free ends), written into ``out``.
 
@@ -87,7 +90,7 @@ def rhs(y, out, fw, N, M, ridx, eps, inv_nu, p, hertz):
         out[b + M + k] = -s * inv_nu
 
 
-@njit(cache=True)
+@_jit
 def energy_momentum(y, N, M, ridx, eps, nu, p):
     """Total energy and momentum of the flat state (kinetic + contact + spring)."""
     e = 0.0
@@ -111,7 +114,7 @@ def energy_momentum(y, N, M, ridx, eps, nu, p):
 
 
 # --------------------------------------------------------------------------- dense output
-@njit(cache=True)
+@_jit
 def _dense_val(F, nrows, y_old, i, x):
     y = 0.0
     for r in range(nrows - 1, -1, -1):
@@ -123,7 +126,7 @@ def _dense_val(F, nrows, y_old, i, x):
     return y_old[i] + y
 
 
-@njit(cache=True)
+@_jit
 def _dense_der(F, nrows, i, x):
     """d/dtheta of the interpolant of component i."""
     y = 0.0
@@ -139,20 +142,20 @@ def _dense_der(F, nrows, i, x):
     return dy
 
 
-@njit(cache=True)
+@_jit
 def _dense_full(F, nrows, y_old, x, out):
     for i in range(y_old.shape[0]):
         out[i] = _dense_val(F, nrows, y_old, i, x)
 
 
-@njit(cache=True)
+@_jit
 def _g(kind, F, nrows, y_old, i1, i2, x):
     if kind == 0:  # difference of two components
         return _dense_val(F, nrows, y_old, i1, x) - _dense_val(F, nrows, y_old, i2, x)
     return _dense_der(F, nrows, i1, x)  # derivative of one component
 
 
-@njit(cache=True)
+@_jit
 def _root(kind, F, nrows, y_old, i1, i2, g0, g1):
     """Root in [0, 1] of the bracketed g (g0 > 0 >= g1): Illinois regula falsi."""
     a = 0.0
@@ -188,7 +191,7 @@ def _root(kind, F, nrows, y_old, i1, i2, g0, g1):
 
 
 # --------------------------------------------------------------------------- observers
-@njit(cache=True)
+@_jit
 def _obs_need_dense(t_old, t_new, y_old, y_new, f_old, f_new, N, iobs, fobs,
                     peak_count, s_t, b_t, e_t, snap_t):
     """True if an observer needs the continuous extension in the step (t_old, t_new]."""
@@ -216,7 +219,7 @@ def _obs_need_dense(t_old, t_new, y_old, y_new, f_old, f_new, N, iobs, fobs,
     return False
 
 
-@njit(cache=True)
+@_jit
 def _record_samples(t_old, h, y_old, F, nrows, N, M, rpos, ridx, eps, nu, p, iobs,
                     s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
                     e_t, e_val, snap_t, snap_val, tmp, t_new, y_new):
@@ -266,7 +269,7 @@ def _record_samples(t_old, h, y_old, F, nrows, N, M, rpos, ridx, eps, nu, p, iob
         iobs[9] += 1
 
 
-@njit(cache=True)
+@_jit
 def _obs_process(t_old, h, y_old, y_new, f_old, f_new, F, nrows, have_dense,
                  N, M, rpos, ridx, eps, nu, p, iobs, fobs,
                  peak_amp, peak_time, peak_count,
@@ -341,7 +344,7 @@ def _obs_process(t_old, h, y_old, y_new, f_old, f_new, F, nrows, have_dense,
     return False
 
 
-@njit(cache=True)
+@_jit
 def _obs_start(y0, t0, N, M, rpos, ridx, eps, nu, p, iobs, fobs,
                s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in, e_t, e_val, snap_t, snap_val):
     """Samples at the initial time (no interpolation needed)."""
@@ -356,7 +359,7 @@ def _obs_start(y0, t0, N, M, rpos, ridx, eps, nu, p, iobs, fobs,
 
 
 # --------------------------------------------------------------------------- DOP853
-@njit(cache=True)
+@_jit
 def _combine(out, y, K, coef, nrows, h):
     """out = y + h * sum_j coef[j] K[j] over the first nrows stages (zeros skipped)."""
     n = y.shape[0]
@@ -370,7 +373,7 @@ def _combine(out, y, K, coef, nrows, h):
             for i in range(n):
                 out[i] += ah * Kj[i]
 
-@njit(cache=True)
+@_jit
 def _rms_scaled(a, y, rtol, atol):
     s = 0.0
     for i in range(a.shape[0]):
@@ -379,7 +382,7 @@ def _rms_scaled(a, y, rtol, atol):
     return math.sqrt(s / a.shape[0])
 
 
-@njit(cache=True)
+@_jit
 def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
                A, B, C, E3, E5, D,
                N, M, ridx, rpos, eps, nu, p, hertz, iobs, fobs,
@@ -570,7 +573,7 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
 
 
 # --------------------------------------------------------------------------- symplectic
-@njit(cache=True)
+@_jit
 def symplectic_run(y, t0, t_end, h_req, weights, max_steps,
                    N, M, ridx, rpos, eps, nu, p, hertz, iobs, fobs,
                    peak_amp, peak_time, peak_count,

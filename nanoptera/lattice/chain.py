@@ -35,7 +35,8 @@ class Chain:
     p : float
         Contact exponent (>= 1; 3/2 is the Hertz law).
     resonators : array_like of bool, optional
-        Per-bead resonator mask of length ``n_beads``; overrides ``n_plain``.
+        Per-bead resonator mask of length ``n_beads``; overrides ``n_plain`` (which is
+        then set to the number of leading beads without a resonator).
 
     Notes
     -----
@@ -59,7 +60,8 @@ class Chain:
     def __post_init__(self):
         n = check_int("n_beads", self.n_beads, 2, None)
         object.__setattr__(self, "n_beads", n)
-        object.__setattr__(self, "n_plain", check_int("n_plain", self.n_plain, 0, n))
+        if self.resonators is None:
+            object.__setattr__(self, "n_plain", check_int("n_plain", self.n_plain, 0, n))
         object.__setattr__(self, "eps", check_real("eps", self.eps, 0.0, math.inf, hi_open=True))
         object.__setattr__(self, "nu", check_real("nu", self.nu, 0.0, math.inf, lo_open=True, hi_open=True))
         object.__setattr__(self, "p", check_real("p", self.p, 1.0, math.inf, hi_open=True))
@@ -70,7 +72,10 @@ class Chain:
             if m.dtype != bool:
                 if not np.all(np.isin(m, (0, 1))):
                     raise ValueError("resonators must be a bool mask (entries 0/1 or True/False)")
-            object.__setattr__(self, "resonators", tuple(bool(b) for b in m))
+            mask = tuple(bool(b) for b in m)
+            object.__setattr__(self, "resonators", mask)
+            lead = next((i for i, b in enumerate(mask) if b), n)
+            object.__setattr__(self, "n_plain", lead)
 
     @property
     def resonator_mask(self) -> np.ndarray:

@@ -1,0 +1,160 @@
+"""Diagnostics of the impact experiments (Sec. IV, Figs. 3-5, 16a/b) from recorded runs.
+
+All functions work on the records of :func:`nanoptera.lattice.simulate` (or on plain
+arrays), never on full time histories unless a time series is the input.
+
+Definitions
+-----------
+primary pulse
+    per contact, the first maximum of the strain Delta_j above the peak threshold
+    (``PrimaryPeaks``; default 1e-6 of the impact strain scale V0^(4/5)).
+secondary hump
+    per contact, the largest of the later recorded maxima (columns 1.. of
+    ``peak_amplitudes``; ``PrimaryPeaks(max_peaks=K)`` keeps the first K maxima).
+Region 2 end (Fig. 4)
+    the first contact at or after the interface (index ``n_plain``, the first contact
+    between beads with resonators... or the first resonator contact) at which the secondary
+    hump exceeds the primary one.
+V_N (Sec. IV D)
+    the maximal velocity of the last bead (``LastBeadMaxVelocity``).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._validation import check_array, check_int, check_real
+
+__all__ = ["primary_pulse", "secondary_hump", "region2_end", "v_last_max",
+           "pulse_speed_amplitude", "tail_frequency", "hertz_ratio"]
+
+
+def _records(obj):
+    return obj.records if hasattr(obj, "records") else obj
+
+
+def primary_pulse(result) -> tuple[np.ndarray, np.ndarray]:
+    """Per-contact primary amplitude A_j and arrival (first-peak) time (Fig. 3).
+
+    NaN where the pulse never produced a peak above the threshold.
+    """
+    r = _records(result)
+    return np.asarray(r["primary_amplitude"]), np.asarray(r["primary_time"])
+
+
+def secondary_hump(result) -> tuple[np.ndarray, np.ndarray]:
+    """Per contact, amplitude and time of the largest maximum after the first (Fig. 4).
+
+    NaN where no later maximum was recorded.
+    """
+    r = _records(result)
+    amp = np.asarray(r["peak_amplitudes"], dtype=float)
+    tim = np.asarray(r["peak_times"], dtype=float)
+    nc = amp.shape[0]
+    if amp.shape[1] < 2:
+        return np.full(nc, np.nan), np.full(nc, np.nan)
+    later = np.where(np.isfinite(amp[:, 1:]), amp[:, 1:], -np.inf)
+    k = np.argmax(later, axis=1)
+    a = later[np.arange(nc), k]
+    t = tim[np.arange(nc), 1 + k]
+    bad = ~np.isfinite(a)
+    a[bad] = np.nan
+    t[bad] = np.nan
+    return a, t
+
+
+def region2_end(result, n_plain: int) -> int:
+    """Contact index (0-based) where Region 2 ends: the first contact ``j >= n_plain`` whose
+    secondary hump exceeds its primary peak (Fig. 4); -1 if that never happens.
+
+    Contact ``n_plain`` joins beads ``n_plain`` and ``n_plain + 1`` (0-based), the first
+    two beads that both carry a resonator in the paper's setup.
+    """
+    n_plain = check_int("n_plain", n_plain, 0, None)
+    a1, _ = primary_pulse(result)
+    a2, _ = secondary_hump(result)
+    for j in range(n_plain, a1.size):
+        if np.isfinite(a2[j]) and (not np.isfinite(a1[j]) or a2[j] > a1[j]):
+            return j
+    return -1
+
+
+def v_last_max(result) -> float:
+    """V_N: the largest velocity of the last bead over the run (Sec. IV D)."""
+    return float(_records(result)["v_last_max"])
+
+
+def pulse_speed_amplitude(times, amplitudes, contacts=None) -> tuple[float, float]:
+    """Speed (contacts per unit time) and mean amplitude of a propagating pulse.
+
+    The speed is ``1/slope`` of the least-squares line of arrival time against contact
+    index over ``contacts`` (default: all with a finite arrival time).
+    """
+    t = np.asarray(times, dtype=float)
+    a = np.asarray(amplitudes, dtype=float)
+    c = np.flatnonzero(np.isfinite(t)) if contacts is None else np.asarray(contacts, dtype=int)
+    if c.size < 2:
+        raise ValueError("contacts must select at least 2 contacts with a finite arrival time")
+    if not (np.all(np.isfinite(t[c])) and np.all(np.isfinite(a[c]))):
+        raise ValueError("contacts must select contacts with finite arrival times and amplitudes")
+    slope = np.polyfit(c.astype(float), t[c], 1)[0]
+    return float(1.0 / slope), float(np.mean(a[c]))
+
+
+def hertz_ratio(times, amplitudes, contacts) -> float:
+    """Amplitude / speed^4 of a solitary pulse (constant for the Hertz chain, c ~ A^(1/4))."""
+    c, a = pulse_speed_amplitude(times, amplitudes, contacts)
+    return a / c ** 4
+
+
+def tail_frequency(t, signal, t_start: float | None = None, t_stop: float | None = None) -> float:
+    """Dominant angular frequency of an oscillation (e.g. the tail behind the pulse, Fig. 16).
+
+    The signal on ``[t_start, t_stop]`` (uniformly sampled) is detrended; the peak of its
+    Hann-windowed periodogram gives a first estimate, refined by a least-squares fit of
+    ``a cos(w t) + b sin(w t) + c + d t`` (variable projection, golden-section in w).
+    Compare with ``Chain.omega_tail = sqrt(eps (1 + 1/nu))``.
+    """
+    t = check_array("t", t)
+    y = check_array("signal", signal, shape=t.shape)
+    lo = t[0] if t_start is None else check_real("t_start", t_start)
+    hi = t[-1] if t_stop is None else check_real("t_stop", t_stop)
+    m = (t >= lo) & (t <= hi)
+    t, y = t[m], y[m]
+    if t.size < 16:
+        raise ValueError("signal must have at least 16 samples in [t_start, t_stop]")
+    dt = np.diff(t)
+    if np.max(np.abs(dt - dt[0])) > 1e-9 * max(1.0, abs(dt[0])):
+        raise ValueError("t must be uniformly spaced")
+    tc = t - t.mean()
+    y = y - np.polyval(np.polyfit(tc, y, 1), tc)
+    n = 8 * t.size
+    spec = np.abs(np.fft.rfft(y * np.hanning(t.size), n))
+    w = 2 * np.pi * np.fft.rfftfreq(n, dt[0])
+    k = int(np.argmax(spec[1:])) + 1
+    w0 = w[k]
+    dw = w[1] - w[0]
+
+    def resid(om):
+        A = np.column_stack([np.cos(om * tc), np.sin(om * tc), np.ones_like(tc), tc])
+        coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+        r = y - A @ coef
+        return float(r @ r)
+
+    a, b = max(w0 - 2 * dw, 1e-12), w0 + 2 * dw
+    g = (math.sqrt(5) - 1) / 2
+    c1, c2 = b - g * (b - a), a + g * (b - a)
+    f1, f2 = resid(c1), resid(c2)
+    for _ in range(200):
+        if b - a < 1e-13 * w0:
+            break
+        if f1 < f2:
+            b, c2, f2 = c2, c1, f1
+            c1 = b - g * (b - a)
+            f1 = resid(c1)
+        else:
+            a, c1, f1 = c1, c2, f2
+            c2 = a + g * (b - a)
+            f2 = resid(c2)
+    return float(0.5 * (a + b))

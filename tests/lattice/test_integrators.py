@@ -1,0 +1,104 @@
+"""Convergence orders, conservation laws and agreement with scipy's DOP853."""
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from nanoptera.lattice import (DOP853, Chain, EnergyCheckpoints, InitialState, Snapshots, Verlet,
+                               Yoshida4, Yoshida6, simulate)
+
+T = 1.0
+CASES = [(DOP853, [0.5, 0.25, 0.125]), (Verlet, [0.05, 0.025, 0.0125, 0.00625]),
+         (Yoshida4, [0.2, 0.1, 0.05, 0.025]), (Yoshida6, [0.5, 0.25, 0.125, 0.0625])]
+
+
+@pytest.fixture(scope="module")
+def reference(compressed):
+    chain, init = compressed
+    r = simulate(chain, T, initial=init, record=[Snapshots(np.linspace(0, T, 51))],
+                 rtol=1e-13, atol=1e-15)
+    assert np.nanmin(r["snapshot_strain"]) > 0.5   # contacts stay closed: smooth RHS
+    return r.final_state.to_flat(chain)
+
+
+@pytest.mark.parametrize("cls, steps", CASES, ids=[c[0].name for c in CASES])
+def test_convergence_order(compressed, reference, cls, steps):
+    chain, init = compressed
+    errs = []
+    for h in steps:
+        r = simulate(chain, T, initial=init, record=[], method=cls(dt=h))
+        assert r.success
+        errs.append(np.max(np.abs(r.final_state.to_flat(chain) - reference)))
+    slope = np.polyfit(np.log(steps), np.log(errs), 1)[0]
+    assert abs(slope - cls.order) < 0.3, (errs, slope)
+
+
+def _impulse_run(method, dt, t_end=150.0):
+    chain = Chain(n_beads=60, n_plain=20, eps=0.05, nu=0.128)
+    times = np.linspace(0, t_end, 31)
+    r = simulate(chain, t_end, record=[EnergyCheckpoints(times)], method=method, dt=dt)
+    e = r["energy"]
+    return r, np.max(np.abs(e - e[0])) / e[0], np.max(np.abs(r["momentum"] - r["momentum"][0]))
+
+
+# max relative energy error over t <= 150 on the impact problem (V0 = 1).  Measured:
+# verlet dt 0.02: 2.0e-5, dt 0.1: 4.3e-4; yoshida4 dt 0.05: 3.9e-6, dt 0.2: 2.2e-4;
+# yoshida6 dt 0.1: 1.7e-5, dt 0.3: 3.8e-4 (contact opening/closing is non-smooth, so the
+# small-dt error is not purely C dt^order).
+@pytest.mark.parametrize("method, dt, bound, dt_bad", [("verlet", 0.02, 5e-5, 0.1),
+                                                       ("yoshida4", 0.05, 1e-5, 0.2),
+                                                       ("yoshida6", 0.1, 5e-5, 0.3)])
+def test_symplectic_energy_bound(method, dt, bound, dt_bad):
+    r, de, dm = _impulse_run(method, dt)
+    assert r.success and de < bound
+    assert dm < 1e-12
+    _, de_bad, _ = _impulse_run(method, dt_bad)        # the bound is not vacuous
+    assert de_bad > bound
+
+
+def test_dop853_energy_tolerance_proportional():
+    chain = Chain(n_beads=60, n_plain=20)
+    drift = []
+    for rtol in (1e-7, 1e-11):
+        r = simulate(chain, 150.0, record=[], rtol=rtol, atol=rtol * 1e-2)
+        assert abs(r.momentum_final - r.momentum_initial) < 1e-12
+        drift.append(r.energy_relative_drift)
+    assert drift[1] < 3e-8          # the bound that holds at rtol 1e-11 ...
+    assert drift[0] > 3e-8          # ... fails at rtol 1e-7
+
+
+def _numpy_rhs(chain):
+    n, r, eps, nu, m = chain.n_beads, chain.resonator_index, chain.eps, chain.nu, chain.n_resonators
+
+    def f(t, y):
+        X, V, x, v = y[:n], y[n:2 * n], y[2 * n:2 * n + m], y[2 * n + m:]
+        d = np.maximum(X[:-1] - X[1:], 0.0) ** chain.p
+        a = np.zeros(n)
+        a[:-1] -= d
+        a[1:] += d
+        s = eps * (x - X[r])
+        a[r] += s
+        return np.concatenate([V, a, v, -s / nu])
+    return f
+
+
+def test_agrees_with_scipy_dop853():
+    chain = Chain(n_beads=30, n_plain=8, eps=0.2, nu=0.5)
+    init = InitialState.impulse(chain, 1.0)
+    t_end = 15.0
+    ref = solve_ivp(_numpy_rhs(chain), (0, t_end), init.to_flat(chain), method="DOP853",
+                    rtol=1e-12, atol=1e-14)
+    r = simulate(chain, t_end, initial=init, record=[], rtol=1e-12, atol=1e-14)
+    assert np.max(np.abs(r.final_state.to_flat(chain) - ref.y[:, -1])) < 1e-9
+    # same controller: step counts close to scipy's
+    assert abs(r.n_steps - (ref.t.size - 1)) <= 0.05 * ref.t.size
+
+
+def test_dense_output_samples_match_step_ends():
+    """Snapshots on the 7th-order dense output agree with runs that end at those times."""
+    chain = Chain(n_beads=30, n_plain=8, eps=0.2, nu=0.5)
+    times = [3.3, 7.77, 12.1]
+    r = simulate(chain, 13.0, record=[Snapshots(times)], rtol=1e-12, atol=1e-14)
+    for k, t in enumerate(times):
+        e = simulate(chain, t, record=[], rtol=1e-12, atol=1e-14)
+        assert np.max(np.abs(r["snapshot_X"][k] - e.final_state.X)) < 1e-10
+        assert np.max(np.abs(r["snapshot_V"][k] - e.final_state.V)) < 1e-10

@@ -1,0 +1,99 @@
+"""Chain/InitialState/rescaling helpers and the bad-input contract."""
+import math
+
+import numpy as np
+import pytest
+
+from nanoptera.lattice import (DOP853, BeadVelocities, Chain, InitialState, PrimaryPeaks,
+                               StrainSamples, Verlet, rescale_impulse, simulate)
+
+
+def test_chain_defaults_and_mask():
+    c = Chain()
+    assert (c.n_beads, c.n_plain, c.n_contacts) == (125, 40, 124)
+    m = c.resonator_mask
+    assert not m[:40].any() and m[40:].all()
+    assert c.n_state == 2 * 125 + 2 * 85
+    assert c.omega_tail == pytest.approx(math.sqrt(0.05 * (1 + 1 / 0.128)), rel=1e-15)
+    c2 = Chain(n_beads=5, resonators=[0, 1, 0, 1, 1])
+    assert c2.resonator_index.tolist() == [1, 3, 4] and c2.n_plain == 1
+
+
+def test_initial_state_roundtrip():
+    c = Chain(n_beads=6, n_plain=2)
+    s = InitialState.impulse(c, 2.5)
+    assert s.V[0] == 2.5 and not s.X.any()
+    y = np.arange(c.n_state, dtype=float)
+    back = InitialState.from_flat(c, y)
+    assert np.all(np.isnan(back.x[:2])) and np.array_equal(back.to_flat(c), y)
+
+
+@pytest.mark.parametrize("kw, word", [
+    (dict(nu=0.0), "nu"), (dict(nu=-1), "nu"), (dict(eps=-0.1), "eps"),
+    (dict(n_beads=1, n_plain=0), "n_beads"), (dict(n_plain=-1), "n_plain"),
+    (dict(n_plain=126), "n_plain"), (dict(eps=math.nan), "eps"), (dict(nu=math.inf), "nu"),
+    (dict(p=0.5), "p"), (dict(n_beads=4, resonators=[1, 0]), "resonators"),
+])
+def test_chain_bad_input(kw, word):
+    with pytest.raises(ValueError, match=word):
+        Chain(**kw)
+
+
+@pytest.mark.parametrize("kw, word", [
+    (dict(t_end=0.0), "t_end"), (dict(t_end=-1.0), "t_end"), (dict(t_end=math.nan), "t_end"),
+    (dict(t_end=math.inf), "t_end"), (dict(rtol=0.0), "rtol"), (dict(rtol=1.0), "rtol"),
+    (dict(atol=-1e-3), "atol"), (dict(atol=2.0), "atol"), (dict(rtol=math.nan), "rtol"),
+    (dict(method="rk4"), "method"), (dict(method="verlet", rtol=1e-6), "rtol"),
+    (dict(method="verlet", dt=0.0), "dt"), (dict(method="verlet", dt=math.inf), "dt"),
+    (dict(v0=math.nan), "v0"),
+])
+def test_simulate_bad_input(kw, word):
+    kw = dict(t_end=1.0) | kw
+    with pytest.raises(ValueError, match=word):
+        simulate(Chain(n_beads=4, n_plain=2), **kw)
+
+
+def test_bad_initial_and_observers():
+    c = Chain(n_beads=4, n_plain=2)
+    bad = InitialState(np.array([0, 0, np.nan, 0.]), np.zeros(4), np.zeros(4), np.zeros(4))
+    with pytest.raises(ValueError, match="initial.X"):
+        simulate(c, 1.0, initial=bad)
+    bad = InitialState(np.zeros(4), np.zeros(4), np.array([0, 0, np.inf, 0.]), np.zeros(4))
+    with pytest.raises(ValueError, match="initial.x"):
+        simulate(c, 1.0, initial=bad)
+    # NaN inner entries of plain beads are ignored
+    ok = InitialState(np.zeros(4), np.array([1, 0, 0, 0.]), np.array([np.nan, np.nan, 0, 0]),
+                      np.zeros(4))
+    assert simulate(c, 1.0, initial=ok).success
+    with pytest.raises(ValueError, match="contacts"):
+        simulate(c, 1.0, record=[StrainSamples([5], 0.1)])
+    with pytest.raises(ValueError, match="beads"):
+        simulate(c, 1.0, record=[BeadVelocities([-1], 0.1)])
+    with pytest.raises(ValueError, match="every"):
+        StrainSamples([0], every=0.0)
+    with pytest.raises(ValueError, match="threshold"):
+        PrimaryPeaks(threshold=math.nan)
+    with pytest.raises(ValueError, match="dt"):
+        Verlet(dt=-1.0)
+    with pytest.raises(ValueError, match="rtol"):
+        DOP853(rtol=1.5)
+
+
+def test_rescale_impulse_values():
+    e, ts, ls = rescale_impulse(0.05, 32.0)
+    assert (e, ts, ls) == pytest.approx((0.05 / 4, 2.0, 1 / 16), rel=1e-14)
+    with pytest.raises(ValueError, match="v0"):
+        rescale_impulse(0.05, 0.0)
+    with pytest.raises(ValueError, match="eps"):
+        rescale_impulse(-1.0, 1.0)
+
+
+def test_failures_return_status_and_time():
+    c = Chain(n_beads=5, n_plain=2)
+    huge = InitialState(np.array([1e200, 0, 0, 0, 0.]), np.zeros(5), np.zeros(5), np.zeros(5))
+    r = simulate(c, 10.0, initial=huge, record=[])
+    assert r.status == -1 and not r.success and "t = " in r.message and "underflow" in r.message
+    r = simulate(c, 10.0, initial=huge, record=[], method="verlet")
+    assert r.status == -2 and "non-finite" in r.message and "t = " in r.message
+    r = simulate(c, 10.0, record=[], method=DOP853(max_steps=3))
+    assert r.status == -3 and r.n_steps == 3 and 0 < r.t_final < 10
