@@ -135,7 +135,7 @@ def gmres(A: Operator, rhs: np.ndarray, rtol: float, maxiter: int, restart: int,
         x = x + y @ Z[:k_done]
         r = rhs - A.matvec(x)
         beta_new = float(np.linalg.norm(r))
-        if k_done == 0 or beta_new > 0.5 * beta:   # breakdown or stagnation (roundoff floor)
+        if k_done == 0 or beta_new > 0.9 * beta:   # breakdown or stagnation (roundoff floor)
             return x, it, beta_new <= target, beta_new / bnorm
         beta = beta_new
 

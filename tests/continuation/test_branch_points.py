@@ -1,0 +1,74 @@
+"""Pitchfork normal form: branch point located at the known value, switching onto the second
+branch, which must satisfy its closed form."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from continuation import (ContinuationOptions, NewtonOptions, PseudoArclength, Status,
+                          continuation, switch_branch)
+from continuation.examples import Pitchfork
+
+P_C = 0.3
+OPTS = ContinuationOptions(ds=0.07, ds_max=0.1, max_steps=60, p_min=-1.0, p_max=1.5,
+                           newton=NewtonOptions(tol=1e-12, krylov_rtol=1e-12))
+
+
+def second_branch_error(pb, br):
+    errs = []
+    for i in range(len(br)):
+        u, p = br.solution(i), br["p"][i]
+        errs.append(max(abs(u[0]**2 - (p - P_C)), np.max(np.abs(u[1:] - pb.a * u[0]**2), initial=0)))
+    return max(errs)
+
+
+@pytest.mark.parametrize("method", ["dense", "bordered"])
+@pytest.mark.parametrize("n", [1, 6])
+def test_pitchfork_located_and_switched(method, n):
+    pb = Pitchfork(n, P_C)
+    o = dataclasses.replace(OPTS, bp_method=method)
+    trivial = continuation(pb, np.zeros(n), {"p": -0.5}, "p", options=o)
+    assert trivial.status == Status.P_BOUND
+    bps = trivial.branch_points
+    assert len(bps) == 1
+    bp = bps[0]
+    assert abs(bp.param("p") - P_C) < 1e-10 and bp.tolerance_reached
+    assert not trivial.folds
+    # kernel direction: along u_0 only (the trivial branch's tangent is along p)
+    assert abs(abs(bp.data["null_u"][0]) - 1 / np.sqrt(0.5)) < 1e-8
+    signs = []
+    for side in (+1, -1):
+        second = switch_branch(pb, bp, "p", ds=side * 0.05,
+                               options=dataclasses.replace(o, max_steps=25))
+        assert second.success, second.message
+        assert second_branch_error(pb, second) < 1e-11
+        u0 = np.array([second.solution(i)[0] for i in range(len(second))])
+        assert np.all(np.sign(u0) == np.sign(u0[0])) and second["p"].max() > P_C + 0.5
+        assert np.all(second["p"] > P_C)
+        signs.append(np.sign(u0[0]))
+    assert signs[0] == -signs[1]     # the sign of ds picks the half-branch
+
+
+def test_transcritical_switch_tangent_secant():
+    class Transcritical:
+        def residual(self, u, p): return p["p"] * u - u**2
+        def jvp(self, u, p, v): return (p["p"] - 2 * u) * v
+        def dres_dp(self, u, p, name): return u.copy()
+        def inner(self, a, b): return float(np.dot(a, b))
+
+    for alg in (PseudoArclength("secant"), PseudoArclength("tangent")):
+        br = continuation(Transcritical(), [0.0], {"p": -0.4}, "p", algorithm=alg,
+                          options=dataclasses.replace(OPTS, p_max=0.5))
+        bp = br.branch_points[0]
+        assert abs(bp.param("p")) < 1e-10
+        other = switch_branch(Transcritical(), bp, "p", algorithm=alg,
+                              options=dataclasses.replace(OPTS, max_steps=20, p_min=-0.5, p_max=0.5))
+        u = np.array([other.solution(i)[0] for i in range(len(other))])
+        np.testing.assert_allclose(u, other["p"], atol=1e-11)   # second branch u = p
+
+
+def test_switch_rejects_non_bp():
+    from continuation.examples import Circle
+    br = continuation(Circle(), [1.0], {"p": 0.0}, "p", options=dataclasses.replace(OPTS, max_steps=30))
+    with pytest.raises(ValueError, match="bp"):
+        switch_branch(Circle(), br.folds[0], "p")

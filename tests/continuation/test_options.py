@@ -1,0 +1,87 @@
+"""Option sets and driver arguments are validated when built."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from continuation import (ContinuationOptions, Event, NewtonOptions, Natural, PseudoArclength,
+                          continuation)
+from continuation.examples import Circle
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(ds_min=0.2, ds_max=0.1, ds=0.15), "ds_max"),
+    (dict(ds=0.5, ds_max=0.1), r"\|ds\|"),
+    (dict(ds=1e-9, ds_min=1e-8), r"\|ds\|"),
+    (dict(ds_min=0.0), "ds_min"),
+    (dict(ds_min=-1e-3), "ds_min"),
+    (dict(max_steps=-1), "max_steps"),
+    (dict(max_steps=2.5), "max_steps"),
+    (dict(p_min=1.0, p_max=0.0), "p_max"),
+    (dict(p_min=0.0, p_max=1.0, milestones=(2.0,)), "milestones"),
+    (dict(bp_method="svd"), "bp_method"),
+    (dict(locate_tol=0.0), "locate_tol"),
+    (dict(ds_grow=0.5), "ds_grow"),
+    (dict(ds_shrink=1.5), "ds_shrink"),
+    (dict(max_turn=0.0), "max_turn"),
+    (dict(save_solutions=-2), "save_solutions"),
+    (dict(newton="fast"), "newton"),
+    (dict(ds=math.nan), "ds"),
+])
+def test_bad_continuation_options(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        ContinuationOptions(**kwargs)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(tol=0.0), "tol"), (dict(tol=2.0), "tol"), (dict(max_iter=0), "max_iter"),
+    (dict(krylov_rtol=1.0), "krylov_rtol"), (dict(krylov_maxiter=0), "krylov_maxiter"),
+    (dict(linear_solver="lu"), "linear_solver"), (dict(divergence_factor=0.5), "divergence_factor"),
+    (dict(step_tol=-1.0), "step_tol"),
+])
+def test_bad_newton_options(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        NewtonOptions(**kwargs)
+
+
+def test_replace_revalidates_and_negative_ds_allowed():
+    o = ContinuationOptions(ds=-0.05, ds_max=0.1)
+    assert o.ds == -0.05
+    with pytest.raises(ValueError, match="ds"):
+        dataclasses.replace(o, ds_max=0.01)
+    assert ContinuationOptions(milestones=(0.5, 0.1, 0.5)).milestones == (0.1, 0.5)
+
+
+def test_algorithm_and_event_validation():
+    with pytest.raises(ValueError, match="tangent"):
+        PseudoArclength(tangent="chord")
+    with pytest.raises(ValueError, match="theta"):
+        PseudoArclength(theta=1.0)
+    with pytest.raises(ValueError, match="predictor"):
+        Natural(predictor="quadratic")
+    with pytest.raises(ValueError, match="kind"):
+        Event("e", lambda u, p: 0.0, kind="zero")
+    with pytest.raises(ValueError, match="fn"):
+        Event("e", 3.0)
+    with pytest.raises(ValueError, match="name"):
+        Event("", lambda u, p: 0.0)
+
+
+def test_driver_rejects_bad_arguments():
+    pb = Circle()
+    with pytest.raises(ValueError, match="param must be one of"):
+        continuation(pb, [1.0], {"p": 0.0}, "q")
+    with pytest.raises(ValueError, match="p_min, p_max"):
+        continuation(pb, [1.0], {"p": 0.0}, "p", options=ContinuationOptions(p_min=0.5))
+    with pytest.raises(ValueError, match="u0"):
+        continuation(pb, [np.nan], {"p": 0.0}, "p")
+    with pytest.raises(ValueError, match="unique"):
+        ev = Event("a", lambda u, p: u[0])
+        continuation(pb, [1.0], {"p": 0.0}, "p", events=[ev, ev])
+    with pytest.raises(ValueError, match="problem"):
+        continuation(object(), [1.0], {"p": 0.0}, "p")
+    with pytest.raises(ValueError, match="algorithm"):
+        continuation(pb, [1.0], {"p": 0.0}, "p", algorithm="arclength")
+    with pytest.raises(ValueError, match="monitors"):
+        continuation(pb, [1.0], {"p": 0.0}, "p", monitors={"m": 1.0})
