@@ -8,6 +8,7 @@ Modules (one concept each)
 ``longwave``    the long-wave ODE eq. (103) and the closed form eq. (22)
 ``foundation``  the heavy-mass reduction eqs. (24)-(26): the chain on an elastic foundation
 ``attachment``  the attachment response d_i(t) of eq. (108)
+``energy``      an energy-flux map (ours): first-order decay by energy balance
 ``compare``     :func:`compare_to_lattice`: every reduction against the lattice (eq. 29)
 
 Amplitudes ``A`` are normalized (peak strain ``= B A``); ``ansatz`` selects the
@@ -18,10 +19,11 @@ from .ansatz import (PAPER_ALPHA, PAPER_B, Cos4Ansatz, ExactProfile, cos4_ansatz
                      get_profile, paper_ansatz)
 from .attachment import attachment_coefficients, attachment_response, attachment_response_numeric
 from .compare import REDUCTIONS, Comparison, compare_to_lattice, predict
+from .energy import energy_map
 from .foundation import FoundationResult, foundation_rhs, low_amplitude_scales, simulate_foundation
 from .integrals import (MapConstants, cos4_closed_form, cosine_transform, eq18_resonator_term,
                         map_constants, paper_constants, resonator_integral,
-                        resonator_integral_numeric)
+                        pulse_energy, resonator_integral_numeric)
 from .longwave import closed_form, long_wave
 from .maps import (MapResult, NoRootError, foundation_map, homogenized_map, nonlinear_map,
                    omega0_of, solve_step)
@@ -30,7 +32,8 @@ __all__ = [
     "PAPER_B", "PAPER_ALPHA", "Cos4Ansatz", "ExactProfile", "cos4_ansatz", "exact_profile",
     "paper_ansatz", "get_profile",
     "MapConstants", "map_constants", "paper_constants", "cos4_closed_form", "cosine_transform",
-    "resonator_integral", "resonator_integral_numeric", "eq18_resonator_term",
+    "resonator_integral", "resonator_integral_numeric", "eq18_resonator_term", "pulse_energy",
+    "energy_map",
     "MapResult", "NoRootError", "solve_step", "nonlinear_map", "foundation_map",
     "homogenized_map", "omega0_of", "long_wave", "closed_form",
     "FoundationResult", "foundation_rhs", "simulate_foundation", "low_amplitude_scales",

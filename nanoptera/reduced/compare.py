@@ -17,6 +17,7 @@ import numpy as np
 
 from .._validation import check_int, check_real
 from .ansatz import get_profile
+from .energy import energy_map
 from .longwave import closed_form, long_wave
 from .maps import MapResult, foundation_map, homogenized_map, nonlinear_map
 
@@ -32,6 +33,7 @@ REDUCTIONS = {
     "eq103": "long-wave ODE eq. (103), cos^4",
     "eq21": "nu = O(1) map eq. (21) (elastic foundation), cos^4",
     "eq22": "long-wave closed form eq. (22), cos^4",
+    "energy": "energy-flux map (ours, not in the paper), exact profile",
 }
 DEFAULT_REDUCTIONS = tuple(REDUCTIONS)
 
@@ -44,8 +46,8 @@ def predict(peak0: float, eps: float, nu: float, n_contacts: int,
     for name in reductions:
         if name not in REDUCTIONS:
             raise ValueError(f"reductions must be a subset of {sorted(REDUCTIONS)}; got {name!r}")
-        ansatz = name.split("_")[1] if name.startswith("eq18_") else "cos4"
-        A0 = peak0 / get_profile(ansatz).B if ansatz != "paper" else peak0 / get_profile("paper").B
+        ansatz = name.split("_")[1] if name.startswith("eq18_") else ("exact" if name == "energy" else "cos4")
+        A0 = peak0 / get_profile(ansatz).B
         if name.startswith("eq18_"):
             out[name] = nonlinear_map(A0, eps, nu, n_contacts, ansatz=ansatz)
         elif name == "eq100":
@@ -56,6 +58,8 @@ def predict(peak0: float, eps: float, nu: float, n_contacts: int,
             out[name] = foundation_map(A0, eps, n_contacts, nu=nu)
         elif name == "eq22":
             out[name] = closed_form(A0, eps, n_contacts, nu=nu)
+        elif name == "energy":
+            out[name] = energy_map(A0, eps, nu, n_contacts, ansatz=ansatz)
     return out
 
 

@@ -39,7 +39,7 @@ from .ansatz import Cos4Ansatz, ExactProfile, PAPER_ALPHA, PAPER_B, get_profile
 __all__ = [
     "MapConstants", "map_constants", "paper_constants", "cos4_closed_form",
     "cosine_transform", "resonator_integral", "resonator_integral_numeric",
-    "eq18_resonator_term",
+    "eq18_resonator_term", "pulse_energy",
 ]
 
 #: f1, f2, f3, g1000 as printed below eq. (13).
@@ -89,6 +89,11 @@ class MapConstants:
             return self._table(W)
         return _cos4_C_scalar(W, self.alpha)
 
+    @functools.cached_property
+    def E1(self) -> float:
+        """Energy of the unit-speed wave, ``sum_n [V_n^2/2 + (2/5) Delta_n^{5/2}]`` (for the energy-flux map)."""
+        return pulse_energy(self.profile, self.B)
+
     def loss(self, A: float, omega0: float) -> float:
         """``A^{3/4} C(omega0 A^{-1/4})``: the net resonator term of eq. (18) (without ``eps/(f1 sqrt B)``)."""
         return A ** 0.75 * self.C(omega0 / A ** 0.25)
@@ -96,6 +101,31 @@ class MapConstants:
 
 # ---------------------------------------------------------------------------
 # cos^4 closed forms
+def pulse_energy(profile, B: float | None = None) -> float:
+    """Energy of the unit-speed pulse with strain ``B s(xi)`` on the lattice (kinetic + Hertz).
+
+    With ``X_n(t) = Y(n - t)`` and ``R = Y(xi) - Y(xi + 1)``, the bead velocity has
+    ``|V^(k)| = |k| |R^(k)| / (2 |sin(k/2)|)``; the lattice sums equal the integrals over
+    ``xi`` up to (negligible) aliasing. Computed spectrally on the profile grid (cos^4: sampled).
+    """
+    if isinstance(profile, ExactProfile):
+        xi, s = profile.xi, profile.s
+    else:
+        xi = np.linspace(-24.0, 24.0, 4097)[:-1]
+        s = profile.shape(xi)
+    B = profile.B if B is None else B
+    R = B * s
+    dx = float(xi[1] - xi[0])
+    n = R.size
+    k = 2 * np.pi * np.fft.fftfreq(n, d=dx)
+    fac = np.ones(n)
+    nz = k != 0
+    fac[nz] = (0.5 * k[nz] / np.sin(0.5 * k[nz])) ** 2
+    fac[nz & (np.abs(np.sin(0.5 * k)) < 1e-12)] = 0.0   # k = 2 pi m: R^ vanishes there
+    kinetic = 0.5 * float(np.sum(fac * np.abs(np.fft.fft(R)) ** 2)) * dx / n
+    return kinetic + 0.4 * float(np.sum(np.clip(R, 0, None) ** 2.5)) * dx
+
+
 def cos4_closed_form(alpha: float) -> dict:
     """Closed forms of ``f1, f2, f3, g1000`` for ``s = cos^4(alpha u)`` (requires ``alpha <= pi/2``)."""
     alpha = check_real("alpha", alpha, 0.0, math.pi / 2, lo_open=True)

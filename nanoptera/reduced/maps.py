@@ -121,8 +121,11 @@ def _coefficients(c: MapConstants):
     return c1, r
 
 
-def solve_step(A_prev: float, k: float, loss, c1: float = 1.0, *, contact: int | None = None) -> float:
+def solve_step(A_prev: float, k: float, loss, c1: float = 1.0, *, contact: int | None = None,
+               power: float = 1.25) -> float:
     """Solve ``c1 A^{5/4} + k loss(A) - A_prev^{5/4} = 0`` for the root nearest ``A_prev``.
+
+    (``power`` replaces the exponent 5/4, e.g. 5/2 for the energy-flux map.)
 
     ``loss(A)`` is the resonator term (``A^{3/4} [C(omega0 A^{-1/4}) - r]`` for eq. 18,
     ``g1000 A^{3/4}`` for eq. 21). The bracket grows geometrically away from ``A_prev``
@@ -135,10 +138,10 @@ def solve_step(A_prev: float, k: float, loss, c1: float = 1.0, *, contact: int |
     """
     from scipy.optimize import brentq
 
-    target = A_prev ** 1.25
+    target = A_prev ** power
 
     def F(A):
-        return c1 * A ** 1.25 + k * loss(A) - target
+        return c1 * A ** power + k * loss(A) - target
 
     f0 = F(A_prev)
     if f0 == 0.0:
@@ -161,12 +164,12 @@ def solve_step(A_prev: float, k: float, loss, c1: float = 1.0, *, contact: int |
                       f"F(A_prev) = {f0:.3g} and F keeps its sign")
 
 
-def _iterate(A0, n, k, loss, c1):
+def _iterate(A0, n, k, loss, c1, power=1.25):
     A = np.full(n + 1, np.nan)
     A[0] = A0
     for i in range(1, n + 1):
         try:
-            A[i] = solve_step(A[i - 1], k, loss, c1, contact=i)
+            A[i] = solve_step(A[i - 1], k, loss, c1, contact=i, power=power)
         except NoRootError as exc:
             return A, -1, str(exc)
     return A, 0, "ok"

@@ -155,3 +155,41 @@ def test_flags(shapes):
     cf = closed_form(0.7, 0.25, 80, ansatz=a)
     assert "extinct" in cf.flags and cf.A[-1] == 0.0 and np.all(cf.A >= 0)
     assert "decay_per_contact_not_small" in long_wave(0.7, 0.25, 0.25, 20, ansatz=a).flags
+
+
+def _lattice_sum_energy(p):
+    """Independent E1: rebuild bead displacements Y(xi) = sum_m R(xi + m), then sum over beads."""
+    from scipy.interpolate import CubicSpline
+
+    R = CubicSpline(p.xi, p.B * p.s)
+    dR = R.derivative()
+    best = []
+    for t in (0.0, 0.31, 0.5):        # the lattice sum is (nearly) independent of the phase
+        n = np.arange(-12, 13) - t
+        arg = n[:, None] + np.arange(0, 32)[None, :]
+        # stay inside the tabulated +-20 (the wave is ~0 beyond |xi| = 8)
+        V = -np.where(np.abs(arg) < 19.0, dR(np.clip(arg, -19, 19)), 0.0).sum(axis=1)
+        Rn = np.clip(R(n), 0, None)
+        best.append(np.sum(0.5 * V ** 2 + 0.4 * Rn ** 2.5))
+    return np.array(best)
+
+
+def test_pulse_energy_against_a_lattice_sum(unit_profile):
+    c = map_constants(unit_profile)
+    sums = _lattice_sum_energy(unit_profile)
+    assert np.allclose(sums, c.E1, rtol=1e-6)
+    # the unit impulse (energy 1/2) forms a solitary wave carrying 99.4% of it
+    assert c.E1 * (0.7423 / c.B) ** 2.5 == pytest.approx(0.4968, abs=5e-4)
+
+
+def test_energy_map_identities(unit_profile):
+    from nanoptera.reduced import energy_map
+
+    assert np.all(energy_map(0.8, 0.0, 0.05, 5, ansatz=unit_profile).A == 0.8)
+    # omega0 -> 0: the foundation limit E1 dA^{5/2} = 2 eps g1000^2 B^2 A^2 (static stretch eps X^2/2)
+    c = map_constants(unit_profile)
+    r = energy_map(1.0, 0.01, 1e12, 1, ansatz=unit_profile)
+    lhs = c.E1 * (1 - r.A[1] ** 2.5)
+    assert lhs == pytest.approx(2 * 0.01 * c.g1000 ** 2 * c.B ** 2 * r.A[1] ** 2, rel=1e-6)
+    with pytest.raises(ValueError, match="nu"):
+        energy_map(1.0, 0.01, 0.0, 3)
