@@ -36,7 +36,7 @@ import numpy as np
 from nanoptera._validation import check_choice, check_int, check_real, check_tolerance
 
 __all__ = [
-    "region2_contacts", "RunSettings", "PointResult", "Observable", "OBSERVABLES",
+    "RunSettings", "PointResult", "Observable", "OBSERVABLES",
     "register_observable", "get_observable",
 ]
 
@@ -223,34 +223,22 @@ def _primary_peaks(eps: float, nu: float, s: RunSettings, max_peaks: int = 4):
     return res, time.perf_counter() - t0
 
 
-def region2_contacts(peak_amplitudes: np.ndarray, n_plain: int) -> np.ndarray:
-    """Contact indices (0-based; contact j joins beads j and j+1) of Region 2.
+def _region2(res, n_plain: int) -> np.ndarray:
+    """Region 2 contacts (0-based) by ``nanoptera.lattice.diagnostics.region2_end``:
+    from the first contact between two resonator beads up to (excluding) the first
+    contact where the secondary hump exceeds the primary one (or the chain's end)."""
+    from nanoptera.lattice.diagnostics import region2_end
 
-    Region 2 (Figs. 3, 4) starts at the first contact between two beads with
-    resonators (index ``n_plain``) and ends before the first contact at which a later
-    hump exceeds the primary one (the primary pulse is no longer the largest); the last
-    contact (free end) is excluded.
-    """
-    amp = np.asarray(peak_amplitudes, dtype=float)
-    if amp.ndim == 1:
-        amp = amp[:, None]
-    n_contacts = amp.shape[0]
-    first = amp[:, 0]
-    later = np.nanmax(np.where(np.isfinite(amp[:, 1:]), amp[:, 1:], -np.inf), axis=1) \
-        if amp.shape[1] > 1 else np.full(n_contacts, -np.inf)
-    stop = n_contacts - 1
-    for j in range(n_plain, n_contacts - 1):
-        if not np.isfinite(first[j]) or later[j] > first[j]:
-            stop = j
-            break
-    return np.arange(n_plain, stop)
+    end = region2_end(res, n_plain)
+    n_contacts = np.asarray(res.records["primary_amplitude"]).size
+    return np.arange(n_plain, n_contacts if end < 0 else end)
 
 
 def _region2_length(eps: float, nu: float, s: RunSettings) -> PointResult:
     res, wall = _primary_peaks(eps, nu, s)
     if res.status < 0:
         return PointResult(math.nan, int(res.status), int(res.n_rhs), wall)
-    c = region2_contacts(res.records["peak_amplitudes"], s.n_plain)
+    c = _region2(res, s.n_plain)
     return PointResult(float(c.size), int(res.status), int(res.n_rhs), wall)
 
 
@@ -258,8 +246,10 @@ def _decay_rate(eps: float, nu: float, s: RunSettings) -> PointResult:
     res, wall = _primary_peaks(eps, nu, s)
     if res.status < 0:
         return PointResult(math.nan, int(res.status), int(res.n_rhs), wall)
-    c = region2_contacts(res.records["peak_amplitudes"], s.n_plain)
-    amp = np.asarray(res.records["primary_amplitude"], dtype=float)[c]
+    from nanoptera.lattice.diagnostics import primary_pulse
+
+    c = _region2(res, s.n_plain)
+    amp = primary_pulse(res)[0][c]
     if c.size < 3 or not np.all(amp > 0):
         return PointResult(math.nan, int(res.status), int(res.n_rhs), wall)
     slope = np.polyfit(c.astype(float), np.log(amp), 1)[0]

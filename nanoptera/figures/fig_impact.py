@@ -1,0 +1,312 @@
+"""Figs. 3, 4, 6, 16a, 16b, 22: the impact run of eq. (29)-(291) on the lattice.
+
+Cases (i)/(ii) (Figs. 3, 4, 6, 16) are run in the rescaled model of eq. (30)
+(V0 = 1, eps = eps~); case (iii) (Fig. 22) in the original model with a weak
+impulse. Indices in the text and labels are the paper's (1-based beads i,
+contacts j joining beads j and j+1); arrays are 0-based.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _run(n_beads, n_plain, eps, nu, t_end, record, v0=1.0, rtol=1e-9, atol=1e-12):
+    from nanoptera.lattice import Chain, InitialState, simulate
+
+    chain = Chain(n_beads=n_beads, n_plain=n_plain, eps=eps, nu=nu)
+    res = simulate(chain, t_end, initial=InitialState.impulse(chain, v0), record=record,
+                   method="dop853", rtol=rtol, atol=atol)
+    if res.status < 0:
+        raise RuntimeError(f"lattice run eps={eps}, nu={nu} failed: {res.message}")
+    return chain, res
+
+
+def _space_time(ax, t, field, label, cmap="RdBu_r", index_label="contact $j$"):
+    """Pcolormesh of field[t, site] with site on the vertical axis (1-based).
+
+    The colour range is set by the largest *positive* value (the compression or forward
+    velocity of the pulses); the large negative strains of opened gaps (e.g. bead 1
+    recoiling) saturate instead of washing the pulses out.
+    """
+    sites = np.arange(1, field.shape[1] + 1)
+    vmax = float(np.nanmax(field))
+    m = ax.pcolormesh(t, sites, field.T, shading="auto", cmap=cmap, vmin=-vmax, vmax=vmax,
+                      rasterized=True)
+    ax.set_xlabel(r"time $\tilde\tau$")
+    ax.set_ylabel(index_label)
+    ax.figure.colorbar(m, ax=ax, label=label + " (negatives clipped)", extend="min")
+
+
+# --------------------------------------------------------------------------- Figs. 3, 4
+FIG3 = dict(n_beads=125, n_plain=40, eps=0.05, nu=0.128)
+
+
+def _fig3_run(quick: bool):
+    from nanoptera.lattice import PrimaryPeaks, StrainSamples
+
+    return _run(**FIG3, t_end=230.0, record=(PrimaryPeaks(max_peaks=4),
+                                             StrainSamples(None, every=0.25 if quick else 0.05)))
+
+
+def make_fig3(out_dir: Path, quick: bool) -> list[Path]:
+    from nanoptera.lattice.diagnostics import region2_end
+
+    plt = _plt()
+    chain, res = _fig3_run(quick)
+    r = res.records
+    t, S = r["strain_t"], r["strain"]
+    end = region2_end(res, chain.n_plain)
+    end = chain.n_contacts if end < 0 else end
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.6), constrained_layout=True)
+    _space_time(a1, t, S, r"strain $\Delta_j$")
+    for j, txt in ((chain.n_plain, "interface"), (end, "end of Region 2")):
+        a1.axhline(j + 0.5, color="k", ls="--", lw=0.8)
+        a1.text(t[-1] * 0.98, j + 1.5, txt, color="k", ha="right", fontsize=8)
+    a1.set_title("space-time plot of the strains")
+    contacts = [10, 30, 41, 45, 50, 55, 60, 70, 80, 90, 100, 110, 120]
+    cmap = plt.get_cmap("turbo")
+    t_arr = r["primary_time"]
+    for k, j in enumerate(contacts):
+        region = 1 if j <= chain.n_plain else (2 if j - 1 < end else 3)
+        m = (t > t_arr[j - 1] - 5) & (t < t_arr[j - 1] + 30) if np.isfinite(t_arr[j - 1]) else slice(None)
+        a2.plot(t[m], S[m, j - 1], lw=0.9, color=cmap(k / (len(contacts) - 1)),
+                label=f"j={j} (R{region})")
+    a2.set_ylim(-0.15, 1.1 * float(np.nanmax(S)))
+    a2.set_xlabel(r"time $\tilde\tau$")
+    a2.set_ylabel(r"strain $\Delta_j(\tilde\tau)$ (gaps < -0.15 cut)")
+    a2.set_title("time histories (window around each arrival)")
+    a2.legend(fontsize=7, ncol=2)
+    fig.suptitle(rf"Fig. 3: $\tilde\varepsilon$={FIG3['eps']}, $\nu$={FIG3['nu']}, N={chain.n_beads}, "
+                 f"beads 1-{chain.n_plain} plain, V0=1; Region 2 = contacts "
+                 f"{chain.n_plain + 1}-{end} (single-humped decay)")
+    out = Path(out_dir) / "fig3.png"
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return [out]
+
+
+def make_fig4(out_dir: Path, quick: bool) -> list[Path]:
+    from nanoptera.lattice.diagnostics import primary_pulse, region2_end, secondary_hump
+
+    plt = _plt()
+    chain, res = _fig3_run(quick)
+    r = res.records
+    t, S = r["strain_t"], r["strain"]
+    a1, t1 = primary_pulse(res)
+    a2, t2 = secondary_hump(res)
+    end = region2_end(res, chain.n_plain)
+    end = chain.n_contacts - 1 if end < 0 else end
+    lo, hi = max(chain.n_plain, end - 14), min(chain.n_contacts - 1, end + 10)
+    contacts = np.arange(lo, hi + 1, 2)                       # 0-based
+    fig, ax = plt.subplots(figsize=(11, 4.8), constrained_layout=True)
+    cmap = plt.get_cmap("viridis")
+    for k, c in enumerate(contacts):
+        m = (t > t1[c] - 6) & (t < t1[c] + 25) if np.isfinite(t1[c]) else slice(None)
+        ax.plot(t[m], S[m, c], color=cmap(k / max(1, len(contacts) - 1)), lw=0.9)
+        ax.text(t1[c], a1[c] * 1.03, f"{c + 1}", fontsize=6, ha="center")
+    ok2 = np.isfinite(a2[contacts])
+    ax.plot(t1[contacts], a1[contacts], "k--", lw=1.2, label="primary hump amplitude")
+    ax.plot(t2[contacts][ok2], a2[contacts][ok2], "r:", lw=1.6, marker=".", label="secondary hump amplitude")
+    ax.axvline(t1[end] if np.isfinite(t1[end]) else t[-1], color="gray", lw=0.6)
+    ax.set_xlabel(r"time $\tilde\tau$")
+    ax.set_ylabel(r"strain $\Delta_j$")
+    ax.set_title(rf"Fig. 4: primary and secondary humps (contacts {lo + 1}-{hi + 1}, every 2nd, labelled); "
+                 f"the secondary overtakes the primary at contact {end + 1}")
+    ax.legend()
+    out = Path(out_dir) / "fig4.png"
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return [out]
+
+
+# --------------------------------------------------------------------------- Fig. 6
+FIG6 = [dict(eps=0.105, nu=0.004), dict(eps=0.105, nu=0.10245)]
+FIG6_CONTACTS = (92, 94, 96, 98, 100, 102)
+
+
+def make_fig6(out_dir: Path, quick: bool) -> list[Path]:
+    from nanoptera.lattice import PrimaryPeaks, StrainSamples
+
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4), constrained_layout=True)
+    idx = [j - 1 for j in FIG6_CONTACTS]
+    for ax, p in zip(axes, FIG6):
+        chain, res = _run(125, 40, p["eps"], p["nu"], 200.0,
+                          record=(PrimaryPeaks(), StrainSamples(idx, every=0.1 if quick else 0.02, inner=True)))
+        r = res.records
+        t, S, s_in = r["strain_t"], r["strain"], r["inner_strain"]
+        t0 = r["primary_time"][idx[0]]
+        t1 = r["primary_time"][idx[-1]]
+        m = (t > t0 - 8) & (t < t1 + 12)
+        cmap = plt.get_cmap("plasma")
+        for k, j in enumerate(FIG6_CONTACTS):
+            col = cmap(k / len(FIG6_CONTACTS))
+            ax.plot(t[m], S[m, k], color=col, lw=1.0, label=f"j={j}")
+            ax.plot(t[m], s_in[m, k], color=col, lw=0.9, ls="--")
+        ax.set_xlabel(r"time $\tilde\tau$")
+        ax.set_ylabel(r"$\Delta_j$ (solid), $d_j$ (dashed)")
+        ax.set_title(rf"$\tilde\varepsilon$={p['eps']}, $\nu$={p['nu']}")
+        ax.legend(fontsize=7)
+    fig.suptitle("Fig. 6: solitary-like pulses in Region 3 at contacts 92-102 (outer solid, inner dashed)")
+    out = Path(out_dir) / "fig6.png"
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return [out]
+
+
+# --------------------------------------------------------------------------- Figs. 16a, 16b
+FIG16 = {"fig16a": dict(eps=0.105, nu=0.10245), "fig16b": dict(eps=0.105, nu=0.004)}
+FIG16_SITES = (200, 210, 220)
+
+
+def _fig16_data(p, quick: bool):
+    """Two runs of the same impact: coarse velocities of all beads, fine ones at the sites."""
+    from nanoptera.lattice import BeadVelocities
+
+    n_beads = 260 if quick else 300
+    t_end = 360.0
+    sites = [i - 1 for i in FIG16_SITES]
+    chain, coarse = _run(n_beads, 40, p["eps"], p["nu"], t_end,
+                         record=(BeadVelocities(None, every=0.5 if quick else 0.2),))
+    _, fine = _run(n_beads, 40, p["eps"], p["nu"], t_end,
+                   record=(BeadVelocities(sites, every=0.02 if quick else 0.01, inner=True),))
+    a, b = coarse.records, fine.records
+    return chain, (a["velocity_t"], a["velocity"]), (b["velocity_t"], b["velocity"], b["inner_velocity"])
+
+
+def _tail_panel(ax, chain, t, v, name, quick):
+    """Tail of ``v`` behind the pulse with a sinusoid at omega = sqrt(eps (1 + 1/nu)) overlaid."""
+    from nanoptera.lattice.diagnostics import tail_frequency
+
+    w = chain.omega_tail
+    k = int(np.argmax(v))
+    tp = t[k]
+    m = (t > tp - 10) & (t < tp + 60)
+    tail = (t > tp + 8) & (t < tp + 60)
+    amp = float(np.std(v[tail]) * np.sqrt(2)) if tail.sum() > 4 else 0.0
+    try:
+        w_fit = tail_frequency(t[tail], v[tail])
+    except ValueError:
+        w_fit = float("nan")
+    # phase of the sinusoid from a least-squares fit at the predicted frequency
+    tt = t[tail]
+    A = np.column_stack([np.cos(w * tt), np.sin(w * tt), np.ones_like(tt)])
+    coef = np.linalg.lstsq(A, v[tail], rcond=None)[0]
+    ax.plot(t[m], v[m], "k-", lw=1.0, label=name)
+    ts = t[m & (t > tp + 4)]
+    ax.plot(ts, coef[0] * np.cos(w * ts) + coef[1] * np.sin(w * ts) + coef[2], "r-.", lw=0.9,
+            label=rf"$\omega=\sqrt{{\varepsilon(1+1/\nu)}}$={w:.4f}")
+    ax.set_xlabel(r"time $\tilde\tau$")
+    ax.legend(fontsize=7, loc="upper right")
+    return w_fit, amp, tail, m
+
+
+def _make_fig16(name, out_dir: Path, quick: bool) -> list[Path]:
+    plt = _plt()
+    p = FIG16[name]
+    chain, (t_all, V_all), (t, V, v_in) = _fig16_data(p, quick)
+    fig = plt.figure(figsize=(13, 8.5), constrained_layout=True)
+    gs = fig.add_gridspec(2, 3)
+    ax_top = fig.add_subplot(gs[0, :])
+    _space_time(ax_top, t_all, V_all, r"velocity $\tilde X_{i,\tau}$", cmap="magma", index_label="bead $i$")
+    ax_top.set_title(rf"{name}: $\tilde\varepsilon$={p['eps']}, $\nu$={p['nu']}, N={chain.n_beads}, "
+                     f"interface at bead {chain.n_plain}, V0=1")
+    ax_bl = fig.add_subplot(gs[1, 0])
+    for k, i in enumerate(FIG16_SITES):
+        col = f"C{k}"
+        ax_bl.plot(t, V[:, k], color=col, lw=0.9, label=f"i={i} outer")
+        ax_bl.plot(t, v_in[:, k], color=col, lw=0.8, ls="--", label=f"i={i} inner")
+    kk = int(np.argmax(V[:, 0]))
+    ax_bl.set_xlim(t[kk] - 10, t[kk] + 55)
+    ax_bl.set_xlabel(r"time $\tilde\tau$")
+    ax_bl.set_ylabel("velocity")
+    ax_bl.legend(fontsize=6, ncol=2)
+    ax_o = fig.add_subplot(gs[1, 1])
+    ax_i = fig.add_subplot(gs[1, 2])
+    wo, ao, tail_o, m_o = _tail_panel(ax_o, chain, t, V[:, 0], f"outer $\\tilde X_{{{FIG16_SITES[0]},\\tau}}$", quick)
+    wi, ai, _, _ = _tail_panel(ax_i, chain, t, v_in[:, 0], f"inner $\\tilde x_{{{FIG16_SITES[0]},\\tau}}$", quick)
+    ax_o.set_title(f"site {FIG16_SITES[0]}, outer: tail fit omega={wo:.4f}")
+    ax_i.set_title(f"site {FIG16_SITES[0]}, inner: tail fit omega={wi:.4f}")
+    # inset: blow-up of the outer tail, invisible on the pulse's scale
+    ins = ax_o.inset_axes([0.45, 0.35, 0.5, 0.35])
+    tt = t[tail_o]
+    A = np.column_stack([np.cos(chain.omega_tail * tt), np.sin(chain.omega_tail * tt), np.ones_like(tt)])
+    ins.plot(tt, V[tail_o, 0], "k-", lw=0.8)
+    ins.plot(tt, A @ np.linalg.lstsq(A, V[tail_o, 0], rcond=None)[0], "r-.", lw=0.8)
+    ins.set_title("tail blow-up", fontsize=7)
+    ins.tick_params(labelsize=6)
+    out = Path(out_dir) / f"{name}.png"
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    (Path(out_dir) / f"{name}.txt").write_text(
+        f"omega_tail predicted sqrt(eps(1+1/nu)) = {chain.omega_tail:.6f}; fitted on the tail at site "
+        f"{FIG16_SITES[0]}: outer {wo:.6f}, inner {wi:.6f}\n")
+    return [out]
+
+
+def make_fig16a(out_dir: Path, quick: bool) -> list[Path]:
+    return _make_fig16("fig16a", out_dir, quick)
+
+
+def make_fig16b(out_dir: Path, quick: bool) -> list[Path]:
+    return _make_fig16("fig16b", out_dir, quick)
+
+
+# --------------------------------------------------------------------------- Fig. 22
+FIG22_EPS = 0.1
+FIG22_NU = (1.0, 3.0, 5.0, 10.0)
+FIG22_V0 = 1e-3
+
+
+def make_fig22(out_dir: Path, quick: bool) -> list[Path]:
+    from nanoptera.lattice import StrainSamples
+    from nanoptera.lattice.scaling import rescale_impulse
+
+    plt = _plt()
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8), constrained_layout=True)
+    eps_t = rescale_impulse(FIG22_EPS, FIG22_V0)[0]
+    for ax, nu, lab in zip(axes.ravel(), FIG22_NU, "abcd"):
+        chain, res = _run(125, 40, FIG22_EPS, nu, 700.0 if quick else 900.0, v0=FIG22_V0,
+                          record=(StrainSamples(None, every=1.0 if quick else 0.25),), rtol=1e-9, atol=1e-14)
+        r = res.records
+        _space_time(ax, r["strain_t"], r["strain"], r"strain $\Delta_j$")
+        ax.set_xlabel(r"time $\tau$ (original scale, eq. 29)")
+        ax.set_title(f"({lab}) nu={nu:g}")
+    fig.suptitle(rf"Fig. 22: moving breathers, case (iii): $\varepsilon$={FIG22_EPS}, V0={FIG22_V0:g} "
+                 rf"($\tilde\varepsilon$={eps_t:.2f}), N=125, beads 1-40 plain")
+    out = Path(out_dir) / "fig22.png"
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return [out]
+
+
+FIGURES = {"fig3": make_fig3, "fig4": make_fig4, "fig6": make_fig6, "fig16a": make_fig16a,
+           "fig16b": make_fig16b, "fig22": make_fig22}
+
+CAPTIONS = {
+    "fig3": "Impact run eps~=0.05, nu=0.128 (N=125, 40 plain beads, V0=1): space-time plot and time "
+            "histories of the strains Delta_j, Regions 1-3 marked from our own Region-2 end; as the "
+            "paper's Fig. 3 (undisturbed soliton, single-humped decay, multi-humped Region 3).",
+    "fig4": "Same run: strain histories around the end of Region 2 with the primary and secondary hump "
+            "amplitudes joined; the secondary hump grows and overtakes the primary one, as in Fig. 4.",
+    "fig6": "Solitary-like pulses at contacts 92-102 for eps~=0.105, nu=0.004 (single hump) and "
+            "nu=0.10245 (outer strain double-humped, inner single-humped), outer solid, inner dashed; "
+            "compare with the paper's Fig. 6.",
+    "fig16a": "eps~=0.105, nu=0.10245 on a 300-bead chain: space-time of the outer velocity, velocities at "
+              "sites 200/210/220 (outer solid, inner dashed), and the tails at site 200 against a sinusoid "
+              "at omega=sqrt(eps(1+1/nu)); the fitted tail frequency is written in fig16a.txt.",
+    "fig16b": "Same as fig16a for nu=0.004 (single-humped pulse, omega=5.13); fitted tail frequency in fig16b.txt.",
+    "fig22": "Case (iii), original model: eps=0.1, V0=1e-3 (eps~=1.58), nu=1, 3, 5, 10: space-time plots of "
+             "the strains showing moving breathers (the paper does not state its V0; ours is a choice).",
+}
