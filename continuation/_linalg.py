@@ -92,24 +92,22 @@ def gmres(A: Operator, rhs: np.ndarray, rtol: float, maxiter: int, restart: int,
         if it >= maxiter:
             return x, it, False, beta / bnorm
         m = min(restart, maxiter - it)
-        V = np.zeros((m + 1, n))
-        Z = np.zeros((m, n))
+        V = [r / beta]          # Krylov basis, grown one vector per iteration (no m x n block)
+        Z = []                  # preconditioned basis: x = x0 + sum y_k Z_k
         H = np.zeros((m + 1, m))
         cs = np.zeros(m)
         sn = np.zeros(m)
         g = np.zeros(m + 1)
         g[0] = beta
-        V[0] = r / beta
         k_done = 0
         for k in range(m):
-            Z[k] = A.psolve(V[k])
-            w = A.matvec(Z[k])
+            Z.append(np.asarray(A.psolve(V[k]), dtype=float))
+            w = np.array(A.matvec(Z[k]), dtype=float)
             for j in range(k + 1):
                 H[j, k] = float(np.dot(w, V[j]))
                 w -= H[j, k] * V[j]
             H[k + 1, k] = float(np.linalg.norm(w))
-            if H[k + 1, k] > 0:
-                V[k + 1] = w / H[k + 1, k]
+            V.append(w / H[k + 1, k] if H[k + 1, k] > 0 else w)
             for j in range(k):
                 t = cs[j] * H[j, k] + sn[j] * H[j + 1, k]
                 H[j + 1, k] = -sn[j] * H[j, k] + cs[j] * H[j + 1, k]
@@ -132,7 +130,8 @@ def gmres(A: Operator, rhs: np.ndarray, rtol: float, maxiter: int, restart: int,
             Hk = H[:k_done, :k_done]
             diag_ok = np.all(np.abs(np.diag(Hk)) > 0)
             y = sla.solve_triangular(Hk, g[:k_done]) if diag_ok else np.linalg.lstsq(Hk, g[:k_done], rcond=None)[0]
-        x = x + y @ Z[:k_done]
+        for k in range(k_done):
+            x += y[k] * Z[k]
         r = rhs - A.matvec(x)
         beta_new = float(np.linalg.norm(r))
         if k_done == 0 or beta_new > 0.9 * beta:   # breakdown or stagnation (roundoff floor)

@@ -133,7 +133,10 @@ class Branch:
     special_points : list of SpecialPoint
     status : int (a :class:`Status`) and message : str
     info : dict
-        Run metadata (algorithm, options summary, totals, wall time).
+        Run metadata: ``algorithm``, ``theta``, ``n``, ``n_rejected``, ``newton_total`` and
+        ``krylov_total`` (sums of the record columns: accepted steps, tangents and test
+        functions), ``locate_newton``/``locate_krylov`` (spent locating special points),
+        ``wall_s``, ``last_tangent_u``/``last_tangent_p``/``last_ds`` (to resume).
 
     Examples
     --------
@@ -220,6 +223,10 @@ class Branch:
         if i not in self.solutions:
             raise KeyError(f"solution {index} not stored; stored: {sorted(self.solutions)}")
         return self.solutions[i]
+
+    def row(self, index: int) -> Dict[str, float]:
+        """Record values of point ``index`` (negative indices count from the end)."""
+        return {k: v[index] for k, v in self._columns.items()}
 
     def point_params(self, index: int) -> dict:
         """All parameter values at point ``index``."""

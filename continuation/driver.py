@@ -93,6 +93,7 @@ class _Run:
         self.theta = algorithm.theta if isinstance(algorithm, PseudoArclength) else 0.5
         self.monitors, self.events = monitors, events
         self.bp_b: Optional[np.ndarray] = None
+        self.locate_work = [0, 0]          # Newton, Krylov iterations spent locating
         self.bp_mode = None
 
     # -- helpers ---------------------------------------------------------------------------
@@ -208,6 +209,12 @@ class _Run:
         return self.make_point(prev, r, lam, d_u, d_l, h), r
 
     # -- location --------------------------------------------------------------------------
+    def counted_trial(self, prev, d_u, d_l, h):
+        pt, r = self.trial(prev, d_u, d_l, h)
+        self.locate_work[0] += r.n_newton
+        self.locate_work[1] += r.n_krylov + (pt.n_krylov - r.n_krylov if pt is not None else 0)
+        return pt
+
     def locate(self, prev: _Pt, new: _Pt, d_u, d_l, key: Callable[[_Pt], float]):
         """Illinois secant/bisection for key(point) = 0 on the step from prev to new."""
         a, ga = 0.0, key(prev)
@@ -220,10 +227,10 @@ class _Run:
             h = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
             if not (min(a, b) < h < max(a, b)):
                 h = 0.5 * (a + b)
-            pt, _ = self.trial(prev, d_u, d_l, h)
+            pt = self.counted_trial(prev, d_u, d_l, h)
             if pt is None:
                 h = 0.5 * (a + b)
-                pt, _ = self.trial(prev, d_u, d_l, h)
+                pt = self.counted_trial(prev, d_u, d_l, h)
                 if pt is None:
                     break
             g = key(pt)
@@ -419,6 +426,7 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
         if len(branch):
             branch.info["newton_total"] = int(np.nansum(rec["n_newton"]))
             branch.info["krylov_total"] = int(np.nansum(rec["n_krylov"]))
+        branch.info["locate_newton"], branch.info["locate_krylov"] = map(int, run.locate_work)
         return branch
 
     r0 = newton(problem, u0, p0, options.newton)
