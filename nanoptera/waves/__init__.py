@@ -1,0 +1,32 @@
+"""Traveling waves of the mass-in-mass granular chain (issue #3; Section V, eqn5-eqn8).
+
+Public names::
+
+    solve_wave(nu, c, *, wavelengths=None, box_phase=0.5, L=None, dx=None, tol=1e-12, ...) -> Wave
+    canonical_tail(nu, c, ...) -> CanonicalTail
+    verify(wave, t_end=...) -> ReleaseResult            (release on the lattice)
+    WaveProblem(n_points, *, wavelengths=None, box_phase=0.5, L=None)   (continuation.Problem)
+    newton_krylov(problem, u0, p, NewtonOptions(...)) -> NewtonResult
+    pego_english(problem, u0, p, ...) -> PegoEnglishResult
+    Box, fit_tail, residue_prediction, symbol (the multiplier of eqn7/eqn8), fft backends
+"""
+from . import symbol
+from .box import Box, NearResonanceWarning
+from .newton import NewtonOptions, NewtonResult, newton_krylov, gmres
+from .pego_english import PegoEnglishResult, pego_english
+from .problem import WaveProblem
+from .solve import Wave, solve_wave, classify
+from .tails import CanonicalTail, TailFit, canonical_tail, fit_tail, residue_prediction
+
+
+def __getattr__(name):
+    if name in ("verify", "ReleaseResult", "release_state"):
+        from . import release
+
+        return getattr(release, name)
+    raise AttributeError(f"module 'nanoptera.waves' has no attribute {name!r}")
+
+
+__all__ = ["solve_wave", "Wave", "canonical_tail", "CanonicalTail", "verify", "ReleaseResult", "WaveProblem",
+           "NewtonOptions", "NewtonResult", "newton_krylov", "gmres", "pego_english", "PegoEnglishResult",
+           "Box", "NearResonanceWarning", "TailFit", "fit_tail", "residue_prediction", "classify", "symbol"]

@@ -1,0 +1,222 @@
+"""FFT backends chosen by name: ``"pyfftw"``, ``"scipy"``, ``"numpy"``.
+
+The wave solver only needs two transforms on real data:
+
+* ``dct1(x)`` -- the unnormalized type-I discrete cosine transform
+  ``y_k = x_0 + (-1)^k x_{n-1} + 2 sum_{j=1}^{n-2} x_j cos(pi j k/(n-1))``
+  (FFTW's ``REDFT00``). It is the real FFT of the even extension of ``x`` to a
+  periodic grid of ``N = 2(n-1)`` points, so it applies the Fourier multiplier
+  of eqn7/eqn8 to even profiles R(xi) = R(-xi) at half the cost; it is its own
+  inverse up to the factor ``N``.
+* ``rfft(x)`` / ``irfft(X, n)`` on full periodic grids (interpolation, tails).
+
+``pyfftw`` plans are built once per ``(kind, size, dtype)`` and cached; FFTW
+wisdom is loaded from and saved to the file named in :mod:`nanoptera.config`.
+``numpy`` has no DCT; its ``dct1`` goes through ``rfft`` of the even extension.
+
+Examples
+--------
+>>> import numpy as np
+>>> from nanoptera.waves.fft import get_backend
+>>> x = np.arange(5.0)
+>>> bool(np.allclose(get_backend("pyfftw").dct1(x), get_backend("scipy").dct1(x)))
+True
+"""
+from __future__ import annotations
+
+import atexit
+import os
+import pickle
+import threading
+
+import numpy as np
+
+from .. import config
+from .._validation import check_choice
+
+__all__ = ["FFTBackend", "PyFFTWBackend", "ScipyBackend", "NumpyBackend", "get_backend", "BACKENDS"]
+
+
+class FFTBackend:
+    """Interface: ``dct1``, ``rfft``, ``irfft`` on float64 data. Subclasses set ``name``."""
+
+    name = "abstract"
+
+    def dct1(self, x: np.ndarray) -> np.ndarray:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def rfft(self, x: np.ndarray) -> np.ndarray:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def irfft(self, X: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def __repr__(self):
+        return f"<{type(self).__name__} {self.name!r}>"
+
+
+class NumpyBackend(FFTBackend):
+    """``numpy.fft``; ``dct1`` via the real FFT of the even extension."""
+
+    name = "numpy"
+
+    def rfft(self, x):
+        return np.fft.rfft(x)
+
+    def irfft(self, X, n):
+        return np.fft.irfft(X, n)
+
+    def dct1(self, x):
+        x = np.asarray(x, dtype=float)
+        ext = np.concatenate([x, x[-2:0:-1]])
+        return np.fft.rfft(ext).real
+
+
+class ScipyBackend(FFTBackend):
+    """``scipy.fft`` (pocketfft), single-threaded unless ``workers`` is given."""
+
+    name = "scipy"
+
+    def __init__(self, workers: int | None = None):
+        import scipy.fft
+
+        self._fft = scipy.fft
+        self._workers = workers
+
+    def rfft(self, x):
+        return self._fft.rfft(x, workers=self._workers)
+
+    def irfft(self, X, n):
+        return self._fft.irfft(X, n, workers=self._workers)
+
+    def dct1(self, x):
+        return self._fft.dct(np.asarray(x, dtype=float), type=1, workers=self._workers)
+
+
+class PyFFTWBackend(FFTBackend):
+    """pyfftw with plans cached per ``(kind, size, dtype)`` and wisdom kept on disk.
+
+    Parameters
+    ----------
+    threads, planner, wisdom_path :
+        Default to :func:`nanoptera.config.get` (``fftw_threads``, ``fftw_planner``,
+        ``wisdom_path``).
+    """
+
+    name = "pyfftw"
+
+    def __init__(self, threads: int | None = None, planner: str | None = None,
+                 wisdom_path: str | None = None):
+        import pyfftw
+
+        settings = config.get()
+        self._pyfftw = pyfftw
+        self.threads = settings.fftw_threads if threads is None else int(threads)
+        self.planner = settings.fftw_planner if planner is None else planner
+        self.wisdom_path = settings.wisdom_path if wisdom_path is None else wisdom_path
+        self._plans: dict = {}
+        self._lock = threading.Lock()
+        self._dirty = False
+        self._load_wisdom()
+        atexit.register(self.save_wisdom)
+
+    # -- wisdom -------------------------------------------------------------
+    def _load_wisdom(self):
+        if not self.wisdom_path or not os.path.exists(self.wisdom_path):
+            return
+        try:
+            with open(self.wisdom_path, "rb") as fh:
+                self._pyfftw.import_wisdom(pickle.load(fh))
+        except Exception:  # a corrupt or foreign wisdom file only costs planning time
+            pass
+
+    def save_wisdom(self) -> None:
+        """Write the accumulated FFTW wisdom to ``wisdom_path`` (if new plans were made)."""
+        if not self.wisdom_path or not self._dirty:
+            return
+        try:
+            os.makedirs(os.path.dirname(self.wisdom_path) or ".", exist_ok=True)
+            tmp = self.wisdom_path + f".{os.getpid()}.tmp"
+            with open(tmp, "wb") as fh:
+                pickle.dump(self._pyfftw.export_wisdom(), fh)
+            os.replace(tmp, self.wisdom_path)
+            self._dirty = False
+        except OSError:
+            pass
+
+    # -- plans --------------------------------------------------------------
+    def plan(self, kind: str, n: int, dtype=np.float64):
+        """The cached plan for ``kind`` in {"dct1", "rfft", "irfft"} at logical size ``n``."""
+        key = (kind, int(n), np.dtype(dtype).str)
+        plan = self._plans.get(key)
+        if plan is not None:
+            return plan
+        with self._lock:
+            plan = self._plans.get(key)
+            if plan is None:
+                pf = self._pyfftw
+                flags = (self.planner,)
+                if kind == "dct1":
+                    a = pf.empty_aligned(n, dtype="float64")
+                    b = pf.empty_aligned(n, dtype="float64")
+                    plan = pf.FFTW(a, b, direction="FFTW_REDFT00", flags=flags, threads=self.threads)
+                elif kind == "rfft":
+                    a = pf.empty_aligned(n, dtype="float64")
+                    b = pf.empty_aligned(n // 2 + 1, dtype="complex128")
+                    plan = pf.FFTW(a, b, direction="FFTW_FORWARD", flags=flags, threads=self.threads)
+                elif kind == "irfft":
+                    a = pf.empty_aligned(n // 2 + 1, dtype="complex128")
+                    b = pf.empty_aligned(n, dtype="float64")
+                    plan = pf.FFTW(a, b, direction="FFTW_BACKWARD", flags=flags + ("FFTW_DESTROY_INPUT",),
+                                   threads=self.threads)
+                else:
+                    raise ValueError(f"kind must be one of ['dct1', 'irfft', 'rfft']; got {kind!r}")
+                self._plans[key] = plan
+                self._dirty = True
+        return plan
+
+    def _run(self, kind, n, x, normalise=None):
+        plan = self.plan(kind, n)
+        with self._lock:
+            plan.input_array[:] = x
+            if normalise is None:
+                plan.execute()
+            else:
+                plan(normalise_idft=normalise)
+            return plan.output_array.copy()
+
+    def dct1(self, x):
+        x = np.asarray(x, dtype=float)
+        return self._run("dct1", x.shape[0], x)
+
+    def rfft(self, x):
+        x = np.asarray(x, dtype=float)
+        return self._run("rfft", x.shape[0], x)
+
+    def irfft(self, X, n):
+        plan = self.plan("irfft", n)
+        with self._lock:
+            plan.input_array[:] = X
+            plan.execute()
+            return plan.output_array / n
+
+
+BACKENDS = {"pyfftw": PyFFTWBackend, "scipy": ScipyBackend, "numpy": NumpyBackend}
+_instances: dict[str, FFTBackend] = {}
+
+
+def get_backend(name: str | FFTBackend = "pyfftw", *, fresh: bool = False) -> FFTBackend:
+    """Return the shared backend instance for ``name`` (or ``name`` itself if it is a backend).
+
+    Parameters
+    ----------
+    name : {"pyfftw", "scipy", "numpy"} or FFTBackend
+    fresh : bool
+        Build a new instance (e.g. after :func:`nanoptera.config.set`).
+    """
+    if isinstance(name, FFTBackend):
+        return name
+    check_choice("backend", name, BACKENDS)
+    if fresh or name not in _instances:
+        _instances[name] = BACKENDS[name]()
+    return _instances[name]

@@ -1,0 +1,125 @@
+"""Spectral (trigonometric) interpolation of even box profiles, the continuum maximum,
+and the real-space residual of the advance-delay equations eqn5/eqn6.
+
+A profile on the half grid (values at xi_j = j L/N, j = 0..N/2, even about 0) is
+the trigonometric polynomial ``R(xi) = (1/N) sum_j Y_j e^{i k_j xi}`` with
+``Y = dct1(R)`` (Y_{-j} = Y_j). Shifts by any delta (including the advance/delay
+xi +- 1 that need not be grid multiples) are applied as the phase e^{i k delta}.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .fft import get_backend
+from .problem import hertz_force
+
+__all__ = ["coefficients", "evaluate", "shifted", "continuum_max", "real_space_residual", "full_profile"]
+
+
+def coefficients(u: np.ndarray, backend="pyfftw") -> np.ndarray:
+    """Cosine coefficients Y = dct1(u) (the rfft of the even extension)."""
+    return get_backend(backend).dct1(u)
+
+
+def full_profile(u: np.ndarray) -> np.ndarray:
+    """Even extension to the centred full grid xi = (l - N/2) dx, l = 0..N-1."""
+    return np.concatenate([u[:0:-1], u[:-1]])
+
+
+def evaluate(Y: np.ndarray, L: float, xi, derivative: int = 0) -> np.ndarray:
+    """Evaluate the interpolant (or its ``derivative``-th derivative) at arbitrary points ``xi``.
+
+    O(len(xi) * N); use :func:`shifted` for whole shifted grids.
+    """
+    n = Y.shape[0]
+    N = 2 * (n - 1)
+    k = 2 * math.pi * np.arange(n) / L
+    w = np.full(n, 2.0)
+    w[0] = w[-1] = 1.0
+    coef = w * Y / N
+    x = np.atleast_1d(np.asarray(xi, dtype=float))
+    ph = np.outer(x, k)
+    if derivative % 4 == 0:
+        base = np.cos(ph)
+    elif derivative % 4 == 1:
+        base = -np.sin(ph)
+    elif derivative % 4 == 2:
+        base = -np.cos(ph)
+    else:
+        base = np.sin(ph)
+    return base @ (coef * k ** derivative)
+
+
+def shifted(Y: np.ndarray, L: float, delta: float, derivative: int = 0, backend="pyfftw") -> np.ndarray:
+    """Values of the interpolant (or its even-order derivative) on the full centred grid shifted by ``delta``.
+
+    Returns f(xi_l + delta) at xi_l = (l - N/2) L/N, l = 0..N-1.
+    """
+    if derivative % 2:
+        raise ValueError(f"derivative must be an even integer; got {derivative!r}")
+    n = Y.shape[0]
+    N = 2 * (n - 1)
+    k = 2 * math.pi * np.arange(n) / L
+    X = Y * np.exp(1j * k * (delta - L / 2)) * (-k * k) ** (derivative // 2)
+    return get_backend(backend).irfft(X, N)
+
+
+def continuum_max(Y: np.ndarray, L: float, u: np.ndarray, *, tol: float = 1e-14, max_iter: int = 50):
+    """Location and value of the maximum of the continuum profile.
+
+    Starts at the largest grid value and runs Newton on R'(xi) = 0 with the spectral
+    R' and R''. Returns ``(xi_max, R_max)``.
+    """
+    N = 2 * (Y.shape[0] - 1)
+    dx = L / N
+    j = int(np.argmax(u))
+    x = j * dx
+    for _ in range(max_iter):
+        d1 = evaluate(Y, L, x, 1)[0]
+        d2 = evaluate(Y, L, x, 2)[0]
+        if d2 >= 0 or d1 == 0:
+            break
+        step = -d1 / d2
+        step = max(-dx, min(dx, step))
+        x += step
+        if abs(step) < tol * max(1.0, abs(x)):
+            break
+    return float(x), float(evaluate(Y, L, x)[0])
+
+
+def real_space_residual(R: np.ndarray, S: np.ndarray, nu: float, c: float, L: float,
+                        offsets=(0.5, 0.2360679775), backend="pyfftw") -> float:
+    """Residual of eqn5/eqn6 at points off the grid, relative to max F(R) = max R_+^{3/2}.
+
+    At xi_l + delta (delta = offset * dx for each offset) evaluates, by spectral
+    interpolation of R and S, ::
+
+        eqn5:  c^2 R''(xi) - [F(R(xi+1)) + F(R(xi-1)) - 2 F(R(xi))] + R(xi) - S(xi)
+        eqn6:  nu c^2 S''(xi) + S(xi) - R(xi)
+
+    with the Hertz force F applied pointwise to the interpolated values (not in
+    Fourier space), so the number measures how well the discrete solution solves
+    the continuum advance-delay equations, not the spectral system it was solved in.
+    """
+    YR = coefficients(R, backend)
+    YS = coefficients(S, backend)
+    N = 2 * (R.shape[0] - 1)
+    dx = L / N
+    scale = float(np.max(hertz_force(R)))
+    if scale == 0:
+        scale = 1.0
+    worst = 0.0
+    for off in offsets:
+        d = off * dx
+        r0 = shifted(YR, L, d, backend=backend)
+        rp = shifted(YR, L, d + 1.0, backend=backend)
+        rm = shifted(YR, L, d - 1.0, backend=backend)
+        r2 = shifted(YR, L, d, 2, backend=backend)
+        s0 = shifted(YS, L, d, backend=backend)
+        s2 = shifted(YS, L, d, 2, backend=backend)
+        e5 = c * c * r2 - (hertz_force(rp) + hertz_force(rm) - 2 * hertz_force(r0)) + r0 - s0
+        e6 = nu * c * c * s2 + s0 - r0
+        worst = max(worst, float(np.max(np.abs(e5))), float(np.max(np.abs(e6))))
+    return worst / scale

@@ -1,0 +1,271 @@
+"""Newton-Krylov for the spectral traveling-wave system.
+
+Each Newton step solves dG/du du = -G with restarted GMRES (matrix-free, the exact
+jvp of :class:`~nanoptera.waves.problem.WaveProblem`, right preconditioning by
+``problem.precondition`` when present), with an Eisenstat-Walker forcing term and
+a backtracking line search on ||G||_2 (Armijo). No finite differences.
+
+Convergence is measured in the relative sup norm ``||G(u)||_inf / ||u||_inf``;
+a run whose iterate collapses to u = 0 (always a solution of eqn7) stops with
+status ``"collapsed"``, never ``"converged"``.
+
+Examples
+--------
+>>> import numpy as np
+>>> from nanoptera.waves import WaveProblem, NewtonOptions, newton_krylov
+>>> prob = WaveProblem(512, L=40.0)
+>>> p = {"nu": 0.0, "c": 1.0}
+>>> res = newton_krylov(prob, 1.5 * np.exp(-prob.grid(p) ** 2 / 4), p, NewtonOptions(tol=1e-12))
+>>> res.converged, res.status
+(True, 'converged')
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+
+from .._validation import check_choice, check_int, check_real, check_tolerance
+
+__all__ = ["NewtonOptions", "NewtonResult", "newton_krylov", "gmres"]
+
+STATUS_MESSAGES = {
+    "converged": "converged: relative residual below tol",
+    "max_iter": "Newton iteration limit reached before tol",
+    "line_search_failed": "line search could not reduce the residual (stalled)",
+    "collapsed": "iterate collapsed to the zero solution",
+    "non_finite": "non-finite values in the iterate or residual",
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class NewtonOptions:
+    """Options of :func:`newton_krylov` (frozen, validated; vary with ``dataclasses.replace``).
+
+    Parameters
+    ----------
+    tol : float in (0, 1)
+        Target relative residual ||G||_inf / ||u||_inf.
+    max_iter : int >= 1
+        Newton iterations.
+    krylov_rtol : float in (0, 1)
+        Upper bound of the GMRES relative tolerance (forcing term eta_max).
+    forcing : {"eisenstat-walker", "fixed"}
+        Eisenstat-Walker choice 2 (eta = 0.9 (|G_k|/|G_{k-1}|)^2, capped at krylov_rtol) or fixed.
+    krylov_restart : int >= 1
+        GMRES restart length.
+    krylov_maxiter : int >= 1
+        Maximum GMRES iterations per Newton step (all restarts).
+    line_search : bool
+        Backtracking on ||G||_2 with the Armijo condition.
+    min_step : float in (0, 1)
+        Smallest line-search step before giving up.
+    precondition : bool
+        Use ``problem.precondition`` when it exists.
+    collapse_ratio : float in (0, 1)
+        Stop with status "collapsed" when ||u||_inf falls below this times ||u0||_inf.
+    """
+
+    tol: float = 1e-12
+    max_iter: int = 40
+    krylov_rtol: float = 1e-2
+    forcing: str = "eisenstat-walker"
+    krylov_restart: int = 80
+    krylov_maxiter: int = 400
+    line_search: bool = True
+    min_step: float = 1.0 / 256
+    precondition: bool = True
+    collapse_ratio: float = 1e-6
+
+    def __post_init__(self):
+        check_tolerance("tol", self.tol)
+        check_int("max_iter", self.max_iter, 1)
+        check_tolerance("krylov_rtol", self.krylov_rtol)
+        check_choice("forcing", self.forcing, ("eisenstat-walker", "fixed"))
+        check_int("krylov_restart", self.krylov_restart, 1)
+        check_int("krylov_maxiter", self.krylov_maxiter, 1)
+        check_tolerance("min_step", self.min_step)
+        check_tolerance("collapse_ratio", self.collapse_ratio)
+
+
+@dataclasses.dataclass(frozen=True)
+class NewtonResult:
+    """Outcome of :func:`newton_krylov`.
+
+    Attributes
+    ----------
+    u : ndarray
+        Final iterate.
+    residual_norms : tuple of float
+        Relative residual ||G||_inf/||u||_inf before each step and at the end.
+    converged : bool
+    n_newton, n_krylov : int
+        Newton steps taken, GMRES iterations in total.
+    status : str
+        One of ``STATUS_MESSAGES``.
+    message : str
+    wall_s : float
+    """
+
+    u: np.ndarray
+    residual_norms: tuple
+    converged: bool
+    n_newton: int
+    n_krylov: int
+    status: str
+    message: str
+    wall_s: float = 0.0
+
+    @property
+    def residual(self) -> float:
+        return self.residual_norms[-1] if self.residual_norms else math.nan
+
+
+def gmres(A, b, *, M=None, rtol=1e-6, restart=80, maxiter=400, x0=None):
+    """Restarted right-preconditioned GMRES (modified Gram-Schmidt, Givens rotations).
+
+    Solves ``A x = b`` for a callable ``A``; ``M`` approximates ``A^{-1}``.
+    Returns ``(x, n_iter, rel_residual)`` where ``rel_residual`` = ||b - A x||/||b||.
+    """
+    n = b.shape[0]
+    bnorm = np.linalg.norm(b)
+    x = np.zeros(n) if x0 is None else x0.copy()
+    if bnorm == 0:
+        return x, 0, 0.0
+    prec = (lambda v: v) if M is None else M
+    total = 0
+    r = b - A(x) if x0 is not None else b.copy()
+    beta = np.linalg.norm(r)
+    while total < maxiter:
+        m = min(restart, maxiter - total)
+        V = np.empty((m + 1, n))
+        Z = np.empty((m, n)) if M is not None else None
+        H = np.zeros((m + 1, m))
+        cs = np.zeros(m)
+        sn = np.zeros(m)
+        g = np.zeros(m + 1)
+        g[0] = beta
+        V[0] = r / beta
+        k_used = 0
+        for j in range(m):
+            z = prec(V[j])
+            if Z is not None:
+                Z[j] = z
+            w = A(z)
+            for i in range(j + 1):
+                H[i, j] = np.dot(w, V[i])
+                w -= H[i, j] * V[i]
+            H[j + 1, j] = np.linalg.norm(w)
+            if H[j + 1, j] > 0:
+                V[j + 1] = w / H[j + 1, j]
+            for i in range(j):
+                t = cs[i] * H[i, j] + sn[i] * H[i + 1, j]
+                H[i + 1, j] = -sn[i] * H[i, j] + cs[i] * H[i + 1, j]
+                H[i, j] = t
+            denom = math.hypot(H[j, j], H[j + 1, j])
+            cs[j], sn[j] = (1.0, 0.0) if denom == 0 else (H[j, j] / denom, H[j + 1, j] / denom)
+            H[j, j] = cs[j] * H[j, j] + sn[j] * H[j + 1, j]
+            H[j + 1, j] = 0.0
+            g[j + 1] = -sn[j] * g[j]
+            g[j] = cs[j] * g[j]
+            k_used = j + 1
+            total += 1
+            if abs(g[j + 1]) <= rtol * bnorm or H[j, j] == 0:
+                break
+        y = np.linalg.solve(np.triu(H[:k_used, :k_used]) + np.diag(np.where(np.diag(H[:k_used, :k_used]) == 0, 1e-300, 0)), g[:k_used])
+        basis = Z if Z is not None else V
+        x += y @ basis[:k_used]
+        r = b - A(x)
+        beta = np.linalg.norm(r)
+        if beta <= rtol * bnorm:
+            break
+    return x, total, beta / bnorm
+
+
+def _relnorm(r, u) -> float:
+    un = float(np.max(np.abs(u))) if u.size else 0.0
+    rn = float(np.max(np.abs(r))) if r.size else 0.0
+    return rn / un if un > 0 else rn
+
+
+def newton_krylov(problem, u0, p, options: NewtonOptions | None = None) -> NewtonResult:
+    """Solve ``problem.residual(u, p) = 0`` by Newton-Krylov from ``u0``.
+
+    Parameters
+    ----------
+    problem : continuation.Problem
+        Needs ``residual`` and ``jvp`` (or ``jacobian_operator``); ``precondition`` optional.
+    u0 : ndarray
+        Initial guess (e.g. the Pego-English seed or a neighbouring solution).
+    p : mapping
+        Parameters, e.g. ``{"nu": 0.05, "c": 1.0}``.
+    options : NewtonOptions
+
+    Returns
+    -------
+    NewtonResult
+    """
+    opt = options or NewtonOptions()
+    t0 = time.perf_counter()
+    u = np.array(u0, dtype=float, copy=True)
+    u0max = float(np.max(np.abs(u)))
+    r = problem.residual(u, p)
+    norms = [_relnorm(r, u)]
+    r2 = math.sqrt(float(np.dot(r, r)))
+    n_krylov = 0
+    eta_prev = opt.krylov_rtol
+    status = "max_iter"
+    it = 0
+    prec = getattr(problem, "precondition", None) if opt.precondition else None
+    for it in range(opt.max_iter + 1):
+        if not np.isfinite(norms[-1]):
+            status = "non_finite"
+            break
+        if norms[-1] <= opt.tol:
+            status = "converged"
+            break
+        if float(np.max(np.abs(u))) <= opt.collapse_ratio * u0max:
+            status = "collapsed"
+            break
+        if it == opt.max_iter:
+            break
+        if hasattr(problem, "jacobian_operator"):
+            A = problem.jacobian_operator(u, p)
+        else:
+            A = lambda v, u=u: problem.jvp(u, p, v)  # noqa: E731
+        M = None if prec is None else (lambda v, u=u: prec(u, p, v))
+        if opt.forcing == "eisenstat-walker" and len(norms) > 1:
+            eta = 0.9 * (norms[-1] / norms[-2]) ** 2
+            if 0.9 * eta_prev ** 2 > 0.1:
+                eta = max(eta, 0.9 * eta_prev ** 2)
+            eta = min(opt.krylov_rtol, max(eta, 1e-14))
+            # no point solving far below what the target needs
+            eta = max(eta, 0.1 * opt.tol / max(norms[-1], 1e-300))
+            eta = min(eta, opt.krylov_rtol)
+        else:
+            eta = opt.krylov_rtol
+        eta_prev = eta
+        du, kit, _ = gmres(A, -r, M=M, rtol=eta, restart=opt.krylov_restart, maxiter=opt.krylov_maxiter)
+        n_krylov += kit
+        alpha = 1.0
+        while True:
+            u_try = u + alpha * du
+            r_try = problem.residual(u_try, p)
+            r2_try = math.sqrt(float(np.dot(r_try, r_try)))
+            if not opt.line_search or (np.isfinite(r2_try) and r2_try <= (1 - 1e-4 * alpha) * r2):
+                break
+            alpha *= 0.5
+            if alpha < opt.min_step:
+                break
+        if opt.line_search and alpha < opt.min_step:
+            status = "line_search_failed"
+            norms.append(norms[-1])
+            break
+        u, r, r2 = u_try, r_try, r2_try
+        norms.append(_relnorm(r, u))
+    n_newton = max(len(norms) - 1, 0)
+    return NewtonResult(u=u, residual_norms=tuple(norms), converged=status == "converged",
+                        n_newton=n_newton, n_krylov=n_krylov, status=status,
+                        message=STATUS_MESSAGES[status], wall_s=time.perf_counter() - t0)

@@ -1,0 +1,376 @@
+"""``solve_wave``: exact traveling waves of the mass-in-mass chain (eqn5-eqn8, kappa = 1).
+
+Pipeline (cold start):
+
+1. seed: the nu = 0 (monatomic Hertz) solitary wave of speed c on the target grid,
+   from the Petviashvili-stabilized Pego-English iteration (always converges there);
+2. Newton-Krylov at the target (nu, c, box);
+3. if that fails (e.g. nu = 0.2, c = 1, L = 120, dx = 0.01, where the seed iteration
+   alone collapses to a small periodic wave and Newton from the seed stalls), a
+   homotopy: solve in the box with the same number m of tail wavelengths and box
+   phase 1/2 (k0 midway between box modes, the principal-value tail, the best
+   conditioned box), then continue in the box phase to the requested one on the
+   fixed index grid; if even the phase-1/2 box fails, continue in nu at box phase 1/2
+   (box following the tail) from nu/4, nu/16, ... first.
+
+Every result is classified ("solitary", "nanopteron", "zero", "periodic") and carries
+the real-space residual of eqn5/eqn6 at off-grid points; only a wave of kind
+"solitary"/"nanopteron" whose real-space residual is below ``rs_tol`` is "converged".
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+import warnings
+
+import numpy as np
+
+from .._validation import check_array, check_choice, check_real, check_tolerance
+from . import interp, symbol
+from .box import Box, NearResonanceWarning
+from .newton import NewtonOptions, NewtonResult, newton_krylov
+from .pego_english import pego_english
+from .problem import WaveProblem
+from .tails import TailFit, fit_tail, far_field_start
+
+__all__ = ["Wave", "solve_wave", "classify", "KINDS", "RS_TOL", "STATUS"]
+
+KINDS = ("solitary", "nanopteron", "zero", "periodic")
+#: default tolerance on the real-space residual (relative to max R_+^{3/2})
+RS_TOL = 1e-4
+#: tail amplitude (relative to the core amplitude) below which a wave counts as solitary
+SOLITARY_RATIO = 1e-9
+#: tail amplitude (relative to the core) above which there is no distinct core
+PERIODIC_RATIO = 0.5
+
+STATUS = {
+    "converged": "converged",
+    "trivial": "Newton converged, but to a trivial wave (zero or periodic), not a solitary wave/nanopteron",
+    "under_resolved": "Newton converged, but the real-space residual exceeds rs_tol: refine dx",
+    "max_iter": "Newton iteration limit reached before tol",
+    "line_search_failed": "Newton stalled (line search failed)",
+    "collapsed": "iterate collapsed to the zero solution",
+    "non_finite": "non-finite values",
+    "pe_max_iter": "Pego-English iteration limit reached",
+    "pe_collapsed": "Pego-English iteration collapsed to the zero solution",
+}
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Wave:
+    """A traveling wave Delta_i(t) = R(i - c t), d_i(t) = S(i - c t) on a periodic box.
+
+    Attributes
+    ----------
+    xi, R, S : ndarray
+        Centred full grid xi in [-L/2, L/2) and the profiles there.
+    nu, c, L : float
+    N : int
+        Grid points on the full box; ``dx = L/N``.
+    wavelengths, box_phase : int or None, float
+        Box as m + phi tail wavelengths (None/nan for nu = 0).
+    amplitude : float
+        Maximum of the continuum profile R(xi) (spectral interpolation + Newton on R').
+    tail_amplitude, tail_phase : float
+        From the far-field fit ``tail`` (:class:`~nanoptera.waves.tails.TailFit`).
+    residual : float
+        Relative residual ||G||_inf/||R||_inf of the spectral system.
+    real_space_residual : float
+        eqn5/eqn6 at off-grid points (:func:`~nanoptera.waves.interp.real_space_residual`).
+    kind : {"solitary", "nanopteron", "zero", "periodic"}
+    status, message : str
+    newton : NewtonResult or None
+    path : tuple of str
+        What the solver did (seed, homotopy stages).
+    wall_s : float
+    """
+
+    xi: np.ndarray
+    R: np.ndarray
+    S: np.ndarray
+    nu: float
+    c: float
+    L: float
+    N: int
+    wavelengths: int | None
+    box_phase: float
+    amplitude: float
+    tail_amplitude: float
+    tail_phase: float
+    tail: TailFit
+    residual: float
+    real_space_residual: float
+    kind: str
+    status: str
+    message: str
+    newton: NewtonResult | None
+    path: tuple
+    wall_s: float
+    u: np.ndarray = dataclasses.field(repr=False, default=None)
+
+    @property
+    def converged(self) -> bool:
+        return self.status == "converged"
+
+    @property
+    def dx(self) -> float:
+        return self.L / self.N
+
+    @property
+    def k0(self) -> float:
+        return symbol.k0(self.nu, self.c)
+
+    @property
+    def xi_half(self) -> np.ndarray:
+        return np.arange(self.N // 2 + 1) * self.dx
+
+    @property
+    def S_half(self) -> np.ndarray:
+        return self.S[self.N // 2:] if self.S.shape[0] == self.N else self.S
+    # (S on the half grid: S[N//2:] covers xi = 0..L/2-dx; the last point is S[0] by symmetry)
+
+    def _half(self, f):
+        return np.concatenate([f[self.N // 2:], f[:1]])
+
+    def R_at(self, xi, derivative: int = 0) -> np.ndarray:
+        """Spectral interpolant of R (or a derivative) at arbitrary points."""
+        return interp.evaluate(interp.coefficients(self.u), self.L, xi, derivative)
+
+    def S_at(self, xi, derivative: int = 0) -> np.ndarray:
+        """Spectral interpolant of S at arbitrary points."""
+        return interp.evaluate(interp.coefficients(self._half(self.S)), self.L, xi, derivative)
+
+    def summary(self) -> dict:
+        """The scalar facts (JSON-ready)."""
+        return {
+            "nu": self.nu, "c": self.c, "L": self.L, "N": self.N, "dx": self.dx,
+            "wavelengths": self.wavelengths, "box_phase": self.box_phase, "k0": self.k0,
+            "amplitude": self.amplitude, "tail_amplitude": self.tail_amplitude, "tail_phase": self.tail_phase,
+            "tail_wavenumber": self.tail.wavenumber, "tail_fit_quality": self.tail.quality,
+            "residual": self.residual, "real_space_residual": self.real_space_residual,
+            "kind": self.kind, "status": self.status, "message": self.message, "converged": self.converged,
+            "newton_iterations": self.newton.n_newton if self.newton else 0,
+            "krylov_iterations": self.newton.n_krylov if self.newton else 0,
+            "path": list(self.path), "wall_s": self.wall_s,
+        }
+
+
+def classify(amplitude: float, tail_amplitude: float, c: float, max_abs: float) -> str:
+    """Kind of a solution from its core and far-field amplitudes."""
+    if not max_abs > 1e-8 * c ** 4:
+        return "zero"
+    if not amplitude > 0 or tail_amplitude >= PERIODIC_RATIO * amplitude:
+        return "periodic"
+    if tail_amplitude <= SOLITARY_RATIO * amplitude:
+        return "solitary"
+    return "nanopteron"
+
+
+def _solitary_seed(N: int, L: float, c: float, backend) -> np.ndarray:
+    """The nu = 0 Hertz solitary wave of speed c on the grid (Petviashvili iteration)."""
+    prob = WaveProblem(N, L=L, backend=backend)
+    p = {"nu": 0.0, "c": c}
+    x = prob.grid(p)
+    return pego_english(prob, 1.5 * c ** 4 * np.exp(-x * x / 4.0), p, tol=1e-12, max_iter=2000).u
+
+
+def _kind_of(prob, u, p) -> str:
+    xi = prob.grid(p)
+    nu, c = float(p["nu"]), float(p["c"])
+    tf = fit_tail(xi, u, symbol.k0(nu, c))
+    return classify(float(u[0]), tf.amplitude, c, float(np.max(np.abs(u))))
+
+
+def _continue(make_problem, u, s0, s1, p_of, opts, path, label, max_steps=200):
+    """Natural continuation in a scalar s from s0 (solution u) to s1 with a secant predictor."""
+    s, u_prev, s_prev = s0, None, None
+    ds = (s1 - s0) / 4.0
+    steps = 0
+    while (s1 - s) * math.copysign(1, s1 - s0) > 1e-15 and steps < max_steps:
+        steps += 1
+        sn = s + ds
+        if (s1 - sn) * math.copysign(1, s1 - s0) < 0:
+            sn = s1
+        guess = u if u_prev is None else u + (u - u_prev) * (sn - s) / (s - s_prev)
+        res = newton_krylov(make_problem(sn), guess, p_of(sn), dataclasses.replace(opts, max_iter=15))
+        if res.converged and _kind_of(make_problem(sn), res.u, p_of(sn)) in ("solitary", "nanopteron"):
+            u_prev, s_prev, u, s = u, s, res.u, sn
+            if res.n_newton <= 4:
+                ds *= 1.5
+        else:
+            ds /= 2
+            if abs(ds) < 1e-6 * max(abs(s1 - s0), 1e-300):
+                path.append(f"{label}: step too small at {s:.6g}")
+                return None
+    if steps >= max_steps:
+        path.append(f"{label}: step limit at {s:.6g}")
+        return None
+    path.append(f"{label}: {s0:.6g} -> {s1:.6g} in {steps} steps")
+    return u
+
+
+def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase: float = 0.5,
+               L: float | None = None, dx: float | None = None, n_points: int | None = None,
+               tol: float = 1e-12, rs_tol: float = RS_TOL, method: str = "newton", seed=None,
+               homotopy: bool = True, options: NewtonOptions | None = None, backend="pyfftw",
+               warn: bool = True) -> Wave:
+    """Compute the traveling wave of speed ``c`` of the chain with mass ratio ``nu``.
+
+    Parameters
+    ----------
+    nu : float in [0, inf)
+        Mass ratio of the resonators (nu = 0: monatomic Hertz chain, solitary wave).
+    c : float in (0, inf)
+        Wave speed (kappa = 1 units of eqn3/eqn4).
+    wavelengths : int, optional
+        Box of ``wavelengths + box_phase`` tail wavelengths, L = 2 pi (m + phi)/k0.
+    box_phase : float in (0, 1)
+        Default 1/2 (k0 midway between box modes).
+    L : float, optional
+        Box length instead of wavelengths (default: ~80 for nu > 0, 40 for nu = 0).
+    dx : float, optional
+        Grid spacing (default :data:`~nanoptera.waves.box.DEFAULT_DX`, at least 24 points
+        per tail wavelength); ``n_points`` sets N directly.
+    tol : float in (0, 1)
+        Relative residual target of the spectral system.
+    rs_tol : float in (0, 1)
+        Tolerance on the real-space residual for the wave to count as converged.
+    method : {"newton", "pego-english"}
+        Newton-Krylov (default) or the stabilized fixed-point iteration alone.
+    seed : ndarray, optional
+        Initial half-grid profile (N/2 + 1 values), e.g. a neighbouring solution (warm start).
+    homotopy : bool
+        Allow the box-phase / nu continuation fallback when Newton from the seed fails.
+    options : NewtonOptions, optional
+    backend : {"pyfftw", "scipy", "numpy"}
+
+    Returns
+    -------
+    Wave
+
+    Examples
+    --------
+    >>> from nanoptera import solve_wave
+    >>> w = solve_wave(0.0, 1.0)
+    >>> w.kind, round(w.amplitude, 6)
+    ('solitary', 1.487359)
+    """
+    t0 = time.perf_counter()
+    tol = check_tolerance("tol", tol)
+    rs_tol = check_tolerance("rs_tol", rs_tol)
+    check_choice("method", method, ("newton", "pego-english"))
+    with warnings.catch_warnings():
+        if not warn:
+            warnings.simplefilter("ignore", NearResonanceWarning)
+        box = Box.make(nu, c, wavelengths=wavelengths, box_phase=box_phase, L=L, dx=dx, n_points=n_points,
+                       warn=warn)
+    nu, c, N, Lb = box.nu, box.c, box.N, box.L
+    p = {"nu": nu, "c": c}
+    opts = options or NewtonOptions(tol=tol)
+    if options is None or options.tol != tol:
+        opts = dataclasses.replace(opts, tol=tol)
+    prob = WaveProblem(N, L=Lb, backend=backend)
+    path: list[str] = []
+    if seed is not None:
+        u0 = check_array("seed", seed, shape=(box.n_half,))
+        path.append("seed: given")
+    else:
+        u0 = _solitary_seed(N, Lb, c, backend)
+        path.append("seed: nu=0 solitary wave (Pego-English)")
+
+    newton_res = None
+    if method == "pego-english":
+        pe = pego_english(prob, u0, p, tol=tol, max_iter=20000)
+        u = pe.u
+        status = {"converged": "converged", "collapsed": "pe_collapsed"}.get(pe.status, "pe_max_iter")
+        path.append(f"pego-english: {pe.status} in {pe.n_iter} iterations")
+        resid = pe.residual
+    else:
+        newton_res = newton_krylov(prob, u0, p, opts)
+        path.append(f"newton: {newton_res.status} ({newton_res.n_newton} steps)")
+        ok = newton_res.converged and _kind_of(prob, newton_res.u, p) in ("solitary", "nanopteron")
+        if not ok and homotopy and nu > 0:
+            u = _homotopy(box, u0, seed is None, opts, backend, path)
+            if u is not None:
+                newton_res = newton_krylov(prob, u, p, opts)
+                path.append(f"newton (after homotopy): {newton_res.status}")
+        u = newton_res.u
+        status = newton_res.status
+        resid = newton_res.residual
+
+    return _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0)
+
+
+def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path):
+    """Box phase 1/2 first (then continuation in the phase); nu-continuation if needed."""
+    nu, c, N = box.nu, box.c, box.N
+    m, phi_t = box.wavelengths, box.box_phase
+    k0 = box.k0
+
+    def L_of(phi):
+        return 2 * math.pi * (m + phi) / k0
+
+    seed_half = u_seed if seed_is_solitary else _solitary_seed(N, L_of(0.5), c, backend)
+    prob_half = WaveProblem(N, L=L_of(0.5), backend=backend)
+    p = {"nu": nu, "c": c}
+    res = newton_krylov(prob_half, seed_half, p, opts)
+    u = res.u if res.converged and _kind_of(prob_half, res.u, p) in ("solitary", "nanopteron") else None
+    path.append(f"homotopy: box phase 1/2 newton {res.status}")
+    if u is None and m >= 1:
+        # continuation in nu at box phase 1/2, box following the tail (fixed index grid)
+        follow = WaveProblem(N, wavelengths=m, box_phase=0.5, backend=backend)
+        nu_s = nu
+        start = None
+        for _ in range(6):
+            nu_s /= 4.0
+            if follow.L({"nu": nu_s, "c": c}) < 16.0:
+                break
+            ps = {"nu": nu_s, "c": c}
+            seed_s = _solitary_seed(N, follow.L(ps), c, backend)
+            r = newton_krylov(follow, seed_s, ps, opts)
+            if r.converged and _kind_of(follow, r.u, ps) in ("solitary", "nanopteron"):
+                start = r.u
+                break
+        if start is None:
+            path.append("homotopy: no starting point for nu-continuation")
+            return None
+        path.append(f"homotopy: nu-continuation start at nu={nu_s:.6g}")
+        u = _continue(lambda s: follow, start, nu_s, nu, lambda s: {"nu": s, "c": c}, opts, path,
+                      "homotopy nu")
+        if u is None:
+            return None
+    if abs(phi_t - 0.5) < 1e-14:
+        return u
+    return _continue(lambda s: WaveProblem(N, L=L_of(s), backend=backend), u, 0.5, phi_t,
+                     lambda s: p, opts, path, "homotopy box phase")
+
+
+def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0) -> Wave:
+    nu, c, N, L = box.nu, box.c, box.N, box.L
+    xi_h = prob.grid(p)
+    S_h = prob.S_of(u, p)
+    Y = interp.coefficients(u, backend)
+    if np.all(np.isfinite(u)):
+        _, amp = interp.continuum_max(Y, L, u)
+        tf = fit_tail(xi_h, u, box.k0)
+        rs = interp.real_space_residual(u, S_h, nu, c, L, backend=backend)
+        kind = classify(amp, tf.amplitude, c, float(np.max(np.abs(u))))
+    else:
+        amp, rs, kind = math.nan, math.nan, "zero"
+        tf = TailFit(math.nan, math.nan, math.nan, math.nan, math.nan, math.nan, far_field_start(L), box.k0)
+    if status == "converged":
+        if kind not in ("solitary", "nanopteron"):
+            status = "trivial"
+        elif not rs <= rs_tol:
+            status = "under_resolved"
+    message = STATUS[status]
+    if status == "trivial":
+        message += f" (kind {kind})"
+    if status == "under_resolved":
+        message += f" (real-space residual {rs:.3g} > rs_tol {rs_tol:.3g})"
+    return Wave(xi=box.xi_full, R=interp.full_profile(u), S=interp.full_profile(S_h), nu=nu, c=c, L=L, N=N,
+                wavelengths=box.wavelengths, box_phase=box.box_phase, amplitude=amp,
+                tail_amplitude=tf.amplitude, tail_phase=tf.phase, tail=tf, residual=resid,
+                real_space_residual=rs, kind=kind, status=status, message=message, newton=newton_res,
+                path=tuple(path), wall_s=time.perf_counter() - t0, u=u)
