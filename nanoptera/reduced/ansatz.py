@@ -119,7 +119,9 @@ class ExactProfile:
 
     @property
     def half_width(self) -> float:
-        return float(min(-self.xi[0], self.xi[-1]))
+        """Half width of the numerical support: where ``s`` exceeds 1e-16 (at most the grid)."""
+        big = np.flatnonzero(self.s > 1e-16)
+        return float(min(np.max(np.abs(self.xi[big])) + self.dx, -self.xi[0], self.xi[-1]))
 
     @functools.cached_property
     def _spline(self):
@@ -182,9 +184,11 @@ def unit_wave():
     from ..waves import solve_wave  # imported lazily: waves is a sibling capability
 
     wave = solve_wave(0.0, 1.0)
-    status = getattr(wave, "status", 0)
-    if status not in (0, None) and not getattr(wave, "success", status == 0):
-        raise RuntimeError(f"solve_wave(0, 1) failed: {getattr(wave, 'message', status)}")
+    ok = getattr(wave, "converged", getattr(wave, "status", None) in (0, "converged"))
+    if not ok or getattr(wave, "kind", "solitary") != "solitary":
+        raise RuntimeError(f"solve_wave(0, 1) did not give a converged solitary wave: "
+                           f"status={getattr(wave, 'status', '?')!r}, kind={getattr(wave, 'kind', '?')!r}, "
+                           f"{getattr(wave, 'message', '')}")
     return wave
 
 

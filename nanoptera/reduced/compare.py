@@ -6,7 +6,8 @@ beads, then resonators, unit impulse on bead 1: the rescaled model of eq. 30, so
 resonator region, finds where Region 2 ends (the first contact where a later hump
 of the strain history overtakes the primary one) and starts each reduction from
 the measured amplitude at the interface contact (between the last plain bead and
-the first resonator bead). Contact ``j`` is counted from that interface (``j = 0``).
+the first resonator bead). Contact ``j`` is counted from that interface (``j = 0``);
+contact ``j = 1`` (lattice index ``n_plain``) is the first between two resonator beads.
 """
 from __future__ import annotations
 
@@ -21,8 +22,7 @@ from .energy import energy_map
 from .longwave import closed_form, long_wave
 from .maps import MapResult, foundation_map, homogenized_map, nonlinear_map
 
-__all__ = ["REDUCTIONS", "DEFAULT_REDUCTIONS", "predict", "Comparison", "compare_to_lattice",
-           "region2_length"]
+__all__ = ["REDUCTIONS", "DEFAULT_REDUCTIONS", "predict", "Comparison", "compare_to_lattice"]
 
 #: name -> (description, equation)
 REDUCTIONS = {
@@ -61,22 +61,6 @@ def predict(peak0: float, eps: float, nu: float, n_contacts: int,
         elif name == "energy":
             out[name] = energy_map(A0, eps, nu, n_contacts, ansatz=ansatz)
     return out
-
-
-def region2_length(peaks: np.ndarray) -> tuple[int, bool]:
-    """Region 2 from the per-contact peak table (rows: contacts from the interface, column 0 the primary).
-
-    Returns ``(L, ended)``: contacts ``1..L`` carry a single dominant hump; contact
-    ``L + 1`` is the first where a later maximum exceeds the primary one (``ended``),
-    or ``L`` is the last contact (``ended = False``).
-    """
-    peaks = np.asarray(peaks, dtype=float)
-    later = np.nanmax(np.where(np.isnan(peaks[:, 1:]), -np.inf, peaks[:, 1:]), axis=1) \
-        if peaks.shape[1] > 1 else np.full(peaks.shape[0], -np.inf)
-    over = np.flatnonzero((later[1:] > peaks[1:, 0]) | ~np.isfinite(peaks[1:, 0])) + 1
-    if over.size:
-        return int(over[0] - 1), True
-    return int(peaks.shape[0] - 1), False
 
 
 @dataclass(frozen=True, eq=False)
@@ -162,6 +146,7 @@ def compare_to_lattice(eps: float, nu: float, *, n_beads: int = 125, n_plain: in
     True
     """
     from ..lattice import Chain, PrimaryPeaks, StrainSamples, simulate
+    from ..lattice.diagnostics import region2_end
 
     eps = check_real("eps", eps, 0.0, math.inf)
     nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
@@ -180,7 +165,10 @@ def compare_to_lattice(eps: float, nu: float, *, n_beads: int = 125, n_plain: in
     peaks = np.asarray(sim.records["peak_amplitudes"])[contacts]
     times = np.asarray(sim.records["peak_times"])[contacts, 0]
     lat = peaks[:, 0]
-    L, ended = region2_length(peaks)
+    # Region 2 end: first contact where the secondary hump exceeds the primary (lattice diagnostics)
+    j_end = region2_end(sim, n_plain)
+    ended = 0 <= j_end <= contacts[-1]
+    L = int(j_end - n_plain) if ended else n
     status, msg = (0, "ok") if sim.success else (-1, f"lattice run failed: {sim.message}")
     if not np.isfinite(lat[0]):
         return Comparison(eps, nu, np.arange(n + 1), lat, times, 0, False, {}, {}, {},

@@ -297,8 +297,9 @@ def resonator_integral_numeric(omega0: float, A: float, ansatz="cos4", **quad_op
         a = prof.alpha * A ** 0.25
         shape = lambda tau: math.cos(a * tau) ** 4  # noqa: E731
     else:
-        shape = lambda tau: float(prof.shape(A ** 0.25 * tau))  # noqa: E731
-    opts = {"epsabs": 1e-11, "epsrel": 1e-11, **quad_opts}
+        sp, q = prof._spline, A ** 0.25
+        shape = lambda tau: float(sp(q * tau))  # noqa: E731
+    opts = {"epsabs": 1e-10, "epsrel": 1e-10, **quad_opts}
     val, _ = dblquad(lambda tau, t: math.sin(omega0 * (t - tau)) * shape(tau),
                      -L, 0.0, lambda t: -L, lambda t: t, **opts)
     return omega0 * val

@@ -5,14 +5,6 @@ import pytest
 pytest.importorskip("nanoptera.lattice")
 
 from nanoptera.reduced import REDUCTIONS, compare_to_lattice  # noqa: E402
-from nanoptera.reduced.compare import region2_length  # noqa: E402
-
-
-def test_region2_from_peak_table():
-    nan = np.nan
-    peaks = np.array([[1.0, 0.1], [0.9, 0.3], [0.8, 0.5], [0.7, 0.75], [0.6, 0.9]])
-    assert region2_length(peaks) == (2, True)
-    assert region2_length(np.array([[1.0, nan], [0.9, nan], [0.8, 0.1]])) == (2, False)
 
 
 def test_without_coupling_every_reduction_is_exact():
