@@ -46,8 +46,8 @@ import math
 import numpy as np
 from numba import njit
 
-# IEEE semantics for division (inf/nan instead of exceptions): failures surface as status
-_jit = njit(cache=True, error_model="numpy")
+from ._kernels_model import _jit, energy_momentum, rhs  # noqa: F401
+from . import _dop853_stages as _st
 
 # status codes of the drivers (also used by SimulationResult)
 RUNNING = 2
@@ -56,61 +56,6 @@ STOPPED = 1
 FAIL_STEP = -1
 FAIL_NONFINITE = -2
 FAIL_MAX_STEPS = -3
-
-
-# --------------------------------------------------------------------------- model
-@_jit
-def rhs(y, out, fw, N, M, ridx, eps, inv_nu, p, hertz):
-    """Time derivative of the flat state (eq. 29, free ends), written into ``out``.
-
-    ``fw`` (length N-1) receives the contact forces f_j = (X_j - X_{j+1})_+^p, each
-    computed once.
-    """
-    if hertz:
-        for j in range(N - 1):
-            d = y[j] - y[j + 1]
-            d = max(d, 0.0)
-            fw[j] = d * math.sqrt(d)
-    else:
-        for j in range(N - 1):
-            d = y[j] - y[j + 1]
-            fw[j] = d ** p if d > 0.0 else 0.0
-    for i in range(N):
-        out[i] = y[N + i]
-    out[N] = -fw[0]
-    for i in range(1, N - 1):
-        out[N + i] = fw[i - 1] - fw[i]
-    out[2 * N - 1] = fw[N - 2]
-    b = 2 * N
-    for k in range(M):
-        i = ridx[k]
-        s = eps * (y[b + k] - y[i])
-        out[N + i] += s
-        out[b + k] = y[b + M + k]
-        out[b + M + k] = -s * inv_nu
-
-
-@_jit
-def energy_momentum(y, N, M, ridx, eps, nu, p):
-    """Total energy and momentum of the flat state (kinetic + contact + spring)."""
-    e = 0.0
-    mom = 0.0
-    for i in range(N):
-        e += 0.5 * y[N + i] * y[N + i]
-        mom += y[N + i]
-    q = p + 1.0
-    for j in range(N - 1):
-        d = y[j] - y[j + 1]
-        if d > 0.0:
-            e += d ** q / q
-    b = 2 * N
-    for k in range(M):
-        v = y[b + M + k]
-        e += 0.5 * nu * v * v
-        mom += nu * v
-        s = y[b + k] - y[ridx[k]]
-        e += 0.5 * eps * s * s
-    return e, mom
 
 
 # --------------------------------------------------------------------------- dense output
@@ -360,20 +305,6 @@ def _obs_start(y0, t0, N, M, rpos, ridx, eps, nu, p, iobs, fobs,
 
 # --------------------------------------------------------------------------- DOP853
 @_jit
-def _combine(out, y, K, coef, nrows, h):
-    """out = y + h * sum_j coef[j] K[j] over the first nrows stages (zeros skipped)."""
-    n = y.shape[0]
-    for i in range(n):
-        out[i] = y[i]
-    for jj in range(nrows):
-        a = coef[jj]
-        if a != 0.0:
-            ah = a * h
-            Kj = K[jj]
-            for i in range(n):
-                out[i] += ah * Kj[i]
-
-@_jit
 def _rms_scaled(a, y, rtol, atol):
     s = 0.0
     for i in range(a.shape[0]):
@@ -384,7 +315,6 @@ def _rms_scaled(a, y, rtol, atol):
 
 @_jit
 def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
-               A, B, C, E3, E5, D,
                N, M, ridx, rpos, eps, nu, p, hertz, iobs, fobs,
                peak_amp, peak_time, peak_count,
                s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
@@ -402,8 +332,6 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
     y_new = np.empty(n)
     ytmp = np.empty(n)
     tmp = np.empty(n)
-    e5v = np.empty(n)
-    e3v = np.empty(n)
     fw = np.empty(max(N - 1, 1))
     F = np.zeros((7, n))
     SAFETY = 0.9
@@ -464,12 +392,8 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
             if t_new >= t_end or (fixed_h > 0.0 and t_end - t_new < 1e-9 * h):
                 t_new = t_end
                 h = t_new - t
-            # ---- stages 1..11
-            for s in range(1, 12):
-                _combine(ytmp, y, K, A[s], s, h)
-                rhs(ytmp, K[s], fw, N, M, ridx, eps, inv_nu, p, hertz)
-            _combine(y_new, y, K, B, 12, h)
-            rhs(y_new, K[12], fw, N, M, ridx, eps, inv_nu, p, hertz)
+            # ---- stages 2..12 (unrolled, scipy's tableau) and the 8th-order solution
+            _st.stages(y, K, ytmp, y_new, h, fw, N, M, ridx, eps, inv_nu, p, hertz)
             n_rhs += 12
             if fixed_h > 0.0:
                 err = 0.0
@@ -483,29 +407,7 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
                 accepted = True
                 continue
             # ---- error estimate (scipy's DOP853 norm combining E5 and E3)
-            for i in range(n):
-                e5v[i] = 0.0
-                e3v[i] = 0.0
-            for jj in range(13):
-                c5 = E5[jj]
-                c3 = E3[jj]
-                Kj = K[jj]
-                if c5 != 0.0 or c3 != 0.0:
-                    for i in range(n):
-                        e5v[i] += c5 * Kj[i]
-                        e3v[i] += c3 * Kj[i]
-            e5 = 0.0
-            e3 = 0.0
-            for i in range(n):
-                w = 1.0 / (atol + max(abs(y[i]), abs(y_new[i])) * rtol)
-                s5 = e5v[i] * w
-                s3 = e3v[i] * w
-                e5 += s5 * s5
-                e3 += s3 * s3
-            if e5 == 0.0 and e3 == 0.0:
-                err = 0.0
-            else:
-                err = h * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+            err = _st.error_norm(y, y_new, K, h, rtol, atol)
             if not math.isfinite(err):
                 h_abs *= MIN_FACTOR
                 rejected = True
@@ -535,24 +437,8 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
         have_dense = _obs_need_dense(t_old, t, y_old, y, K[0], K[12], N, iobs, fobs,
                                      peak_count, s_t, b_t, e_t, snap_t)
         if have_dense:
-            for s in range(13, 16):
-                _combine(ytmp, y_old, K, A[s], s, h)
-                rhs(ytmp, K[s], fw, N, M, ridx, eps, inv_nu, p, hertz)
+            _st.dense(y_old, y, K, ytmp, F, h, fw, N, M, ridx, eps, inv_nu, p, hertz)
             n_rhs += 3
-            for i in range(n):
-                dy = y[i] - y_old[i]
-                F[0, i] = dy
-                F[1, i] = h * K[0, i] - dy
-                F[2, i] = 2.0 * dy - h * (K[12, i] + K[0, i])
-            for r in range(4):
-                for i in range(n):
-                    F[3 + r, i] = 0.0
-                for jj in range(16):
-                    dd = D[r, jj]
-                    if dd != 0.0:
-                        dh = dd * h
-                        for i in range(n):
-                            F[3 + r, i] += dh * K[jj, i]
         stop = _obs_process(t_old, h, y_old, y, K[0], K[12], F, 7, have_dense,
                             N, M, rpos, ridx, eps, nu, p, iobs, fobs,
                             peak_amp, peak_time, peak_count,

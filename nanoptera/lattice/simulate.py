@@ -254,8 +254,7 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
     t0 = time.perf_counter()
     if isinstance(integ, DOP853):
         _k.dop853_run(y, 0.0, t_end, integ.rtol, integ.atol,
-                      integ.first_step or 0.0, integ.dt or 0.0, integ.max_steps,
-                      integ.A, integ.B, integ.C, integ.E3, integ.E5, integ.D, *common)
+                      integ.first_step or 0.0, integ.dt or 0.0, integ.max_steps, *common)
     else:
         _k.symplectic_run(y, 0.0, t_end, integ.dt, integ.weights, integ.max_steps, *common)
     wall = time.perf_counter() - t0

@@ -1,0 +1,91 @@
+"""Numba kernels of the model (eq. 29): the right-hand side and the conserved quantities.
+
+State layout (``n = 2 N + 2 M``, ``M`` resonators at beads ``ridx``)::
+
+    y[0:N]  X,   y[N:2N]  V,   y[2N:2N+M]  x (beads ridx),   y[2N+M:2N+2M]  v
+"""
+import math
+
+from numba import njit
+
+# IEEE semantics for division (inf/nan instead of exceptions): failures surface as status
+_jit = njit(cache=True, error_model="numpy")
+# reductions that may be reassociated (vectorized); never used for the solution itself
+_jit_fast = njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})
+
+# --------------------------------------------------------------------------- model
+@_jit
+def rhs(y, out, fw, N, M, ridx, eps, inv_nu, p, hertz):
+    """Time derivative of the flat state (eq. 29, free ends), written into ``out``.
+
+    ``fw`` (length N-1) receives the contact forces f_j = (X_j - X_{j+1})_+^p, each
+    computed once (``d * sqrt(d)`` for the Hertz law).  Written on array views so that
+    LLVM vectorizes every loop.
+    """
+    X = y[:N]
+    V = y[N:2 * N]
+    x = y[2 * N:2 * N + M]
+    v = y[2 * N + M:2 * N + 2 * M]
+    oX = out[:N]
+    oV = out[N:2 * N]
+    ox = out[2 * N:2 * N + M]
+    ov = out[2 * N + M:2 * N + 2 * M]
+    if hertz:
+        for j in range(N - 1):
+            d = max(X[j] - X[j + 1], 0.0)
+            fw[j] = d * math.sqrt(d)
+    else:
+        for j in range(N - 1):
+            d = X[j] - X[j + 1]
+            fw[j] = d ** p if d > 0.0 else 0.0
+    for i in range(N):
+        oX[i] = V[i]
+    oV[0] = -fw[0]
+    for i in range(1, N - 1):
+        oV[i] = fw[i - 1] - fw[i]
+    oV[N - 1] = fw[N - 2]
+    if M == 0:
+        return
+    c = -eps * inv_nu
+    for k in range(M):
+        ox[k] = v[k]
+    if ridx[M - 1] - ridx[0] == M - 1:
+        # resonators on a contiguous block of beads (the paper's setup): no gather/scatter
+        r0 = ridx[0]
+        Xr = X[r0:r0 + M]
+        oVr = oV[r0:r0 + M]
+        for k in range(M):
+            oVr[k] += eps * (x[k] - Xr[k])
+        for k in range(M):
+            ov[k] = c * (x[k] - Xr[k])
+    else:
+        for k in range(M):
+            i = ridx[k]
+            s = x[k] - X[i]
+            oV[i] += eps * s
+            ov[k] = c * s
+
+
+@_jit
+def energy_momentum(y, N, M, ridx, eps, nu, p):
+    """Total energy and momentum of the flat state (kinetic + contact + spring)."""
+    e = 0.0
+    mom = 0.0
+    for i in range(N):
+        e += 0.5 * y[N + i] * y[N + i]
+        mom += y[N + i]
+    q = p + 1.0
+    for j in range(N - 1):
+        d = y[j] - y[j + 1]
+        if d > 0.0:
+            e += d ** q / q
+    b = 2 * N
+    for k in range(M):
+        v = y[b + M + k]
+        e += 0.5 * nu * v * v
+        mom += nu * v
+        s = y[b + k] - y[ridx[k]]
+        e += 0.5 * eps * s * s
+    return e, mom
+
+
