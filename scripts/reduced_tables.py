@@ -49,6 +49,24 @@ def comparison_table(results):
     return rows
 
 
+def first_over(c, name, tol):
+    """Number of leading Region-2 contacts whose |error| stays within ``tol``."""
+    e = np.abs(c.errors[name][1:c.region2_length + 1])
+    bad = np.flatnonzero(~(e <= tol))
+    return int(bad[0]) if bad.size else int(e.size)
+
+
+def pivot_table(results):
+    names = TABLE_REDUCTIONS
+    rows = ["| set | eps~ | nu | Region 2 | " + " | ".join(names) + " |",
+            "|---|---|---|---|" + "---|" * len(names)]
+    for label, c in results:
+        L = f"{c.region2_length}" + ("" if c.region2_ended else "+")
+        cells = [f"{c.summary[n]['max']:.1%} ({first_over(c, n, 0.05)})" for n in names]
+        rows.append(f"| {label} | {c.eps:g} | {c.nu:g} | {L} | " + " | ".join(cells) + " |")
+    return rows
+
+
 def improvement_table(results):
     rows = ["| set | eps~ | nu | max err cos^4 | max err exact | exact/cos^4 | mean err cos^4 | mean err exact | "
             "max err energy map |", "|---|---|---|---|---|---|---|---|---|"]
@@ -134,7 +152,9 @@ def main(argv=None):
              "### Every reduction against the lattice (relative error of the primary peak, over Region 2)", "",
              "Region 2 is compared over at most 60 contacts for Figs. 8/9 (the paper's window) and 20 for "
              "Fig. 21; '+ (not ended)' means the secondary hump had not overtaken inside that window.", "",
-             *comparison_table(results), ""]
+             "Compact view: max |relative error| over Region 2 and, in parentheses, how many leading "
+             "contacts of Region 2 stay within 5%.", "", *pivot_table(results), "",
+             "Full table:", "", *comparison_table(results), ""]
     imp, ratios = improvement_table(results)
     lines += ["### Exact-profile map vs cos^4 map", "", *imp, "",
               f"Median ratio of max errors exact/cos^4: {np.median(ratios):.3f} "

@@ -70,7 +70,7 @@ def plot_histories(comparisons, path: Path, title: str,
         ax.set_xlabel(r"time $\tilde\tau$")
         ax.set_ylabel(r"strain $\Delta_j$")
         lo = tp[1] - 5
-        hi = np.nanmax(tp[: L + 1]) + 8 if np.isfinite(np.nanmax(tp[: L + 1])) else t[-1]
+        hi = np.nanmax(tp[: L + 1]) + 12 if np.isfinite(np.nanmax(tp[: L + 1])) else t[-1]
         ax.set_xlim(lo, hi)
         ax.set_ylim(0, 1.05 * np.nanmax(c.lattice_peak))
     axes.flat[0].legend(fontsize=8, loc="upper right")
