@@ -195,6 +195,14 @@ class Box:
             dx = check_real("dx", dx, 0.0, 1.0, lo_open=True)
             N = smooth_size(int(math.ceil(L / dx - 1e-9)))
         box = cls(nu=nu, c=c, L=float(L), N=int(N))
+        if nu > 0:
+            from .tails import far_field_start
+
+            need = far_field_start(box.L) + 2 * math.pi / kk
+            if box.L / 2 < need:
+                raise ValueError(f"{'L' if wavelengths is None else 'wavelengths'}: the box must hold the core and "
+                                 f"one tail wavelength beyond it (L/2 >= {need:.4g}, i.e. L >= {2 * need:.4g} "
+                                 f"for nu={nu:g}, c={c:g}); got L={box.L:.4g}")
         if nu > 0 and kk >= math.pi / box.dx:
             raise ValueError(f"dx must be < pi/k0 = {math.pi / kk:.4g} to resolve the tail wavenumber "
                              f"k0 = {kk:.4g}; got dx = {box.dx:.4g}")

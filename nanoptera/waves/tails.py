@@ -48,8 +48,11 @@ class TailFit:
 
 
 def far_field_start(L: float) -> float:
-    """Start of the far field: |xi| >= max(10, L/8) (the core decays super-exponentially)."""
-    return max(10.0, L / 8.0)
+    """Start of the far field: |xi| >= min(10, max(6, L/8)).
+
+    The Hertz core decays super-exponentially (R(5)/R(0) ~ 1e-15 for nu = 0, any c).
+    """
+    return min(10.0, max(6.0, L / 8.0))
 
 
 def _linear_fit(x, y, k):
@@ -71,7 +74,7 @@ def fit_tail(xi: np.ndarray, R: np.ndarray, k0: float, *, xi_far: float | None =
     sel = xi >= xi_far
     x, y = xi[sel], R[sel]
     if not math.isfinite(k0) or x.size < 8:
-        amp = float(np.max(np.abs(y))) if y.size else 0.0
+        amp = float(np.max(np.abs(y))) if y.size else math.nan
         return TailFit(amp, 0.0, math.nan, 0.0, amp, math.nan, xi_far, k0)
 
     def res(kk):
