@@ -99,7 +99,7 @@ def main(argv=None):
                      f"{folds} | {r['bps']} | {r['fold_err']:.2e} | {r['status']} |")
     lines += ["", "Wall time includes everything (corrector, tangents, test functions, locating the",
               "fold, which the 'GMRES it. locating' column counts separately). λ* = 3.513830719125162",
-              "is the continuum fold: the difference is the O(h²) discretization error (≈ 0.44 h²) for",
+              "is the continuum fold: the difference is the O(h²) discretization error (≈ 1.828 h²) for",
               "n ≤ 10⁴; at n = 10⁵ roundoff in the 1/h² second difference (≈ ε/h² ~ 1e-6 relative, hence",
               "the Newton tolerance 2e-4) dominates. Location itself is checked to 1e-10 against an",
               "independent dense extended-system solve in `tests/continuation/test_bratu.py`.", ""]

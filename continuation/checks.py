@@ -64,13 +64,10 @@ def check_jvp(problem, u, p, v=None, *, eps: float = 1e-6, seed: int = 0) -> Jvp
 
     Examples
     --------
-    >>> class Sq:
-    ...     def residual(self, u, p): return u**2 - p["a"]
-    ...     def jvp(self, u, p, v): return 2*u*v
-    ...     def dres_dp(self, u, p, name): return -np.ones_like(u)
-    ...     def inner(self, a, b): return float(np.dot(a, b))
-    >>> check_jvp(Sq(), np.array([1.0, 2.0]), {"a": 1.0}).ok()
-    True
+    >>> from continuation.examples import Bratu
+    >>> chk = check_jvp(Bratu(20), np.full(20, 0.1), {"lam": 2.0})
+    >>> chk.ok(1e-7), sorted(chk.dres_dp_errors)
+    (True, ['lam'])
     """
     u = np.asarray(u, dtype=float)
     p = {str(k): float(x) for k, x in dict(p).items()}

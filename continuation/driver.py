@@ -8,7 +8,7 @@ secant/bisection on the arclength of the step, see ``_locate``):
   system ``[[J, F_p], [<d, .>_theta]] tau = [0, 1]``);
 * simple branch point: ``det [[J, F_p], [<tau, .>_theta]]``, which changes sign at a simple branch
   point but not at a fold. ``bp_method="dense"`` takes its sign from an LU of the dense matrix
-  (``n+1`` jvps) and reports ``sign * |det|**(1/(n+1))``; ``"bordered"`` is matrix-free: with
+  (``n+1`` jvps) and reports ``det`` divided by its value at the first point; ``"bordered"`` is matrix-free: with
   ``A`` that augmented Jacobian and a vector ``b`` it solves ``[[A, b], [b^T, 0]] [v, s] = [0, 1]``,
   so that ``s = -1 / (b^T A^{-1} b)`` vanishes and changes sign where ``A`` is singular (Govaerts,
   *Numerical methods for bifurcations of dynamical equilibria*, SIAM 2000, ch. 3); ``b`` is updated
@@ -95,6 +95,7 @@ class _Run:
         self.bp_b: Optional[np.ndarray] = None
         self.locate_work = [0, 0]          # Newton, Krylov iterations spent locating
         self.bp_mode = None
+        self.det_ref: Optional[float] = None
 
     # -- helpers ---------------------------------------------------------------------------
     def p_at(self, lam):
@@ -132,7 +133,10 @@ class _Run:
             if self.bp_mode == "dense":
                 M = _linalg.dense_matrix(A)
                 sign, logdet = np.linalg.slogdet(M)
-                t["bp_test"] = float(sign * math.exp(logdet / M.shape[0])) if sign != 0 else 0.0
+                if self.det_ref is None and np.isfinite(logdet):
+                    self.det_ref = float(logdet)          # det scaled by its value at the start
+                scaled = min(max(logdet - (self.det_ref or 0.0), -700.0), 700.0)
+                t["bp_test"] = float(sign * math.exp(scaled)) if sign != 0 else 0.0
                 pt.extra["bp_matrix"] = M
             else:
                 b = self.bp_b
@@ -198,7 +202,7 @@ class _Run:
             return None
         du, dl = r.u - prev.u, lam - prev.lam
         dist = math.sqrt(max(self.inner_t(du, dl, du, dl), 0.0))
-        pt = _Pt(r.u, lam, tu, tl, r.n_newton, r.n_krylov + kit, prev.s + dist, h)
+        pt = _Pt(r.u, lam, tu, tl, r.n_newton, r.n_krylov + kit, prev.s + math.copysign(dist, h), h)
         self.eval_tests(pt)
         return pt
 
@@ -216,10 +220,27 @@ class _Run:
         return pt
 
     def locate(self, prev: _Pt, new: _Pt, d_u, d_l, key: Callable[[_Pt], float]):
-        """Illinois secant/bisection for key(point) = 0 on the step from prev to new."""
-        a, ga = 0.0, key(prev)
-        b, gb = new.ds, key(new)
+        """Illinois secant/bisection for key(point) = 0 on the step from prev to new.
+
+        The bracket ``[a, b]`` is in the step's arclength (parameter step for Natural); each
+        trial is corrected from the nearer bracket end along that end's tangent (so it stays
+        on this branch near a branch point), and a trial whose tangent turns by more than
+        ``max_turn`` from that end's (it jumped to another branch) is retried by bisection.
+        """
+        natural = isinstance(self.alg, Natural)
+        cos_max = math.cos(self.opt.max_turn)
+        a, ga, pa = 0.0, key(prev), prev
+        b, gb, pb = new.ds, key(new), new
         best, side, reached, h_old = new, 0, False, None
+
+        def at(s_):
+            start, h = (pa, s_ - a) if s_ - a <= b - s_ else (pb, s_ - b)
+            du_, dl_ = (np.zeros_like(start.u), d_l) if natural else (start.tu, start.tl)
+            pt = self.counted_trial(start, du_, dl_, h)
+            if pt is not None and self.inner_t(pt.tu, pt.tl, start.tu, start.tl) < cos_max:
+                return None
+            return pt
+
         for _ in range(self.opt.locate_max_iter):
             if abs(b - a) <= self.opt.locate_tol:
                 reached = True
@@ -227,10 +248,10 @@ class _Run:
             h = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
             if not (min(a, b) < h < max(a, b)):
                 h = 0.5 * (a + b)
-            pt = self.counted_trial(prev, d_u, d_l, h)
+            pt = at(h)
             if pt is None:
                 h = 0.5 * (a + b)
-                pt = self.counted_trial(prev, d_u, d_l, h)
+                pt = at(h)
                 if pt is None:
                     break
             g = key(pt)
@@ -240,12 +261,12 @@ class _Run:
                 break
             h_old = h
             if g * gb > 0:
-                b, gb = h, g
+                b, gb, pb = h, g, pt
                 if side == -1:
                     ga *= 0.5
                 side = -1
             else:
-                a, ga = h, g
+                a, ga, pa = h, g, pt
                 if side == +1:
                     gb *= 0.5
                 side = +1

@@ -72,3 +72,43 @@ def test_switch_rejects_non_bp():
     br = continuation(Circle(), [1.0], {"p": 0.0}, "p", options=dataclasses.replace(OPTS, max_steps=30))
     with pytest.raises(ValueError, match="bp"):
         switch_branch(Circle(), br.folds[0], "p")
+
+
+class CurvedPitchfork:
+    """F = (p - p_c) w - w^3 with w = u - sin(p): primary branch u = sin p (curved),
+    second branch u = sin p +- sqrt(p - p_c)."""
+
+    def residual(self, u, p):
+        w = u - np.sin(p["p"])
+        return (p["p"] - P_C) * w - w**3
+
+    def jvp(self, u, p, v):
+        w = u - np.sin(p["p"])
+        return ((p["p"] - P_C) - 3 * w**2) * v
+
+    def dres_dp(self, u, p, name):
+        w = u - np.sin(p["p"])
+        return w - ((p["p"] - P_C) - 3 * w**2) * np.cos(p["p"])
+
+    def inner(self, a, b):
+        return float(np.dot(a, b))
+
+
+@pytest.mark.parametrize("method", ["dense", "bordered"])
+def test_branch_point_on_curved_branch(method):
+    o = dataclasses.replace(OPTS, bp_method=method, p_max=1.2)
+    primary = continuation(CurvedPitchfork(), [np.sin(-0.5)], {"p": -0.5}, "p", options=o)
+    assert len(primary.branch_points) == 1
+    bp = primary.branch_points[0]
+    # On a generic branch the corrector's solution near the singular point is only accurate to
+    # ~sqrt(tol) along the kernel (F = O(w^2) there), which bounds the location accuracy.
+    tol = {"dense": 1e-6, "bordered": 1e-4}[method]
+    assert abs(bp.param("p") - P_C) < tol
+    assert abs(bp.u[0] - np.sin(P_C)) < tol
+    second = switch_branch(CurvedPitchfork(), bp, "p", ds=0.05,
+                           options=dataclasses.replace(o, max_steps=20, p_max=1.5))
+    assert second.success and len(second) > 5
+    u = np.array([second.solution(i)[0] for i in range(len(second))])
+    w = u - np.sin(second["p"])
+    np.testing.assert_allclose(w**2, second["p"] - P_C, atol=1e-11)
+    assert np.all(np.abs(w) > 0.05)
