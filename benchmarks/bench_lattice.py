@@ -1,0 +1,280 @@
+"""Lattice engine benchmark: work-precision for V_N, cost per bead per rhs, compile cost, scaling.
+
+The paper's attenuation case (Sec. IV D): N = 125 beads, K = 40 plain, eps~ = 0.05,
+nu = 0.128, unit kick, t_end = 400.  The error is that of V_N (the maximal velocity of the
+last bead) against our DOP853 at rtol 1e-13 (checked against scipy at rtol 1e-12).
+
+Baseline: ``scipy.integrate.solve_ivp(method="DOP853")`` with the right-hand side written
+the way a numpy user would (vectorized with ``np.maximum``, ``**1.5``, ``np.concatenate``)
+and V_N located as a numpy user would, with an ``events`` function on the last bead's
+acceleration (direction -1).
+
+Wall times on a shared machine are noisy: every number is the minimum over repeats, and
+ratios are measured in the same process.
+
+Run ``python benchmarks/bench_lattice.py [--quick]`` (writes ``docs/benchmarks/lattice.md``).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import textwrap
+import time
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+from scipy.integrate import solve_ivp  # noqa: E402
+
+from nanoptera.lattice import (Chain, InitialState, LastBeadMaxVelocity, LastBeadSettled,  # noqa: E402
+                               simulate)
+
+OUT = Path(__file__).resolve().parents[1] / "docs" / "benchmarks" / "lattice.md"
+T_END = 400.0
+GOAL_ERR = 1e-8
+
+
+def numpy_rhs(chain):
+    """The right-hand side of eq. (29) as a numpy user writes it."""
+    n, r, eps, nu, m = chain.n_beads, chain.resonator_index, chain.eps, chain.nu, chain.n_resonators
+
+    def f(t, y):
+        X, V, x, v = y[:n], y[n:2 * n], y[2 * n:2 * n + m], y[2 * n + m:]
+        d = np.maximum(X[:-1] - X[1:], 0.0) ** 1.5
+        a = np.zeros(n)
+        a[:-1] -= d
+        a[1:] += d
+        s = eps * (x - X[r])
+        a[r] += s
+        return np.concatenate([V, a, v, -s / nu])
+
+    def accel_last(t, y):
+        d = max(y[n - 2] - y[n - 1], 0.0)
+        a = d ** 1.5
+        if chain.resonator_mask[-1]:
+            a += eps * (y[2 * n + m - 1] - y[n - 1])
+        return a
+    accel_last.direction = -1
+    return f, accel_last
+
+
+def scipy_vn(chain, rtol, atol):
+    f, ev = numpy_rhs(chain)
+    y0 = InitialState.impulse(chain).to_flat(chain)
+    t0 = time.perf_counter()
+    sol = solve_ivp(f, (0.0, T_END), y0, method="DOP853", rtol=rtol, atol=atol, events=ev)
+    wall = time.perf_counter() - t0
+    n = chain.n_beads
+    vals = [sol.y[2 * n - 1].max()]
+    if sol.y_events[0].size:
+        vals.append(sol.y_events[0][:, 2 * n - 1].max())
+    return max(vals), wall, sol.nfev
+
+
+def best_of(fn, repeat):
+    out = None
+    best = np.inf
+    for _ in range(repeat):
+        r = fn()
+        if r[1] < best:
+            best, out = r[1], r
+    return out
+
+
+def ours_vn(chain, method, repeat, stop=False, **kw):
+    def run():
+        r = simulate(chain, T_END, record=[LastBeadMaxVelocity()], method=method,
+                     stop=LastBeadSettled() if stop else None, **kw)
+        return r["v_last_max"], r.wall_s, r.n_rhs
+    return best_of(run, repeat)
+
+
+def work_precision(quick):
+    chain = Chain(n_beads=125, n_plain=40, eps=0.05, nu=0.128)
+    ref = simulate(chain, T_END, record=[LastBeadMaxVelocity()], rtol=1e-13, atol=1e-15)["v_last_max"]
+    rep = 3 if quick else 5
+    rows = []
+    rtols = [1e-7, 1e-9, 1e-10, 1e-11] if quick else [1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12]
+    for rt in rtols:
+        v, w, nf = ours_vn(chain, "dop853", rep, rtol=rt, atol=rt * 1e-2)
+        rows.append(("dop853", f"rtol {rt:.0e}", abs(v / ref - 1), w, nf))
+        v, w, nf = ours_vn(chain, "dop853", rep, stop=True, rtol=rt, atol=rt * 1e-2)
+        rows.append(("dop853 + LastBeadSettled", f"rtol {rt:.0e}", abs(v / ref - 1), w, nf))
+    sym = {"verlet": [0.01, 0.002, 0.0005], "yoshida4": [0.04, 0.01, 0.004],
+           "yoshida6": [0.05, 0.02, 0.01]}
+    if not quick:
+        sym = {"verlet": [0.01, 0.004, 0.002, 0.001, 0.0005], "yoshida4": [0.04, 0.02, 0.01, 0.005],
+               "yoshida6": [0.08, 0.04, 0.02, 0.01, 0.005]}
+    for m, dts in sym.items():
+        for dt in dts:
+            v, w, nf = ours_vn(chain, m, max(1, rep - 2), dt=dt)
+            rows.append((m, f"dt {dt:g}", abs(v / ref - 1), w, nf))
+    srtols = [1e-7, 1e-9, 1e-10] if quick else [1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11]
+    for rt in srtols:
+        v, w, nf = best_of(lambda: scipy_vn(chain, rt, rt * 1e-2), 1 if quick else 2)
+        rows.append(("scipy solve_ivp DOP853 (numpy rhs)", f"rtol {rt:.0e}", abs(v / ref - 1), w, nf))
+    # cross-check of the reference with scipy at rtol 1e-12
+    check = None
+    if not quick:
+        check = abs(scipy_vn(chain, 1e-12, 1e-14)[0] / ref - 1)
+    return chain, ref, rows, check
+
+
+def cheapest(rows, name, goal=GOAL_ERR):
+    ok = [r for r in rows if r[0] == name and r[2] <= goal]
+    return min(ok, key=lambda r: r[3]) if ok else None
+
+
+def ns_per_bead(quick):
+    """Wall / (n_rhs * N) for fixed-step DOP853 runs without observers (whole integrator)."""
+    out = []
+    for n in ([125, 1000] if quick else [125, 1000, 10000]):
+        chain = Chain(n_beads=n, n_plain=min(40, n))
+        t_end = 20.0
+        simulate(chain, 0.1, record=[], dt=0.01)
+        rs = [simulate(chain, t_end, record=[], dt=0.02) for _ in range(5 if n <= 1000 else 2)]
+        w = min(r.wall_s for r in rs)
+        out.append((n, w / (rs[0].n_rhs * n) * 1e9))
+    return out
+
+
+def rhs_only(quick):
+    from numba import njit
+
+    from nanoptera.lattice._kernels_model import rhs
+
+    @njit
+    def loop(y, out, fw, N, M, r, rep):
+        for _ in range(rep):
+            rhs(y, out, fw, N, M, r, 0.05, 1 / 0.128, 1.5, True)
+            y[0] += 1e-300
+
+    chain = Chain()
+    N, M, r = chain.n_beads, chain.n_resonators, chain.resonator_index
+    y = InitialState.impulse(chain).to_flat(chain)
+    y[:N] = np.linspace(0.5, 0.0, N)
+    out, fw = np.empty_like(y), np.empty(N - 1)
+    loop(y, out, fw, N, M, r, 10)
+    rep = 20000 if quick else 100000
+    ts = []
+    for _ in range(5):
+        t = time.perf_counter()
+        loop(y, out, fw, N, M, r, rep)
+        ts.append(time.perf_counter() - t)
+    return min(ts) / rep / N * 1e9
+
+
+def compile_cost():
+    """First call in a fresh process with an empty numba cache, then with the cache filled."""
+    code = textwrap.dedent("""
+        import time
+        t = time.perf_counter()
+        from nanoptera.lattice import Chain, simulate, LastBeadMaxVelocity, PrimaryPeaks
+        r = simulate(Chain(n_beads=20, n_plain=5), 1.0, record=[PrimaryPeaks(), LastBeadMaxVelocity()])
+        r = simulate(Chain(n_beads=20, n_plain=5), 1.0, record=[], method="verlet")
+        print(time.perf_counter() - t)
+    """)
+    with tempfile.TemporaryDirectory() as d:
+        env = dict(os.environ, NUMBA_CACHE_DIR=d)
+        cold = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                                    text=True, check=True).stdout.split()[-1])
+        warm = min(float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                                        text=True, check=True).stdout.split()[-1]) for _ in range(2))
+    return cold, warm
+
+
+def scaling_n(quick):
+    out = []
+    ns = [125, 500, 2000] if quick else [125, 500, 2000, 10000]
+    for n in ns:
+        chain = Chain(n_beads=n, n_plain=40)
+        rs = [simulate(chain, 100.0, record=[LastBeadMaxVelocity()], rtol=1e-8, atol=1e-10)
+              for _ in range(3 if n <= 2000 else 1)]
+        w = min(r.wall_s for r in rs)
+        out.append((n, w, rs[0].n_steps, w / n * 1e6))
+    return out
+
+
+def scaling_t(quick):
+    chain = Chain(n_beads=1000, n_plain=40)
+    out = []
+    for t_end in ([100, 200, 400] if quick else [100, 200, 400, 800]):
+        rs = [simulate(chain, float(t_end), record=[LastBeadMaxVelocity()], rtol=1e-8, atol=1e-10)
+              for _ in range(2)]
+        w = min(r.wall_s for r in rs)
+        out.append((t_end, w, rs[0].n_steps, w / t_end * 1e3))
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer points (about a minute)")
+    ap.add_argument("--out", type=Path, default=OUT)
+    args = ap.parse_args(argv)
+    quick = args.quick
+    t_start = time.perf_counter()
+    simulate(Chain(n_beads=8, n_plain=4), 1.0)                     # load/compile kernels
+    simulate(Chain(n_beads=8, n_plain=4), 1.0, method="verlet")
+    chain, ref, rows, check = work_precision(quick)
+    ours = cheapest(rows, "dop853")
+    ours_stop = cheapest(rows, "dop853 + LastBeadSettled")
+    base = cheapest(rows, "scipy solve_ivp DOP853 (numpy rhs)")
+    nsb = ns_per_bead(quick)
+    rhs_ns = rhs_only(quick)
+    comp = None if quick else compile_cost()
+    sn = scaling_n(quick)
+    st = scaling_t(quick)
+    load = os.getloadavg()
+
+    L = ["# Lattice engine benchmark", "",
+         f"Generated by `python benchmarks/bench_lattice.py{' --quick' if quick else ''}` "
+         f"on {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+         f"Python {platform.python_version()}; load average during the run {load[0]:.1f}/{load[1]:.1f}/"
+         f"{load[2]:.1f} (shared machine: wall times are minima over repeats and noisy; "
+         f"ratios come from the same process).", "",
+         f"Case: N = {chain.n_beads}, K = {chain.n_plain}, eps~ = {chain.eps}, nu = {chain.nu}, "
+         f"unit kick, t_end = {T_END:g}; V_N reference (DOP853 rtol 1e-13) = {ref:.15f}."]
+    if check is not None:
+        L.append(f"scipy DOP853 at rtol 1e-12 differs from the reference by {check:.1e} (relative).")
+    L += ["", "## Work-precision for V_N", "",
+          "| integrator | setting | rel. error of V_N | wall [ms] | rhs evals |",
+          "|---|---|---:|---:|---:|"]
+    for name, setting, err, wall, nf in rows:
+        L.append(f"| {name} | {setting} | {err:.1e} | {wall * 1e3:.1f} | {nf} |")
+    L += ["", f"Cheapest run with error <= {GOAL_ERR:g}:", ""]
+    for label, r in (("ours (dop853, to t_end)", ours), ("ours (dop853 + LastBeadSettled)", ours_stop),
+                     ("scipy solve_ivp DOP853", base)):
+        L.append(f"- {label}: " + (f"{r[1]}, error {r[2]:.1e}, {r[3] * 1e3:.1f} ms" if r else "none"))
+    if ours and base:
+        L.append(f"- **speed-up at equal error <= {GOAL_ERR:g}: {base[3] / ours[3]:.0f}x** (to t_end), "
+                 f"{base[3] / ours_stop[3]:.0f}x with the stop event (goal >= 50x)" if ours_stop else "")
+    L += ["", "## Cost per bead per right-hand-side evaluation", "",
+          "Whole fixed-step DOP853 integrator (stages, combination, FSAL), no observers:", "",
+          "| N | ns / bead / rhs |", "|---:|---:|"]
+    L += [f"| {n} | {v:.2f} |" for n, v in nsb]
+    L += ["", f"The right-hand side alone (N = 125, contact forces + springs): {rhs_ns:.2f} ns / bead "
+          "(goal for the integrator: <= 5 ns).", ""]
+    if comp:
+        L += ["## Compile cost", "",
+              f"First call (import + both drivers) in a fresh process with an empty numba cache: "
+              f"{comp[0]:.1f} s; with the cache filled (`cache=True`): {comp[1]:.2f} s.", ""]
+    L += ["## Scaling with N (t_end = 100, rtol 1e-8)", "",
+          "| N | wall [ms] | steps | us per bead |", "|---:|---:|---:|---:|"]
+    L += [f"| {n} | {w * 1e3:.1f} | {s} | {u:.3f} |" for n, w, s, u in sn]
+    L += ["", "## Scaling with t_end (N = 1000, rtol 1e-8)", "",
+          "| t_end | wall [ms] | steps | ms per time unit |", "|---:|---:|---:|---:|"]
+    L += [f"| {t} | {w * 1e3:.1f} | {s} | {u:.3f} |" for t, w, s, u in st]
+    L += ["", f"Benchmark wall time: {time.perf_counter() - t_start:.0f} s.", ""]
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text("\n".join(L))
+    print("\n".join(L))
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
