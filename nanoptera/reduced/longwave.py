@@ -19,8 +19,8 @@ import numpy as np
 
 from .._validation import check_choice, check_real
 from .integrals import map_constants
-from .maps import (DECAY_SMALL, OMEGA0_SMALL, MapResult, _check_common, _coefficients, _eps_flags,
-                   omega0_of)
+from .maps import (DECAY_SMALL, MapResult, _check_common, _coefficients, _eps_flags,
+                   _foundation_assumptions, omega0_of)
 
 __all__ = ["long_wave", "closed_form"]
 
@@ -102,15 +102,7 @@ def closed_form(A0: float, eps: float, n_contacts: int, *, nu: float | None = No
     ``sqrt(eps/nu)`` is not small, ``"decay_per_contact_not_small"``.
     """
     A0, eps, n = _check_common(A0, eps, n_contacts)
-    flags = list(_eps_flags(eps))
-    om = math.nan
-    if nu is not None:
-        nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
-        om = omega0_of(eps, nu)
-        if om > OMEGA0_SMALL:
-            flags.append("omega0_not_small")
-    else:
-        nu = math.nan
+    nu, om, flags = _foundation_assumptions(eps, nu)
     c = map_constants(ansatz)
     x = np.arange(n + 1, dtype=float) if xi is None else np.asarray(xi, dtype=float)
     root = math.sqrt(A0) - 0.4 * eps / math.sqrt(c.B) * c.g1000 * x / c.f1

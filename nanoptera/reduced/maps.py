@@ -115,6 +115,18 @@ def _eps_flags(eps):
     return ("eps_not_small",) if eps > EPS_SMALL else ()
 
 
+def _foundation_assumptions(eps, nu):
+    """``(nu, omega0, flags)`` for the nu-independent laws (eqs. 21, 22): ``nu`` only checks omega0."""
+    flags = list(_eps_flags(eps))
+    if nu is None:
+        return math.nan, math.nan, flags
+    nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
+    om = omega0_of(eps, nu)
+    if om > OMEGA0_SMALL:
+        flags.append("omega0_not_small")
+    return nu, om, flags
+
+
 def _coefficients(c: MapConstants):
     c1 = 2.0 * c.f2 / c.f1 - c.mu
     r = 3.0 * math.pi / (16.0 * c.alpha) - c.g1000 if c.kind in ("cos4", "paper") else 0.0
@@ -229,15 +241,7 @@ def foundation_map(A0: float, eps: float, n_contacts: int, *, nu: float | None =
     checked against its assumption (flag ``"omega0_not_small"``).
     """
     A0, eps, n = _check_common(A0, eps, n_contacts)
-    flags = list(_eps_flags(eps))
-    om = math.nan
-    if nu is not None:
-        nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
-        om = omega0_of(eps, nu)
-        if om > OMEGA0_SMALL:
-            flags.append("omega0_not_small")
-    else:
-        nu = math.nan
+    nu, om, flags = _foundation_assumptions(eps, nu)
     c = map_constants(ansatz)
     c1, _ = _coefficients(c)
     k = eps / (c.f1 * math.sqrt(c.B))
