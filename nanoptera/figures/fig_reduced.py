@@ -157,13 +157,13 @@ def make_fig21(out_dir: Path, quick: bool) -> list[Path]:
 
 FIGURES = {"fig8": make_fig8, "fig9": make_fig9, "fig20": make_fig20, "fig21": make_fig21}
 CAPTIONS = {
-    "fig8": "nu=0.05, eps~=0.01..0.05: lattice strain histories (black in Region 2) vs the map eq. (18) "
-            "(cos^4 and exact profile) and our energy-flux map; the paper's 'very good' match holds only "
-            "near eps~=0.025-0.04 where the map's O(1) decay-rate error happens to be small (see docs/reduced.md)",
-    "fig9": "nu=0.25, eps~=0.01..0.25: as Fig. 8; Region 2 shrinks to a few contacts for eps~>=0.12, "
-            "where every reduction fails beyond it",
-    "fig20": "attachment strain d_j (contacts 1,4,7,10, nu=eps~=0.05): eq. (108) catches the passage, then "
-             "overestimates the ringing, as the paper says",
-    "fig21": "eps~=0.1, nu=1..10: primary amplitude over the first 10 contacts: lattice vs eqs. (18), (21), "
-             "(22) and the energy map; Region 2 lasts only ~6 contacts",
+    "fig8": "nu=0.05, eps~=0.01/0.025/0.04/0.05: lattice strain histories vs the map eq. (18) (cos^4, exact "
+            "profile) and our energy-flux map; eq. (18) stays within 5% for the first 47/50/43/23 of 60 "
+            "contacts (max 6.7/5.9/15/32%), the energy map 0.8/1.0/5.9/14.6% -- 'very good' only early on",
+    "fig9": "nu=0.25, eps~=0.01/0.12/0.18/0.25: as Fig. 8; at eps~=0.01 eq. (18) is 9.5% off by contact 60; "
+            "for eps~>=0.12 Region 2 is 4-6 contacts and every map is within 2.4-5.5% there",
+    "fig20": "attachment strain d_j (contacts 1,4,7,10, nu=eps~=0.05): eq. (108) catches the passage (1.5%), "
+             "then overestimates the ringing by 7-13% at omega0=1 instead of the lattice's 1.025, as the paper says",
+    "fig21": "eps~=0.1, nu=1/3/5/10: primary amplitude over 10 contacts, lattice vs eqs. (18), (21), (22) and the "
+             "energy map; Region 2 lasts 5-6 contacts, where eqs. (18)/(21)/(22) are within 2.1-3.0% (claim holds)",
 }

@@ -40,3 +40,19 @@ def test_bad_input():
         compare_to_lattice(0.05, 0.0)
     with pytest.raises(ValueError, match="n_contacts"):
         compare_to_lattice(0.05, 0.05, n_beads=30, n_plain=20, n_contacts=50)
+
+
+@pytest.mark.parametrize("omega0, map_ratio", [(0.5, 0.86), (2.0, 2.09)])
+def test_decay_rate_as_eps_goes_to_zero(omega0, map_ratio):
+    """The finding of docs/reduced.md: eq. (18)'s decay rate is off by an O(1), omega0-dependent
+    factor as eps -> 0; the energy-flux map's is not."""
+    eps = 0.0025
+    c = compare_to_lattice(eps, eps / omega0 ** 2, n_beads=70, n_plain=40, n_contacts=25)
+    lat = c.lattice_peak
+
+    def ratio(name):
+        p = c.predictions[name].peak
+        return np.log(p[22] / p[2]) / np.log(lat[22] / lat[2])
+
+    assert ratio("eq18_cos4") == pytest.approx(map_ratio, rel=0.03)
+    assert ratio("energy") == pytest.approx(1.0, abs=0.05)
