@@ -129,7 +129,10 @@ def gmres(A: Operator, rhs: np.ndarray, rtol: float, maxiter: int, restart: int,
         if k_done:
             Hk = H[:k_done, :k_done]
             diag_ok = np.all(np.abs(np.diag(Hk)) > 0)
-            y = sla.solve_triangular(Hk, g[:k_done]) if diag_ok else np.linalg.lstsq(Hk, g[:k_done], rcond=None)[0]
+            if diag_ok:
+                y = sla.solve_triangular(Hk, g[:k_done])
+            else:
+                y = np.linalg.lstsq(Hk, g[:k_done], rcond=None)[0]
         for k in range(k_done):
             x += y[k] * Z[k]
         r = rhs - A.matvec(x)

@@ -8,7 +8,8 @@ secant/bisection on the arclength of the step, see ``_locate``):
   system ``[[J, F_p], [<d, .>_theta]] tau = [0, 1]``);
 * simple branch point: ``det [[J, F_p], [<tau, .>_theta]]``, which changes sign at a simple branch
   point but not at a fold. ``bp_method="dense"`` takes its sign from an LU of the dense matrix
-  (``n+1`` jvps) and reports ``det`` divided by its value at the first point; ``"bordered"`` is matrix-free: with
+  (``n+1`` jvps) and reports ``det`` divided by its value at the first point; ``"bordered"`` is
+  matrix-free: with
   ``A`` that augmented Jacobian and a vector ``b`` it solves ``[[A, b], [b^T, 0]] [v, s] = [0, 1]``,
   so that ``s = -1 / (b^T A^{-1} b)`` vanishes and changes sign where ``A`` is singular (Govaerts,
   *Numerical methods for bifurcations of dynamical equilibria*, SIAM 2000, ch. 3); ``b`` is updated
@@ -181,18 +182,18 @@ class _Run:
             self.bp_b = v / np.linalg.norm(v)
 
     # -- corrector -------------------------------------------------------------------------
-    def correct(self, prev: _Pt, d_u, d_l, h) -> tuple[NewtonResult, float]:
+    def correct(self, prev: _Pt, d_u, d_l, h, min_iter: int = 0) -> tuple[NewtonResult, float]:
         """Corrected point at step ``h`` from ``prev`` along ``d`` -> (NewtonResult, lam)."""
         if isinstance(self.alg, Natural):
             lam = prev.lam + h * d_l
             guess = prev.u
             if self.alg.predictor == "tangent" and abs(prev.tl) > 1e-12:
                 guess = prev.u + (lam - prev.lam) * prev.tu / prev.tl
-            r = newton(self.pb, guess, self.p_at(lam), self.nopt)
+            r = newton(self.pb, guess, self.p_at(lam), self.nopt, min_iter=min_iter)
             return r, lam
         con = Arclength(prev.u, prev.lam, d_u, d_l, h, self.theta)
         r = newton(self.pb, prev.u + h * d_u, self.p_at(prev.lam + h * d_l), self.nopt,
-                   param=self.param, constraint=con)
+                   param=self.param, constraint=con, min_iter=min_iter)
         return r, r.params[self.param]
 
     def make_point(self, prev: _Pt, r: NewtonResult, lam: float, d_u, d_l, h) -> Optional[_Pt]:
@@ -206,15 +207,15 @@ class _Run:
         self.eval_tests(pt)
         return pt
 
-    def trial(self, prev, d_u, d_l, h):
-        r, lam = self.correct(prev, d_u, d_l, h)
+    def trial(self, prev, d_u, d_l, h, min_iter: int = 0):
+        r, lam = self.correct(prev, d_u, d_l, h, min_iter)
         if not r.converged:
             return None, r
         return self.make_point(prev, r, lam, d_u, d_l, h), r
 
     # -- location --------------------------------------------------------------------------
     def counted_trial(self, prev, d_u, d_l, h):
-        pt, r = self.trial(prev, d_u, d_l, h)
+        pt, r = self.trial(prev, d_u, d_l, h, min_iter=1)
         self.locate_work[0] += r.n_newton
         self.locate_work[1] += r.n_krylov + (pt.n_krylov - r.n_krylov if pt is not None else 0)
         return pt
@@ -464,8 +465,6 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
     tu, tl, kit = run.tangent(r0.u, lam0, row_u, row_l)
     if tu is None:
         return finish(Status.START_FAILED, "tangent at the start could not be computed (singular)")
-    if initial_tangent is None and isinstance(algorithm, Natural):
-        tl = tl  # orientation already from row_l
     cur = _Pt(r0.u, lam0, tu, tl, r0.n_newton, r0.n_krylov + kit)
     run.init_bp(cur)
     run.eval_tests(cur)
@@ -488,7 +487,7 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
 
     natural = isinstance(algorithm, Natural)
     ds = abs(options.ds)
-    direction = math.copysign(1.0, options.ds)
+    direction = math.copysign(1.0, options.ds if initial_tangent is None else cur.tl)
     prev_pt: Optional[_Pt] = None
     status, message = Status.MAX_STEPS, f"{options.max_steps} steps done"
     cos_max = math.cos(options.max_turn)
@@ -572,9 +571,9 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
         if bar is not None:
             bar.close()
     last = len(branch) - 1
-    if last not in branch.solutions and options.save_solutions is not False and not callable(options.save_solutions):
-        if options.save_solutions:   # keep the last point of an every-k rule
-            branch.solutions[last] = cur.u.copy()
+    rule = options.save_solutions
+    if not isinstance(rule, bool) and not callable(rule) and rule > 0 and last not in branch.solutions:
+        branch.solutions[last] = cur.u.copy()          # an every-k rule keeps the last point
     branch.info["last_tangent_u"] = cur.tu.copy()
     branch.info["last_tangent_p"] = float(cur.tl)
     branch.info["last_ds"] = ds

@@ -87,7 +87,7 @@ def bordered_jacobian(problem, u, p, param, row_u, row_lam, theta) -> _linalg.Op
 
 
 def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: str | None = None,
-           constraint: Optional[Arclength] = None) -> NewtonResult:
+           constraint: Optional[Arclength] = None, min_iter: int = 0) -> NewtonResult:
     """Solve ``F(u, p) = 0`` by Newton–Krylov (GMRES with the problem's preconditioner).
 
     Parameters
@@ -101,6 +101,9 @@ def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: st
     param, constraint :
         With both given, ``p[param]`` is an unknown too and ``constraint`` (an
         :class:`Arclength`) closes the system (the bordered corrector used by continuation).
+    min_iter : int
+        Newton iterations done even if the first residual is below ``tol`` (the location of
+        special points uses 1, so that a predictor is always corrected).
 
     Returns
     -------
@@ -136,13 +139,14 @@ def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: st
         if not math.isfinite(rn):
             return NewtonResult(u, np.array(norms), False, it, n_krylov, 3,
                                 "non-finite residual", p)
-        if rn <= options.tol:
+        if rn <= options.tol and it >= min_iter:
             return NewtonResult(u, np.array(norms), True, it, n_krylov, 0,
                                 f"converged in {it} iterations (residual {rn:.3g})", p)
         first = rn if first is None else first
         if rn > options.divergence_factor * first:
             return NewtonResult(u, np.array(norms), False, it, n_krylov, 2,
-                                f"diverged: residual {rn:.3g} > {options.divergence_factor:g} x {first:.3g}", p)
+                                f"diverged: residual {rn:.3g} > {options.divergence_factor:g}"
+                                f" x {first:.3g}", p)
         if it == options.max_iter:
             break
         if bordered:

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from continuation import (Branch, ContinuationOptions, Event, Natural, NewtonOptions,
-                          PseudoArclength, SpecialPoint, Status, continuation)
+                          PseudoArclength, Status, continuation)
 from continuation.examples import Circle
 
 TIGHT = NewtonOptions(tol=1e-13, krylov_rtol=1e-13)
@@ -157,3 +157,13 @@ def test_resume_with_initial_tangent():
     # continues in the same direction: u keeps decreasing, no second fold at p = 1
     u = np.array([tail.solution(i)[0] for i in range(len(tail))])
     assert np.all(np.diff(u) < 0) and not any(abs(f.param("p") - 1) < 1e-3 for f in tail.folds)
+
+
+def test_natural_milestones_events_and_no_saved_solutions():
+    o = dataclasses.replace(OPTS, ds=-0.15, ds_max=0.15, max_steps=5, milestones=(-0.5,),
+                            save_solutions=False)
+    br = continuation(Circle(), [1.0], {"p": 0.0}, "p", algorithm=Natural(), options=o,
+                      events=[Event("u", lambda u, p: u[0], level=0.9)])
+    assert np.any(br["p"] == -0.5) and np.all(np.diff(br["p"]) < 0)
+    assert abs(br.events[0].param("p") + math.sqrt(1 - 0.81)) < 1e-10
+    assert br.solutions == {} and br.events[0].u is not None
