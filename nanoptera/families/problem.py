@@ -7,11 +7,12 @@ point (:meth:`FamilyProblem.monitors`):
 
 ``amplitude``
     max R (the core sits at xi = 0);
-``tail_amplitude``, ``tail_phase``
+``tail_amplitude``, ``tail_phase``, ``tail_signed``
     least-squares fit of the far field, ``R(xi) ~ d + a cos(k0 xi) + b sin(k0 xi)`` on
     ``tail_start <= xi <= L/2``: amplitude ``sqrt(a^2 + b^2)`` and phase ``atan2(b, a)``
-    (so that ``R ~ d + A cos(k0 xi - phase)``); this is the *computed* tail, it knows
-    nothing of the anti-resonance formula;
+    (so that ``R ~ d + A cos(k0 xi - phase)``), and the signed coefficient of
+    ``cos(k0 (xi - L/2))`` (the tail allowed by the box's symmetry about L/2; linear in R);
+    this is the *computed* tail, it knows nothing of the anti-resonance formula;
 ``residual``
     ``||G(u)||_inf / ||u||_inf`` of the spectral system eqn7;
 ``L``, ``k0``, ``wavelengths``
@@ -39,18 +40,23 @@ PARAMETERS = ("nu", "c")
 TAIL_START = 8.0
 
 
-def fit_tail(xi: np.ndarray, R: np.ndarray, k0: float, xi_min: float) -> tuple[float, float, float]:
+def fit_tail(xi: np.ndarray, R: np.ndarray, k0: float, xi_min: float,
+             L: float | None = None) -> tuple[float, float, float, float]:
     """Fit ``R ~ d + a cos(k0 xi) + b sin(k0 xi)`` on ``xi >= xi_min``.
 
     Returns
     -------
-    amplitude, phase, offset : float
-        ``sqrt(a^2 + b^2)``, ``atan2(b, a)`` and ``d``.
+    amplitude, phase, offset, signed : float
+        ``sqrt(a^2 + b^2)``, ``atan2(b, a)`` (so that ``R ~ d + A cos(k0 xi - phase)``), ``d``,
+        and the signed tail: the coefficient of ``cos(k0 (xi - L/2))``, the tail shape that a
+        box of length ``L`` symmetric about ``L/2`` allows (``a`` if ``L`` is None). The signed
+        tail is linear in R, so it is as smooth as R along a branch (the amplitude is not where
+        it vanishes: there it is the modulus of round-off).
 
     Examples
     --------
     >>> xi = np.linspace(0, 30, 601)
-    >>> A, ph, d = fit_tail(xi, 0.1 + 2e-3 * np.cos(3.0 * xi - 0.4), 3.0, 10.0)
+    >>> A, ph, d, t = fit_tail(xi, 0.1 + 2e-3 * np.cos(3.0 * xi - 0.4), 3.0, 10.0)
     >>> round(A, 12), round(ph, 12), round(d, 12)
     (0.002, 0.4, 0.1)
     """
@@ -60,7 +66,8 @@ def fit_tail(xi: np.ndarray, R: np.ndarray, k0: float, xi_min: float) -> tuple[f
     x = xi[sel]
     basis = np.column_stack([np.ones_like(x), np.cos(k0 * x), np.sin(k0 * x)])
     (d, a, b), *_ = np.linalg.lstsq(basis, R[sel], rcond=None)
-    return float(math.hypot(a, b)), float(math.atan2(b, a)), float(d)
+    t = a if L is None else a * math.cos(0.5 * k0 * L) + b * math.sin(0.5 * k0 * L)
+    return float(math.hypot(a, b)), float(math.atan2(b, a)), float(d), float(t)
 
 
 class FamilyProblem:
@@ -97,13 +104,25 @@ class FamilyProblem:
         self.backend = backend
 
     # -- the Problem protocol (delegated) -------------------------------------------------
+    @staticmethod
+    def _admissible(p) -> bool:
+        return float(p["nu"]) > 0.0 and float(p["c"]) > 0.0
+
     def residual(self, u, p):
+        """eqn7's residual; NaN outside nu > 0, c > 0 (so that a predictor overshooting the
+        admissible range is rejected by the corrector instead of raising)."""
+        if not self._admissible(p):
+            return np.full(self.n, np.nan)
         return self.wave.residual(u, p)
 
     def jvp(self, u, p, v):
+        if not self._admissible(p):
+            return np.full(self.n, np.nan)
         return self.wave.jvp(u, p, v)
 
     def dres_dp(self, u, p, name):
+        if not self._admissible(p):
+            return np.full(self.n, np.nan)
         return self.wave.dres_dp(u, p, name)
 
     def inner(self, a, b):
@@ -135,7 +154,7 @@ class FamilyProblem:
 
         xi, xt = self.grid(p), target.grid(p)
         k0 = symbol.k0(float(p["nu"]), float(p["c"]))
-        A, ph, d = fit_tail(xi, u, k0, self.tail_start)
+        A, ph, d, _ = fit_tail(xi, u, k0, self.tail_start)
         core = CubicSpline(xi, u, bc_type=((1, 0.0), (1, 0.0)))(np.minimum(xt, xi[-1]))
         tail = d + A * np.cos(k0 * xt - ph)
         w = np.clip((xt - self.tail_start) / 2.0, 0.0, 1.0)  # blend over two sites
@@ -145,14 +164,18 @@ class FamilyProblem:
     def monitors(self, u, p, *, extra: bool = False) -> dict[str, float]:
         """Monitored quantities at (u, p) (see the module docstring)."""
         nu, c = float(p["nu"]), float(p["c"])
+        if not self._admissible(p):
+            return dict.fromkeys(("amplitude", "tail_amplitude", "tail_signed", "tail_phase", "residual",
+                                  "L", "k0", "wavelengths"), math.nan)
         xi = self.grid(p)
         k0 = symbol.k0(nu, c)
-        A, ph, _ = fit_tail(xi, u, k0, self.tail_start)
+        A, ph, _, t = fit_tail(xi, u, k0, self.tail_start, self.L(p))
         umax = float(np.max(np.abs(u)))
         G = self.residual(u, p)
         out = {
             "amplitude": float(np.max(u)),
             "tail_amplitude": A,
+            "tail_signed": t,
             "tail_phase": ph,
             "residual": float(np.max(np.abs(G)) / umax) if umax > 0 else math.inf,
             "L": self.L(p),

@@ -1,0 +1,214 @@
+"""Anti-resonances: the points of a family where the computed tail vanishes.
+
+The pole of the multiplier of eqn7 at k0 = sqrt(1 + 1/nu)/c is cancelled by the double zero
+of h(k) = (sin(k/2)/(k/2))^2 when k0 = 2 pi n, i.e. at nu_n(c) = 1/(4 pi^2 n^2 c^2 - 1) the
+nanopteron loses its tail. Here the anti-resonances are *located on the computed tail
+amplitude* (a local minimum along a nu-branch, the event ``"tail_minimum"`` of
+:func:`nanoptera.families.trace.trace`) and only afterwards compared with the formula; the
+formula is used for nothing but choosing the window [0.7, 1.4] nu_n(c) that brackets the
+n-th minimum. The anti-resonance curve in the (nu, c) plane is traced by two-parameter
+continuation of that event (:func:`continuation.continue_event`: F(u; nu, c) = 0 together with
+d tail_amplitude / d nu = 0 along the nu-branch).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from continuation import Branch, ContinuationOptions, PseudoArclength, continue_event
+
+from .._validation import check_int, check_real
+from ..waves import symbol
+from .trace import (BoxOptions, TraceResult, TAIL_NOISE_FLOOR, default_options, tail_minimum_event,
+                    trace, _Monitors)
+
+__all__ = ["nu_formula", "AntiresonanceResult", "locate_antiresonance", "CurveResult",
+           "antiresonance_curve", "WINDOW"]
+
+#: the search window, in units of nu_n(c) (the formula only brackets the minimum)
+WINDOW = (0.7, 1.4)
+#: an anti-resonance is sought only if the tail somewhere in the window exceeds this fraction
+#: of the amplitude (100x the round-off level of the fitted tail)
+RESOLVABLE = 1e-15
+
+
+def nu_formula(n: int, c: float) -> float:
+    """nu_n(c) = 1/(4 pi^2 n^2 c^2 - 1) (k0 = 2 pi n), for comparison only."""
+    n = check_int("n", n, 1)
+    c = check_real("c", c, 1.0 / (2 * math.pi * n), 10.0, lo_open=True)
+    return symbol.nu_antiresonance(n, c)
+
+
+@dataclass
+class AntiresonanceResult:
+    """A located anti-resonance (see :func:`locate_antiresonance`).
+
+    Attributes
+    ----------
+    n, c : int, float
+    nu : float
+        Located minimum of the computed tail amplitude (NaN if none was resolved).
+    tail_amplitude, amplitude : float
+        At the located point.
+    formula : float
+        nu_n(c), for comparison.
+    relative_error : float
+        (nu - formula)/formula.
+    found, tolerance_reached : bool
+    status : int
+        0 located, 1 no minimum above the round-off floor in the window, negative: the branch failed.
+    message : str
+    trace : TraceResult
+        The nu-branch over the window.
+    """
+
+    n: int
+    c: float
+    nu: float
+    tail_amplitude: float
+    amplitude: float
+    formula: float
+    relative_error: float
+    found: bool
+    tolerance_reached: bool
+    status: int
+    message: str
+    max_tail_in_window: float
+    trace: TraceResult = field(repr=False)
+    wall_s: float = 0.0
+
+    def summary(self) -> dict:
+        return {"n": self.n, "c": self.c, "nu": self.nu, "tail_amplitude": self.tail_amplitude,
+                "amplitude": self.amplitude, "formula": self.formula,
+                "relative_error": self.relative_error, "found": self.found,
+                "tolerance_reached": self.tolerance_reached, "status": self.status,
+                "message": self.message, "max_tail_in_window": self.max_tail_in_window,
+                "points": len(self.trace.branch), "wall_s": self.wall_s}
+
+
+def locate_antiresonance(n: int = 1, c: float = 1.0, *, box: BoxOptions | None = None,
+                         options: ContinuationOptions | None = None,
+                         window: tuple[float, float] = WINDOW) -> AntiresonanceResult:
+    """Locate the n-th anti-resonance at speed ``c`` as a minimum of the computed tail.
+
+    Traces the nu-branch over ``window`` (units of nu_n(c)) and returns the located
+    ``tail_minimum`` event with the smallest tail amplitude relative to the core.
+
+    Examples
+    --------
+    >>> r = locate_antiresonance(1, 1.0, box=BoxOptions(n_points=384, L_target=30.0))  # doctest: +SKIP
+    >>> abs(r.relative_error) < 1e-5                                                 # doctest: +SKIP
+    True
+    """
+    t0 = time.perf_counter()
+    nf = nu_formula(n, c)
+    w0 = check_real("window[0]", window[0], 0.0, 1.0, lo_open=True, hi_open=True)
+    w1 = check_real("window[1]", window[1], 1.0, 10.0, lo_open=True)
+    step = (w1 - w0) * nf / 60.0  # ~60 points across the window (arclength ~ nu here)
+    opt = options or default_options(ds=step, ds_max=step, ds_min=1e-6 * step, max_steps=400)
+    res = trace("nu", w0 * nf, w1 * nf, c=c, box=box, options=opt)
+    rec = res.branch.records
+    rel_tail = rec["tail_amplitude"] / np.abs(rec["amplitude"]) if len(res.branch) else np.array([np.nan])
+    max_tail = float(np.nanmax(rec["tail_amplitude"])) if len(res.branch) else math.nan
+    maxima = [sp.param("nu") for sp in res.branch.events if sp.name == "tail_maximum"]
+    evs = [sp for sp in res.branch.events if sp.name == "tail_minimum"
+           # a maximum and a minimum within 1e-3 nu of each other are a round-off wiggle
+           and not any(abs(sp.param("nu") - x) < 1e-3 * sp.param("nu") for x in maxima)]
+    if not np.nanmax(rel_tail) > RESOLVABLE:
+        evs = []  # the tail never rises clear of round-off in the window: nothing to locate
+    if not evs:
+        status = 1 if res.branch.status >= 0 else res.branch.status
+        msg = (f"no minimum of the tail amplitude above the round-off floor "
+               f"({TAIL_NOISE_FLOOR:g} of the amplitude) in nu in [{w0 * nf:.6g}, {w1 * nf:.6g}]; "
+               f"largest tail/amplitude there {np.nanmax(rel_tail):.3g}; branch: {res.branch.message}")
+        return AntiresonanceResult(n, c, math.nan, math.nan, math.nan, nf, math.nan, False, False, status,
+                                   msg, max_tail, res, time.perf_counter() - t0)
+    best = min(evs, key=lambda sp: sp.data["monitors"]["tail_amplitude"] / abs(sp.data["monitors"]["amplitude"]))
+    m = best.data["monitors"]
+    nu = best.param("nu")
+    return AntiresonanceResult(n, c, nu, m["tail_amplitude"], m["amplitude"], nf, (nu - nf) / nf, True,
+                               bool(best.tolerance_reached), 0,
+                               f"minimum of the computed tail located at nu = {nu:.12g}", max_tail, res,
+                               time.perf_counter() - t0)
+
+
+@dataclass
+class CurveResult:
+    """The anti-resonance curve nu(c) from two-parameter continuation.
+
+    Attributes
+    ----------
+    branch : continuation.Branch
+        Of the extended problem; columns ``c``, ``nu`` (the event parameter), monitors.
+    c, nu, formula, relative_error : ndarray
+        Along the curve.
+    max_relative_error : float
+    start : AntiresonanceResult
+    """
+
+    branch: Branch
+    c: np.ndarray
+    nu: np.ndarray
+    formula: np.ndarray
+    relative_error: np.ndarray
+    start: AntiresonanceResult
+    wall_s: float
+
+    @property
+    def max_relative_error(self) -> float:
+        return float(np.max(np.abs(self.relative_error))) if self.relative_error.size else math.nan
+
+    def summary(self) -> dict:
+        return {"n": self.start.n, "points": int(self.c.size),
+                "c_range": [float(np.min(self.c)), float(np.max(self.c))] if self.c.size else None,
+                "max_relative_error": self.max_relative_error, "status": int(self.branch.status),
+                "message": self.branch.message, "wall_s": self.wall_s,
+                "start": self.start.summary()}
+
+
+def antiresonance_curve(n: int = 1, c0: float = 1.0, c_stop: float = 0.6, *, box: BoxOptions | None = None,
+                        options: ContinuationOptions | None = None, start: AntiresonanceResult | None = None,
+                        max_steps: int = 40) -> CurveResult:
+    """Trace the n-th anti-resonance curve nu(c) from ``c0`` towards ``c_stop``.
+
+    The start is :func:`locate_antiresonance` at ``c0``; the curve is continued in ``c`` with
+    the event condition d(tail amplitude)/d nu = 0 (no formula involved), then compared
+    with nu_n(c) at every point. Along the curve k0 = 2 pi n, so the box (which follows the
+    tail) keeps its length.
+    """
+    t0 = time.perf_counter()
+    c0 = check_real("c0", c0, 1.0 / (2 * math.pi * n), 10.0, lo_open=True)
+    c_stop = check_real("c_stop", c_stop, 1.0 / (2 * math.pi * n), 10.0, lo_open=True)
+    if c_stop == c0:
+        raise ValueError(f"c_stop must differ from c0; got {c_stop!r}")
+    start = start or locate_antiresonance(n, c0, box=box)
+    if not start.found:
+        raise RuntimeError(f"no anti-resonance to continue: {start.message}")
+    sp = next(s for s in start.trace.branch.events if s.name == "tail_minimum" and s.param("nu") == start.nu)
+    fam = box_problem = None
+    box = box or BoxOptions()
+    fam = box.problem(sp.params, "nu", int(round(sp.data["monitors"]["wavelengths"])))
+    mon = _Monitors()
+    mon.problem = fam
+    ev = tail_minimum_event(mon, sign=float(np.sign(sp.data["monitors"]["tail_signed"]) or 1.0))
+    direction = 1.0 if c_stop > c0 else -1.0
+    # the event condition g = d(tail)/d nu is a difference quotient of a quantity with a
+    # round-off floor of ~1e-17: g carries ~1e-11 of noise, so the corrector's tolerance is 1e-9
+    base = default_options()
+    opt = options or default_options(ds=direction * 0.01, ds_max=0.05, ds_min=1e-8, max_steps=max_steps,
+                                     detect_folds=True,
+                                     newton=dataclasses.replace(base.newton, tol=1e-9, max_iter=15))
+    opt = dataclasses.replace(opt, p_min=min(c0, c_stop), p_max=max(c0, c_stop),
+                              ds=direction * abs(opt.ds), save_solutions=False)
+    monitors = {"amplitude": mon.column("amplitude"), "tail_amplitude": mon.column("tail_amplitude"),
+                "L": mon.column("L")}
+    br = continue_event(fam, sp, ev, "nu", "c", algorithm=PseudoArclength(tangent="tangent"),
+                        options=opt, monitors=monitors)
+    cs = br["c"] if len(br) else np.zeros(0)
+    nus = br["nu"] if len(br) else np.zeros(0)
+    f = np.array([symbol.nu_antiresonance(n, x) for x in cs])
+    return CurveResult(br, cs, nus, f, (nus - f) / f, start, time.perf_counter() - t0)

@@ -1,0 +1,533 @@
+"""Trace a nanopteron family: a branch in nu at fixed c, or in c at fixed nu.
+
+The branch is followed by pseudo-arclength continuation (:func:`continuation.continuation`,
+tangent predictor, bordered Newton-Krylov corrector) of the spectral system eqn7 in a box that
+follows the tail: along a *segment* the box holds ``m`` tail wavelengths plus the box phase
+phi, L(p) = 2 pi (m + phi)/k0(p), so the branch never crosses a box resonance. Because k0 =
+sqrt(1 + 1/nu)/c changes by a large factor along a family, ``m`` is re-chosen (the branch is
+*re-boxed*) whenever L leaves ``[L_min_ratio, L_max_ratio] * L_target``: the last solution is
+carried over to the new box (same N, same phi, its fitted tail continued) and the
+continuation restarts from it along the same orientation. Folds are detected (sign change of
+dp/ds) and passed; the tail amplitude's local minima are located as events
+(``"tail_minimum"``, see :func:`tail_events`).
+
+Every accepted point is appended to an HDF5 family file (:mod:`nanoptera.families.store`)
+as it comes; ``resume=True`` continues a stored branch from its last point.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from continuation import (Branch, ContinuationOptions, Event, NewtonOptions, PseudoArclength,
+                          SpecialPoint, Status, continuation)
+
+from .._validation import check_choice, check_int, check_real
+from .._version import __version__
+from ..waves import symbol
+from .problem import PARAMETERS, TAIL_START, FamilyProblem, box_for
+from .store import BranchWriter, list_branches, load_branch, read_branch, special_row
+
+__all__ = ["BoxOptions", "TraceResult", "trace", "default_options", "tail_events", "tail_minimum_event",
+           "classify_tail_event", "TAIL_EVENT_NAMES",
+           "solve_start", "PARAM_RANGES", "TAIL_NOISE_FLOOR", "SLOPE_NOISE_FLOOR"]
+
+#: allowed ranges of the parameters (nu > 0: the box follows the tail, which needs one)
+PARAM_RANGES = {"nu": (0.0, 100.0), "c": (0.0, 10.0)}
+#: a tail zero is reported only if the signed tail at one of the bracketing points exceeds
+#: this fraction of the core amplitude (the fitted tail of a tail-less wave is round-off,
+#: 1e-18..1e-17 of the amplitude; below ~1e-16 its wiggles make spurious minima)
+TAIL_NOISE_FLOOR = 1e-16
+#: a tail extremum is reported only if the test function d t/ds at one of the bracketing points
+#: exceeds this fraction of the amplitude (its round-off level is ~1e-16)
+SLOPE_NOISE_FLOOR = 1e-15
+#: monitors recorded at every point
+MONITORS = ("amplitude", "tail_amplitude", "tail_signed", "tail_phase", "residual", "L", "k0",
+            "wavelengths")
+
+
+@dataclass(frozen=True)
+class BoxOptions:
+    """The computational box of a family (see the module docstring).
+
+    Parameters
+    ----------
+    n_points : int
+        Full periodic grid size N (even, >= 64); unknowns N/2 + 1.
+    L_target : float
+        Box length aimed at when (re)boxing; >= 24 (core + a far-field window).
+    L_min_ratio, L_max_ratio : float
+        Re-box when L/L_target leaves this interval (0 < min < 1 < max).
+    box_phase : float in (0, 1)
+    tail_start : float
+        Start of the far-field window of the tail fit (< L_target * L_min_ratio / 2).
+    backend : str
+        FFT backend (``"pyfftw"``, ``"scipy"``, ``"numpy"``).
+    """
+
+    n_points: int = 1024
+    L_target: float = 40.0
+    L_min_ratio: float = 0.8
+    L_max_ratio: float = 1.25
+    box_phase: float = 0.5
+    tail_start: float = TAIL_START
+    backend: str = "pyfftw"
+
+    def __post_init__(self):
+        n = check_int("n_points", self.n_points, 64)
+        if n % 2:
+            raise ValueError(f"n_points must be an even integer >= 64; got {self.n_points!r}")
+        check_real("L_target", self.L_target, 24.0, 1e4)
+        check_real("L_min_ratio", self.L_min_ratio, 0.0, 1.0, lo_open=True, hi_open=True)
+        check_real("L_max_ratio", self.L_max_ratio, 1.0, 10.0, lo_open=True)
+        check_real("box_phase", self.box_phase, 0.0, 1.0, lo_open=True, hi_open=True)
+        hi = 0.5 * self.L_target * self.L_min_ratio - 1.0
+        check_real("tail_start", self.tail_start, 0.0, hi, hi_open=True)
+        check_choice("backend", self.backend, ("pyfftw", "scipy", "numpy"))
+
+    def problem(self, p: Mapping[str, float], param: str, wavelengths: int | None = None) -> FamilyProblem:
+        m = box_for(p, self.L_target, self.box_phase) if wavelengths is None else int(wavelengths)
+        return FamilyProblem(self.n_points, m, box_phase=self.box_phase, param=param,
+                             tail_start=self.tail_start, backend=self.backend)
+
+    def in_window(self, L: float) -> bool:
+        return self.L_min_ratio * self.L_target <= L <= self.L_max_ratio * self.L_target
+
+
+def default_options(**changes) -> ContinuationOptions:
+    """Continuation options used for families (tolerances chosen so that tails of 1e-12 are
+    resolved: the Newton tolerance is on the RMS residual of eqn7)."""
+    base = ContinuationOptions(
+        ds=0.004, ds_min=1e-7, ds_max=0.02, max_steps=400, detect_folds=True,
+        detect_branch_points=False, locate_tol=1e-10, newton_target=3, max_turn=math.pi / 4,
+        newton=NewtonOptions(tol=1e-11, max_iter=10, krylov_rtol=1e-12, krylov_maxiter=400,
+                             krylov_restart=80))
+    return dataclasses.replace(base, **changes) if changes else base
+
+
+#: names of the driver events on the signed tail, and what a located one is called on the branch
+TAIL_EVENT_NAMES = ("tail_extremum_max", "tail_extremum_min", "tail_zero")
+
+
+def tail_events(monitor: Callable, fd_step: float = 1e-6) -> list[Event]:
+    """Events on the computed signed tail ``t`` (``tail_signed``) along a branch.
+
+    Extrema of ``t`` (``d t/ds`` changes sign; a central difference of step ``fd_step`` along
+    the tangent, exact for the linear functional t up to O(fd_step^2)) and zeros of ``t``. On
+    the branch they are classified by the sign of ``t`` around them (:func:`classify_tail_event`):
+    an extremum of ``t`` towards zero is a local minimum of the tail amplitude
+    (``"tail_minimum"``, where the tail has a double zero: the anti-resonances), one away from
+    zero a ``"tail_maximum"``, a sign change a ``"tail_zero"``. The modulus ``|t|`` itself is
+    not used as the test function: its difference quotient along the tangent line is spoiled
+    near the double zero by the curvature of the branch.
+    """
+    def t(u, p):
+        return monitor(u, p)["tail_signed"]
+    return [Event("tail_extremum_max", t, kind="maximum", fd_step=fd_step),
+            Event("tail_extremum_min", t, kind="minimum", fd_step=fd_step),
+            Event("tail_zero", t, kind="crossing")]
+
+
+def tail_minimum_event(monitor: Callable, sign: float, fd_step: float = 1e-6) -> Event:
+    """The event whose zeros are minima of the tail amplitude where ``sign(t) = sign``
+    (used for the two-parameter continuation of an anti-resonance)."""
+    return Event("tail_minimum", lambda u, p: monitor(u, p)["tail_signed"],
+                 kind="maximum" if sign < 0 else "minimum", fd_step=fd_step)
+
+
+def classify_tail_event(name: str, t_bracket) -> str:
+    """Name on the branch of a located tail event (see :func:`tail_events`)."""
+    if name == "tail_zero":
+        return "tail_zero"
+    s = float(np.sign(np.mean(t_bracket)))
+    if name == "tail_extremum_max":
+        return "tail_minimum" if s < 0 else "tail_maximum"
+    return "tail_minimum" if s > 0 else "tail_maximum"
+
+
+class _Monitors:
+    """All monitors from one evaluation per point (the driver asks for them one by one)."""
+
+    def __init__(self):
+        self.problem: FamilyProblem | None = None
+        self._key = None
+        self._val: dict = {}
+
+    def __call__(self, u, p) -> dict:
+        key = (id(u), u.__array_interface__["data"][0], float(u[0]), float(u[-1]),
+               tuple(sorted(p.items())), id(self.problem))
+        if key != self._key:
+            self._val = self.problem.monitors(u, p)
+            self._key = key
+        return self._val
+
+    def column(self, name):
+        return lambda u, p: self(u, p)[name]
+
+
+@dataclass
+class TraceResult:
+    """Outcome of :func:`trace`.
+
+    Attributes
+    ----------
+    branch : continuation.Branch
+        The whole branch (all segments), as stored in ``path``.
+    path : Path or None
+    name : str
+        Branch name in the file.
+    wall_s : float
+    n_segments : int
+        Boxes used (1 + number of re-boxings).
+    resumed_from : int or None
+        Index of the stored point a resumed run started from.
+    """
+
+    branch: Branch
+    path: Path | None
+    name: str
+    wall_s: float
+    n_segments: int = 1
+    resumed_from: int | None = None
+
+    @property
+    def status(self) -> int:
+        return self.branch.status
+
+    @property
+    def message(self) -> str:
+        return self.branch.message
+
+    def summary(self) -> dict:
+        """JSON-ready summary: points, folds, events, status, message, wall_s."""
+        b = self.branch
+        param = b.param
+        folds = [sp.param(param) for sp in b.folds]
+        events = [{"type": sp.kind if sp.kind != "event" else f"event:{sp.name}", "name": sp.name,
+                   "value": sp.param(param), "tolerance_reached": sp.tolerance_reached,
+                   **{k: v for k, v in sp.data.get("monitors", {}).items()
+                      if k in ("amplitude", "tail_amplitude")}}
+                  for sp in b.special_points if sp.kind != "fold"]
+        rec = b.records
+        return {"param": param, "fixed": {k: v for k, v in b.params.items() if k != param},
+                "points": len(b), "folds": folds, "events": events, "status": int(b.status),
+                "message": b.message, "wall_s": self.wall_s, "segments": self.n_segments,
+                "range": [float(np.min(rec[param])), float(np.max(rec[param]))] if len(b) else None,
+                "out": None if self.path is None else str(self.path), "name": self.name}
+
+
+def _validate_range(param: str, start, stop) -> tuple[float, float]:
+    lo, hi = PARAM_RANGES[param]
+    a = check_real("start", start, lo, hi, lo_open=True)
+    b = check_real("stop", stop, lo, hi, lo_open=True)
+    if a == b:
+        raise ValueError(f"stop must differ from start; got start = stop = {a!r}")
+    return a, b
+
+
+def solve_start(box: BoxOptions, p: Mapping[str, float], param: str,
+                newton: NewtonOptions | None = None) -> tuple[FamilyProblem, np.ndarray]:
+    """A converged nanopteron at ``p`` in a box of ``box``: seeded by the Hertz solitary wave
+    (nu = 0, amplitude scaled as c^4) and corrected by Newton-Krylov.
+
+    Raises
+    ------
+    RuntimeError
+        If Newton does not converge (the message says where).
+    """
+    from continuation import newton as newton_solve
+
+    from ..waves.problem import WaveProblem
+
+    nu, c = float(p["nu"]), float(p["c"])
+    fam = box.problem(p, param)
+    L = fam.L(p)
+    solitary = WaveProblem(box.n_points, L=max(L, 16.0), backend=box.backend)
+    q0 = {"nu": 0.0, "c": c}
+    xi0 = solitary.grid(q0)
+    # the nu = 0 wave of speed c is c^4 times the one of speed 1 (eqn5 with S = R)
+    guess = c ** 4 * 1.35 * np.cos(np.minimum(np.abs(xi0) / math.sqrt(10.0) * 2.0, math.pi / 2)) ** 4
+    opts = newton or default_options().newton
+    r0 = newton_solve(solitary, guess, q0, dataclasses.replace(opts, max_iter=40))
+    if not r0.converged:
+        raise RuntimeError(f"seed (nu = 0, c = {c:g}) did not converge: {r0.message}")
+    u = np.interp(fam.grid(p), xi0, r0.u)
+    r = newton_solve(fam, u, p, dataclasses.replace(opts, max_iter=40))
+    if not r.converged or not np.max(r.u) > 0.5 * np.max(r0.u):
+        raise RuntimeError(f"Newton at the start nu = {nu:g}, c = {c:g} failed: {r.message}")
+    return fam, r.u
+
+
+def _next_ds(ds: float, n_newton: float, opt: ContinuationOptions) -> float:
+    """The driver's step adaptation after an accepted point."""
+    if n_newton < opt.newton_target:
+        return min(ds * opt.ds_grow, opt.ds_max)
+    if n_newton > opt.newton_target:
+        return max(ds * opt.ds_shrink, opt.ds_min)
+    return ds
+
+
+def _transfer_direction(src: FamilyProblem, dst: FamilyProblem, p, tu: np.ndarray) -> np.ndarray:
+    return np.interp(dst.grid(p), src.grid(p), tu)
+
+
+def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: float | None = None,
+          options: ContinuationOptions | None = None, box: BoxOptions | None = None,
+          events: Sequence[Event] = (), with_tail_events: bool = True, max_tail: float | None = None,
+          out=None, name: str | None = None, resume: bool = False, overwrite: bool = False,
+          command: str | None = None, profile_stride: int = 1, start_solution=None) -> TraceResult:
+    """Trace a nanopteron branch in ``param`` from ``start`` towards ``stop``.
+
+    Parameters
+    ----------
+    param : {"nu", "c"}
+        Continuation parameter; the other one is fixed (``nu=`` or ``c=``).
+    start, stop : float
+        The branch starts at ``start`` and ends when it reaches ``stop`` (or comes back to
+        ``start`` after a fold, or ``options.max_steps`` are done). nu in (0, 100], c in (0, 10].
+    nu, c : float
+        The fixed parameter (the one that is not ``param``).
+    options : ContinuationOptions
+        Default :func:`default_options`; ``p_min``/``p_max`` are set from start/stop, the sign
+        of ``ds`` from the direction, solutions are always stored.
+    box : BoxOptions
+    events : sequence of Event
+        Extra events (``fn(u, p)`` on the solution).
+    with_tail_events : bool
+        Locate extrema and zeros of the computed tail (events ``"tail_minimum"``,
+        ``"tail_maximum"``, ``"tail_zero"``; see :func:`tail_events`).
+    max_tail : float, optional
+        End the branch when the tail amplitude exceeds this.
+    out : path-like, optional
+        HDF5 family file; each point is appended as it is accepted.
+    name : str, optional
+        Branch name (default ``"nu_c=<c>"`` / ``"c_nu=<nu>"``).
+    resume : bool
+        Continue the stored branch ``name`` in ``out`` from its last point.
+    overwrite : bool
+        Replace a stored branch of that name (otherwise a ``ValueError`` is raised).
+    command : str, optional
+        Stored in the branch attributes.
+    profile_stride : int
+        Store profiles (xi, R, S) every ``profile_stride``-th grid point.
+    start_solution : (FamilyProblem, ndarray), optional
+        A converged first point instead of :func:`solve_start`.
+
+    Returns
+    -------
+    TraceResult
+        ``status``/``message`` say why the branch ended; never raises on numerical failure
+        after the start.
+
+    Examples
+    --------
+    >>> res = trace("nu", 0.02, 0.03, c=1.0, box=BoxOptions(n_points=256, L_target=30.0),
+    ...             options=default_options(max_steps=20))              # doctest: +SKIP
+    >>> res.summary()["events"][0]["value"]                            # doctest: +SKIP
+    0.02598859...
+    """
+    t0 = time.perf_counter()
+    param = check_choice("param", param, PARAMETERS)
+    other = "c" if param == "nu" else "nu"
+    fixed_val = {"nu": nu, "c": c}[other]
+    if fixed_val is None:
+        raise ValueError(f"{other} must be given (the fixed parameter of a {param}-branch)")
+    lo, hi = PARAM_RANGES[other]
+    fixed_val = check_real(other, fixed_val, lo, hi, lo_open=True)
+    start, stop = _validate_range(param, start, stop)
+    box = box or BoxOptions()
+    if not isinstance(box, BoxOptions):
+        raise ValueError(f"box must be a BoxOptions; got {type(box).__name__}")
+    opt = options or default_options()
+    if not isinstance(opt, ContinuationOptions):
+        raise ValueError(f"options must be a ContinuationOptions; got {type(opt).__name__}")
+    profile_stride = check_int("profile_stride", profile_stride, 1)
+    if max_tail is not None:
+        max_tail = check_real("max_tail", max_tail, 0.0, lo_open=True)
+    direction = 1.0 if stop > start else -1.0
+    opt = dataclasses.replace(opt, p_min=min(start, stop), p_max=max(start, stop),
+                              ds=direction * abs(opt.ds), save_solutions=True)
+    name = name or (f"{param}_{other}={fixed_val:g}")
+    path = None if out is None else Path(out)
+    if resume and path is None:
+        raise ValueError("resume needs out (the family file to continue)")
+
+    mon = _Monitors()
+    evs = list(events)
+    if with_tail_events:
+        evs.extend(tail_events(mon))
+    monitors = {k: mon.column(k) for k in MONITORS}
+
+    merged: Branch
+    resumed_from = None
+    attrs = {
+        "fixed": {other: fixed_val}, "range": [start, stop],
+        "tolerances": {"newton_tol": opt.newton.tol, "krylov_rtol": opt.newton.krylov_rtol,
+                       "locate_tol": opt.locate_tol, "tail_noise_floor": TAIL_NOISE_FLOOR},
+        "options": {"ds": opt.ds, "ds_min": opt.ds_min, "ds_max": opt.ds_max, "max_steps": opt.max_steps,
+                    "algorithm": "pseudo-arclength (tangent)", "box": dataclasses.asdict(box),
+                    "max_tail": max_tail, "events": [e.name for e in evs]},
+        "command": command or "", "nanoptera_version": __version__,
+    }
+
+    # -- starting point ---------------------------------------------------------------------
+    if resume:
+        if name not in list_branches(path):
+            raise ValueError(f"name must be one of {list_branches(path)} to resume in {path}; got {name!r}")
+        merged = load_branch(path, name)
+        stored_box = read_branch(path, name).attrs.get("options", {}).get("box")
+        if stored_box is not None:
+            box = BoxOptions(**stored_box)
+        if merged.param != param:
+            raise ValueError(f"param must be {merged.param!r} to resume {name!r}; got {param!r}")
+        if not math.isclose(merged.params[other], fixed_val, rel_tol=1e-12):
+            raise ValueError(f"{other} must be {merged.params[other]!r} to resume {name!r}; got {fixed_val!r}")
+        if len(merged) == 0:
+            raise ValueError(f"branch {name!r} in {path} has no stored point to resume from")
+        last = len(merged) - 1
+        resumed_from = last
+        rec = merged.records
+        if merged.status in (Status.P_BOUND, Status.EVENT_STOP) and not merged.message.startswith("interrupted"):
+            return TraceResult(merged, path, name, time.perf_counter() - t0, 1, last)
+        p_cur = merged.point_params(last)
+        fam = box.problem(p_cur, param, int(rec["wavelengths"][last]))
+        u_cur = merged.solution(last)
+        if last >= 1 and rec["wavelengths"][last - 1] == rec["wavelengths"][last] and (last - 1) in merged.solutions:
+            row = (u_cur - merged.solution(last - 1), rec[param][last] - rec[param][last - 1])
+        else:
+            row = (np.zeros_like(u_cur), math.copysign(1.0, rec["fold_test"][last]) if rec["fold_test"][last] else direction)
+        ds_next = _next_ds(rec["ds"][last], rec["n_newton"][last], opt) if last else abs(opt.ds)
+        writer = BranchWriter(path, name, param=param, attrs=attrs, resume=True,
+                              special_columns=[other, *MONITORS], special_solutions=True)
+        merged.special_points = list(merged.special_points)
+    else:
+        p_cur = {param: start, other: fixed_val}
+        if start_solution is not None:
+            fam, u_cur = start_solution
+        else:
+            fam, u_cur = solve_start(box, p_cur, param, opt.newton)
+        row = None
+        ds_next = abs(opt.ds)
+        merged = Branch(param, p_cur, info={"segments": 0})
+        writer = None
+        if path is not None:
+            attrs.update(fam.attrs())
+            attrs["params"] = dict(p_cur)
+            writer = BranchWriter(path, name, param=param, attrs=attrs, overwrite=overwrite,
+                                  special_columns=[other, *MONITORS], special_solutions=True)
+
+    # -- segments -----------------------------------------------------------------------------
+    n_segments = 0
+    status, message = Status.MAX_STEPS, ""
+    try:
+        while True:
+            n_segments += 1
+            mon.problem = fam
+            skip_first = len(merged) > 0
+            base = len(merged)
+            s_base = float(merged.records["s"][-1]) if len(merged) else 0.0
+            n_sp_seen = 0
+            steps_left = opt.max_steps - max(len(merged) - 1, 0)
+            if steps_left <= 0:
+                status, message = Status.MAX_STEPS, f"{opt.max_steps} steps done"
+                break
+            seg_opt = dataclasses.replace(opt, max_steps=steps_left,
+                                          ds=math.copysign(min(max(ds_next, opt.ds_min), opt.ds_max), opt.ds))
+            state = {"rebox": False, "tail": False}
+
+            def on_point(seg: Branch) -> bool:
+                nonlocal n_sp_seen
+                j = len(seg) - 1
+                for sp in seg.special_points[n_sp_seen:]:
+                    _add_special(sp, seg, j)
+                n_sp_seen = len(seg.special_points)
+                if skip_first and j == 0:
+                    return False
+                rec = {k: v[j] for k, v in seg.records.items()}
+                rec["s"] = s_base + rec["s"]
+                u = seg.solutions.get(j)
+                merged.append(rec, u)
+                if writer is not None:
+                    writer.append(rec, u=u, profiles=fam.profiles(u, seg.point_params(j), profile_stride))
+                if max_tail is not None and rec["tail_amplitude"] > max_tail:
+                    state["tail"] = True
+                    return True
+                if not box.in_window(rec["L"]):
+                    state["rebox"] = True
+                    return True
+                return False
+
+            def _add_special(sp: SpecialPoint, seg: Branch, j: int):
+                index = base + sp.index - (1 if skip_first else 0)
+                m = fam.monitors(sp.u, sp.params) if sp.u is not None else {}
+                data = {**sp.data, "monitors": m}
+                name = sp.name
+                if sp.kind == "event" and sp.name in TAIL_EVENT_NAMES:
+                    recs = seg.records
+                    br = slice(max(sp.index - 1, 0), sp.index + 1)
+                    t = recs["tail_signed"][br]
+                    amp = np.abs(recs["amplitude"][br])
+                    if sp.name == "tail_zero":
+                        noisy = np.max(np.abs(t) / amp) <= TAIL_NOISE_FLOOR
+                    else:  # the test function is d t/ds: clear of round-off on one side at least
+                        g = recs[f"event:{sp.name}"][br]
+                        noisy = np.max(np.abs(g) / amp) <= SLOPE_NOISE_FLOOR
+                    if noisy:
+                        return  # a wiggle of round-off, not a feature of the tail
+                    name = classify_tail_event(sp.name, t)
+                    data["test_event"] = sp.name
+                sp = SpecialPoint(sp.kind, index, dict(sp.params), sp.u, sp.tolerance_reached, name,
+                                  s_base + sp.s, sp.tangent_u, sp.tangent_p, sp.test_value, data)
+                merged.special_points.append(sp)
+                if writer is not None:
+                    writer.add_special(sp.kind, sp.index, special_row(sp, m), name=sp.name, u=sp.u,
+                                       tangent_u=sp.tangent_u, data=sp.data)
+
+            # the driver records point 0 (and calls back) before the first step: the tail-minimum
+            # bracket check above needs the record of the step's end, so special points of a
+            # step are handled at its end point
+            seg = continuation(fam, u_cur, p_cur, param, algorithm=PseudoArclength(tangent="tangent"),
+                               options=seg_opt, monitors=monitors, events=evs, callback=on_point,
+                               initial_tangent=row)
+            status, message = seg.status, seg.message
+            last_i = len(merged) - 1
+            if status == Status.MAX_STEPS:
+                message = f"{opt.max_steps} steps done"
+            elif status == Status.P_BOUND:
+                message = f"reached the bound {param}={merged.records[param][-1]:.12g} at point {last_i}"
+            elif status == Status.STEP_TOO_SMALL:
+                message = f"{message} (segment {n_segments}, point {last_i} of the branch)"
+            if seg.status == Status.START_FAILED and skip_first:
+                message = f"restart after re-boxing failed at {param}={p_cur[param]:.12g}: {message}"
+                break
+            if state["tail"]:
+                message = f"tail amplitude exceeded max_tail={max_tail:g} at point {len(merged) - 1}"
+                break
+            if not state["rebox"]:
+                break
+            # -- re-box: same point, a box of m' wavelengths with L close to L_target
+            j = len(seg) - 1
+            p_cur = seg.point_params(j)
+            new = box.problem(p_cur, param)
+            tu = seg.info.get("last_tangent_u")
+            tl = seg.info.get("last_tangent_p")
+            u_cur = fam.transfer(seg.solution(j), p_cur, new)
+            row = (_transfer_direction(fam, new, p_cur, tu), tl) if tu is not None else None
+            ds_next = _next_ds(seg.records["ds"][j], seg.records["n_newton"][j], opt)
+            fam = new
+    except BaseException:
+        if writer is not None:
+            writer.abandon()
+        raise
+    merged.status, merged.message = int(status), message
+    wall = time.perf_counter() - t0
+    merged.info.update(segments=n_segments, wall_s=wall)
+    if writer is not None:
+        writer.close(int(status), message)
+    return TraceResult(merged, path, name, wall, n_segments, resumed_from)
