@@ -1,0 +1,181 @@
+"""``nanoptera trace | antiresonance | verify | plot``: nanopteron families (issue #4, Sec. V).
+
+* ``trace``: a branch in nu at fixed c (``--param nu --c C``) or in c at fixed nu
+  (``--param c --nu NU``) by pseudo-arclength continuation, folds passed, tail extrema
+  located, every point appended to an HDF5 family file (``--out``; ``--resume`` continues it).
+* ``antiresonance``: one anti-resonance located as a minimum of the computed tail.
+* ``verify``: stored points released on the lattice (:func:`nanoptera.waves.verify`).
+* ``plot``: amplitude and tail amplitude along a stored branch, special points marked.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import shlex
+import sys
+
+_TRACE_HELP = """Trace a nanopteron family by pseudo-arclength continuation of eqn7 (box following
+the tail: m wavelengths + box phase, re-boxed when L leaves its window). Folds are passed and
+located; extrema and zeros of the computed tail are located as events (tail_minimum = the
+anti-resonances). Each point is appended to --out as it is accepted (a killed run leaves every
+earlier point readable; --resume continues from the last one). See docs/families.md."""
+
+
+def _add_box_args(p) -> None:
+    g = p.add_argument_group("box and tolerances")
+    g.add_argument("--n-points", type=int, default=1024, help="full grid size N (even; default 1024)")
+    g.add_argument("--L-target", type=float, default=40.0, dest="L_target",
+                   help="box length aimed at when (re)boxing (default 40)")
+    g.add_argument("--box-phase", type=float, default=0.5, help="box phase phi in (0, 1) (default 0.5)")
+    g.add_argument("--newton-tol", type=float, default=1e-11, help="corrector tolerance (RMS residual; default 1e-11)")
+    g.add_argument("--backend", default="pyfftw", choices=["pyfftw", "scipy", "numpy"], help="FFT backend")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("trace", help="trace a nanopteron family (continuation in nu or c)",
+                              description=_TRACE_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--param", required=True, help="continuation parameter: nu or c")
+    p.add_argument("--start", type=float, required=True, help="first value of the parameter")
+    p.add_argument("--stop", type=float, required=True, help="the branch ends when it reaches this value")
+    p.add_argument("--c", type=float, default=None, help="fixed speed (for --param nu)")
+    p.add_argument("--nu", type=float, default=None, help="fixed mass ratio (for --param c)")
+    p.add_argument("--out", default=None, metavar="FILE.h5", help="family file (points appended as they come)")
+    p.add_argument("--name", default=None, help="branch name in the file (default nu_c=<c> / c_nu=<nu>)")
+    p.add_argument("--resume", action="store_true", help="continue the stored branch from its last point")
+    p.add_argument("--overwrite", action="store_true", help="replace a stored branch of the same name")
+    p.add_argument("--ds", type=float, default=0.004, help="first arclength step (default 0.004)")
+    p.add_argument("--ds-min", type=float, default=1e-7, help="smallest step before giving up (default 1e-7)")
+    p.add_argument("--ds-max", type=float, default=0.02, help="largest step (default 0.02)")
+    p.add_argument("--max-steps", type=int, default=400, help="continuation steps at most (default 400)")
+    p.add_argument("--max-tail", type=float, default=None, help="end the branch when the tail amplitude exceeds this")
+    p.add_argument("--profile-stride", type=int, default=1, help="store every k-th grid point of R, S (default 1)")
+    p.add_argument("--progress", action="store_true", help="show a progress bar")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_box_args(p)
+    p.set_defaults(func=run_trace)
+
+    a = subparsers.add_parser("antiresonance", help="locate an anti-resonance on the computed tail",
+                              description="Trace the nu-branch at speed c over [0.7, 1.4] nu_n(c) (the formula "
+                                          "only brackets the search) and locate the minimum of the computed "
+                                          "tail amplitude as an event; compare with nu_n(c) = 1/(4 pi^2 n^2 c^2 - 1).")
+    a.add_argument("--c", type=float, default=1.0, help="wave speed (default 1)")
+    a.add_argument("--n", type=int, default=1, help="anti-resonance index n >= 1 (default 1)")
+    a.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_box_args(a)
+    a.set_defaults(func=run_antiresonance)
+
+    v = subparsers.add_parser("verify", help="release stored family points on the lattice",
+                              description="Release every K-th stored point of a family file on the lattice "
+                                          "(nanoptera.waves.verify) and report speed, amplitude drift, "
+                                          "co-moving profile error and tail persistence for each.")
+    v.add_argument("file", metavar="FILE.h5")
+    v.add_argument("--name", default=None, help="branch (default: the only one in the file)")
+    v.add_argument("--every", type=int, default=10, help="release every K-th stored solution (default 10)")
+    v.add_argument("--t-end", type=float, default=100.0, help="lattice run length (default 100)")
+    v.add_argument("--json", action="store_true", help="print one JSON object")
+    v.set_defaults(func=run_verify)
+
+    q = subparsers.add_parser("plot", help="plot a stored family (amplitude and tail amplitude)",
+                              description="Amplitude and tail amplitude along the branch (log scale), folds and "
+                                          "tail events marked.")
+    q.add_argument("file", metavar="FILE.h5")
+    q.add_argument("--out", required=True, metavar="FIG.png")
+    q.add_argument("--name", default=None, help="branch (default: every branch in the file)")
+    q.add_argument("--json", action="store_true", help="print one JSON object")
+    q.set_defaults(func=run_plot)
+
+
+def _box(args):
+    from nanoptera.families.trace import BoxOptions
+
+    return BoxOptions(n_points=args.n_points, L_target=args.L_target, box_phase=args.box_phase,
+                      backend=args.backend)
+
+
+def _options(args, **kw):
+    import dataclasses
+
+    from nanoptera._validation import check_tolerance
+    from nanoptera.families.trace import default_options
+
+    base = default_options()
+    newton = dataclasses.replace(base.newton, tol=check_tolerance("newton_tol", args.newton_tol))
+    return default_options(newton=newton, **kw)
+
+
+def run_trace(args) -> int:
+    from nanoptera._validation import check_choice
+    from nanoptera.cli._common import emit_json
+    from nanoptera.families.trace import trace
+
+    param = check_choice("param", args.param, ("nu", "c"))
+    other = "c" if param == "nu" else "nu"
+    if getattr(args, param) is not None:
+        raise ValueError(f"--{param} is the continuation parameter; give --{other} (the fixed one) instead")
+    opts = _options(args, ds=args.ds, ds_min=args.ds_min, ds_max=args.ds_max, max_steps=args.max_steps,
+                    progress=bool(args.progress))
+    command = "nanoptera " + " ".join(shlex.quote(x) for x in sys.argv[1:]) if sys.argv else "nanoptera trace"
+    res = trace(param, args.start, args.stop, nu=args.nu, c=args.c, options=opts, box=_box(args),
+                out=args.out, name=args.name, resume=args.resume, overwrite=args.overwrite,
+                command=command, max_tail=args.max_tail, profile_stride=args.profile_stride)
+    s = res.summary()
+    if args.json:
+        emit_json(s)
+    else:
+        print(f"{s['points']} points, {param} in [{s['range'][0]:.6g}, {s['range'][1]:.6g}], "
+              f"{s['segments']} boxes, {s['wall_s']:.2f} s: {s['message']}")
+        for f in s["folds"]:
+            print(f"  fold at {param} = {f:.12g}")
+        for e in s["events"]:
+            print(f"  {e['type']} at {param} = {e['value']:.12g}")
+        if args.out:
+            print(f"stored in {args.out} (branch {s['name']!r})")
+    return 0 if res.status >= 0 else 1
+
+
+def run_antiresonance(args) -> int:
+    from nanoptera.cli._common import emit_json
+    from nanoptera.families.antiresonance import locate_antiresonance
+
+    r = locate_antiresonance(args.n, args.c, box=_box(args))
+    s = r.summary()
+    if args.json:
+        emit_json(s)
+    else:
+        if r.found:
+            print(f"anti-resonance n={r.n} at c={r.c:g}: nu = {r.nu:.15g} (tail amplitude {r.tail_amplitude:.3g}, "
+                  f"amplitude {r.amplitude:.9g}); formula {r.formula:.15g}, relative error {r.relative_error:.2e}")
+        else:
+            print(r.message)
+    return 0 if r.found else 1
+
+
+def run_verify(args) -> int:
+    from nanoptera._validation import check_int, check_real
+    from nanoptera.cli._common import emit_json
+    from nanoptera.families.release import verify_family
+
+    every = check_int("every", args.every, 1)
+    t_end = check_real("t_end", args.t_end, 0.0, math.inf, lo_open=True, hi_open=True)
+    out = verify_family(args.file, name=args.name, every=every, t_end=t_end)
+    if args.json:
+        emit_json(out)
+    else:
+        for row in out["points"]:
+            print(f"point {row['point']:4d} {out['param']}={row[out['param']]:.6g}: speed error "
+                  f"{row.get('release_speed_error', math.nan):.2e}, amplitude drift "
+                  f"{row.get('release_amplitude_drift', math.nan):.2e}, passed {row.get('release_passed')}"
+                  + (f" ({row['error']})" if "error" in row else ""))
+    return 0 if out["all_passed"] else 1
+
+
+def run_plot(args) -> int:
+    from nanoptera.cli._common import emit_json
+    from nanoptera.families.plotting import plot_family
+
+    path = plot_family(args.file, args.out, name=args.name)
+    if args.json:
+        emit_json({"out": str(path)})
+    else:
+        print(f"wrote {path}")
+    return 0

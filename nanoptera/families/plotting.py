@@ -1,0 +1,53 @@
+"""Plot a stored family (matplotlib is imported when a plot is made, never at import)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .store import list_branches, read_branch
+
+__all__ = ["plot_family"]
+
+_MARKERS = {"fold": ("o", "k"), "tail_minimum": ("v", "tab:red"), "tail_maximum": ("^", "tab:green"),
+            "tail_zero": ("x", "tab:purple"), "bound": ("s", "0.5")}
+
+
+def plot_family(path, out, *, name: str | None = None) -> Path:
+    """Amplitude and tail amplitude along the branch(es) of ``path`` (log scale), special
+    points marked; written to ``out`` (PNG)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = [name] if name else list_branches(path)
+    if not names:
+        raise ValueError(f"file must hold at least one branch; {path} holds none")
+    fig, axes = plt.subplots(2, 1, figsize=(7, 7), sharex=True)
+    for nm in names:
+        b = read_branch(path, nm)
+        x = b.records[b.param]
+        axes[0].plot(x, b.records["amplitude"], lw=1.2, label=nm)
+        axes[1].semilogy(x, np.maximum(b.records["tail_amplitude"], 1e-20), lw=1.2, label=nm)
+        sp = b.special
+        seen = set()
+        for j in range(len(sp.get("kind", []))):
+            kind = str(sp["kind"][j])
+            label = kind if kind != "event" else str(sp["name"][j])
+            m, col = _MARKERS.get(label, ("*", "tab:orange"))
+            xs = sp[b.param][j]
+            lab = label if label not in seen else None
+            seen.add(label)
+            axes[0].plot(xs, sp["amplitude"][j], m, color=col, mfc="none", ms=8, label=lab)
+            axes[1].plot(xs, max(sp["tail_amplitude"][j], 1e-20), m, color=col, mfc="none", ms=8)
+    axes[0].set_ylabel("amplitude max R")
+    axes[1].set_ylabel("tail amplitude")
+    axes[1].set_xlabel(r"$\nu$" if b.param == "nu" else "$c$")
+    axes[0].legend(fontsize=8)
+    fixed = ", ".join(f"{k} = {v:g}" for k, v in b.attrs.get("fixed", {}).items())
+    axes[0].set_title(f"nanopteron family in {b.param} ({fixed})")
+    fig.tight_layout()
+    out = Path(out)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
