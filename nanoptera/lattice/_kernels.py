@@ -276,15 +276,27 @@ def _obs_process(t_old, h, y_old, y_new, f_old, f_new, F, nrows, have_dense,
             r = rpos[N - 1]
             if r >= 0:  # centre-of-mass velocity of the detached bead + resonator
                 vn = (vn + nu * y_new[2 * N + M + r]) / (1.0 + nu)
-            separating = dl <= 0.0 and y_new[2 * N - 2] < vn
+            separating = dl <= 0.0
+            if separating:
+                # nothing behind moves faster (centre-of-mass velocity of each bead + its
+                # resonator, or the bead's velocity without one) than the last pair
+                b2 = 2 * N + M
+                for i in range(N - 1):
+                    ri = rpos[i]
+                    vi = y_new[N + i]
+                    if ri >= 0:
+                        vi = (vi + nu * y_new[b2 + ri]) / (1.0 + nu)
+                    if vi >= vn:
+                        separating = False
+                        break
             if st == 1:
                 if separating:
                     iobs[10] = 2
                     fobs[4] = t_new
             else:
-                if dl > 0.0:
+                if not separating:
                     iobs[10] = 1
-                elif separating and t_new - fobs[4] >= fobs[3]:
+                elif t_new - fobs[4] >= fobs[3]:
                     return True
     return False
 

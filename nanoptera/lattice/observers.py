@@ -151,16 +151,18 @@ class LastBeadSettled:
     The run stops at the end of the first step at which
 
     1. the last contact has carried the pulse (Delta_{N-1} exceeded the peak threshold),
-    2. it is now open (Delta_{N-1} <= 0) and bead N-1 is slower than bead N (for a last
-       bead with a resonator: slower than the centre-of-mass velocity
-       (V_N + nu v_N)/(1 + nu) of the detached pair), so that the gap opens, and
+    2. it is now open (Delta_{N-1} <= 0) and no bead behind moves faster than the last
+       one: with v_c(i) = (V_i + nu v_i)/(1 + nu) the centre-of-mass velocity of bead i and
+       its resonator (V_i for a bead without one), max_{i<N} v_c(i) < v_c(N), so that no
+       trailing pulse is catching up, and
     3. it has stayed open for ``hold`` time units.  Default hold: one period
        2 pi / sqrt(eps (1 + 1/nu)) of the detached bead + resonator if the last bead has a
        resonator (its velocity oscillates, the maximum over one period is then recorded),
        else 0 (a detached free bead keeps its velocity).
 
-    A later collision (a faster trailing pulse) would invalidate the result; the tests
-    compare the stopped V_N with runs to a fixed long time.
+    Conditions 2-3 are checked at step ends; if 1-2 fail again during the hold the clock
+    restarts.  This is a heuristic, not a proof that no later collision happens; the
+    tests compare the stopped V_N with runs to t = 600 on a grid of (eps, nu).
     """
 
     hold: float | None = None

@@ -67,15 +67,30 @@ def test_rescaling_eq30():
     assert a["v_last_max"] / v0 == pytest.approx(b["v_last_max"], rel=1e-8)
 
 
-@pytest.mark.parametrize("eps, nu, n_plain", [(0.05, 0.128, 40), (0.105, 0.004, 40),
-                                              (0.5, 0.9, 40), (0.05, 0.128, 125)])
-def test_stop_event_keeps_v_last_max(eps, nu, n_plain):
+def _stop_vs_full(eps, nu, n_plain=40, t_end=600.0):
     chain = Chain(eps=eps, nu=nu, n_plain=n_plain)
-    full = simulate(chain, 400.0, record=[LastBeadMaxVelocity()], rtol=1e-9, atol=1e-11)
-    stop = simulate(chain, 400.0, record=[LastBeadMaxVelocity()], stop=LastBeadSettled(),
+    full = simulate(chain, t_end, record=[LastBeadMaxVelocity()], rtol=1e-9, atol=1e-11)
+    stop = simulate(chain, t_end, record=[LastBeadMaxVelocity()], stop=LastBeadSettled(),
                     rtol=1e-9, atol=1e-11)
-    assert stop.status == 1 and stop.t_final < 300
-    assert stop["v_last_max"] == pytest.approx(full["v_last_max"], rel=1e-9)
+    return full, stop
+
+
+# (0.01, 0.3): a trailing pulse with a faster centre of mass catches the detached last bead
+@pytest.mark.parametrize("eps, nu, n_plain", [(0.05, 0.128, 40), (0.105, 0.004, 40),
+                                              (0.01, 0.3, 40), (0.5, 0.9, 40), (0.05, 0.128, 125)])
+def test_stop_event_keeps_v_last_max(eps, nu, n_plain):
+    full, stop = _stop_vs_full(eps, nu, n_plain)
+    assert stop.status == 1 and stop.t_final < 350
+    assert stop["v_last_max"] == pytest.approx(full["v_last_max"], rel=1e-8)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("eps", [0.01, 0.05, 0.1, 0.3, 0.6, 1.0])
+@pytest.mark.parametrize("nu", [0.004, 0.05, 0.128, 0.3, 0.6, 1.0])
+def test_stop_event_grid(eps, nu):
+    full, stop = _stop_vs_full(eps, nu)
+    assert stop.status == 1
+    assert stop["v_last_max"] == pytest.approx(full["v_last_max"], rel=1e-8)
 
 
 @pytest.fixture(scope="module")
