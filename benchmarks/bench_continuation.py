@@ -27,6 +27,9 @@ from continuation import ContinuationOptions, NewtonOptions, continuation  # noq
 from continuation.examples import BRATU_FOLD, Bratu  # noqa: E402
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "benchmarks" / "continuation.md"
+#: leading error coefficient of the discrete fold, lam_n = lam* - C h^2 + O(h^4), fitted from
+#: n = 20..320 in tests/continuation/test_bratu.py's setting (C h^2 at n = 320: 1.82810)
+H2_COEFF = 1.82810
 
 
 def tolerance(n: int) -> float:
@@ -60,6 +63,7 @@ def run(n: int, exact: bool, repeat: int = 1) -> dict:
             "rejected": br.info["n_rejected"], "folds": folds,
             "bps": len(br.branch_points), "status": br.status, "message": br.message,
             "fold_err": abs(folds[0] - BRATU_FOLD) if folds else float("nan"),
+            "fold_vs_h2": (folds[0] - (BRATU_FOLD - H2_COEFF / (n + 1) ** 2)) if folds else float("nan"),
             "tol": tolerance(n)}
 
 
@@ -88,21 +92,23 @@ def main(argv=None):
         "residual's roundoff floor (`max(1e-10, 2e-14 n^2)`, the residual scales as 1/h^2).",
         f"Machine: {platform.processor() or platform.machine()}, 1 thread, shared with other jobs (timings noisy).",
         "",
-        "| n | preconditioner | steps | wall (s) | ms / step | µs / step / unknown | Newton / step | GMRES it. / step | GMRES it. locating | rejected | folds found | BPs found | located fold − λ* | status |",
-        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|",
+        "| n | preconditioner | steps | wall (s) | ms / step | µs / step / unknown | Newton / step | GMRES it. / step | GMRES it. locating | rejected | folds found | BPs found | located fold − λ* | located − (λ* − C h²) | status |",
+        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|",
     ]
     for r in rows:
         folds = ", ".join(f"{f:.10f}" for f in r["folds"]) or "–"
         lines.append(f"| {r['n']} | {r['precond']} | {r['steps']} | {r['wall_s']:.2f} | "
                      f"{r['ms_per_step']:.2f} | {r['us_per_step_per_unknown']:.3f} | "
                      f"{r['newton_per_step']:.2f} | {r['krylov_per_step']:.1f} | {r['locate_krylov']} | {r['rejected']} | "
-                     f"{folds} | {r['bps']} | {r['fold_err']:.2e} | {r['status']} |")
+                     f"{folds} | {r['bps']} | {r['fold_err']:.2e} | {r['fold_vs_h2']:.1e} | {r['status']} |")
     lines += ["", "Wall time includes everything (corrector, tangents, test functions, locating the",
               "fold, which the 'GMRES it. locating' column counts separately). λ* = 3.513830719125162",
-              "is the continuum fold: the difference is the O(h²) discretization error (≈ 1.828 h²) for",
-              "n ≤ 10⁴; at n = 10⁵ roundoff in the 1/h² second difference (≈ ε/h² ~ 1e-6 relative, hence",
-              "the Newton tolerance 2e-4) dominates. Location itself is checked to 1e-10 against an",
-              "independent dense extended-system solve in `tests/continuation/test_bratu.py`.", ""]
+              "is the continuum fold: `located fold − λ*` is the O(h²) discretization error; the next",
+              "column subtracts its leading term C h² (C = 1.82810, fitted at n ≤ 320), leaving the",
+              "location + O(h⁴) + roundoff error (the Newton tolerance is loose at n = 10⁵, 2e-4, because",
+              "the residual's roundoff floor is ~6e-16 n²). Location alone is checked to 1e-10 against",
+              "an independent dense extended-system solve in `tests/continuation/test_bratu.py`.",
+              "Status 1 = landed on the bound λ = 1 on the upper branch.", ""]
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines))
     print(f"wrote {args.out}")

@@ -232,7 +232,9 @@ class _Run:
         cos_max = math.cos(self.opt.max_turn)
         a, ga, pa = 0.0, key(prev), prev
         b, gb, pb = new.ds, key(new), new
-        best, side, reached, h_old = new, 0, False, None
+        g_small = 1e-14 * max(abs(ga), abs(gb))      # |g| this small counts as a zero
+        best, best_g = (prev, abs(ga)) if abs(ga) < abs(gb) else (new, abs(gb))
+        side, reached, h_old = 0, False, None
 
         def at(s_):
             start, h = (pa, s_ - a) if s_ - a <= b - s_ else (pb, s_ - b)
@@ -243,7 +245,7 @@ class _Run:
             return pt
 
         for _ in range(self.opt.locate_max_iter):
-            if abs(b - a) <= self.opt.locate_tol:
+            if abs(b - a) <= self.opt.locate_tol or best_g <= g_small:
                 reached = True
                 break
             h = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
@@ -256,7 +258,8 @@ class _Run:
                 if pt is None:
                     break
             g = key(pt)
-            best = pt
+            if abs(g) <= best_g:
+                best, best_g = pt, abs(g)
             if g == 0.0 or (h_old is not None and abs(h - h_old) <= self.opt.locate_tol):
                 reached = True
                 break
@@ -305,10 +308,14 @@ class _Run:
                 g = abs(pt.tests[col])
                 if g > 1e-2 * min(abs(tp[col]), abs(tn[col])):  # s = -1/(b'A^-1 b) went through a pole
                     continue
-            sp = SpecialPoint(kind, index, self.p_at(pt.lam), pt.u.copy(), bool(ok), name, pt.s,
-                              pt.tu.copy(), float(pt.tl), float(pt.tests[col]))
+            tu, tl = pt.tu, pt.tl
             if kind == "bp":
-                nu_, nl_ = self.null_direction(pt)
+                # the tangent solve is singular at the branch point: use the bracket's mean tangent
+                tu, tl = self.normalize(prev.tu + new.tu, prev.tl + new.tl)
+            sp = SpecialPoint(kind, index, self.p_at(pt.lam), pt.u.copy(), bool(ok), name, pt.s,
+                              tu.copy(), float(tl), float(pt.tests[col]))
+            if kind == "bp":
+                nu_, nl_ = self.null_direction(pt, tu, tl)
                 if nu_ is not None:
                     sp.data["null_u"], sp.data["null_p"] = nu_, float(nl_)
             if ev is not None:
@@ -319,21 +326,31 @@ class _Run:
         found.sort(key=lambda sp: sp.s)
         return found
 
-    def null_direction(self, pt: _Pt):
-        """Kernel direction of the augmented Jacobian at a branch point, theta-orthogonal to tau."""
+    def null_direction(self, pt: _Pt, tu, tl):
+        """Kernel direction of ``[J, F_p]`` at a branch point, theta-orthogonal to ``(tu, tl)``.
+
+        Candidates: the kernel vector of the test system (dense: smallest right singular vector
+        of the bordered Jacobian; bordered: ``v``) and the (ill-conditioned) tangent solved at the
+        located point; both lie in the two-dimensional kernel there. The one with the larger
+        part orthogonal to the branch tangent ``(tu, tl)`` gives the direction.
+        """
         if self.bp_mode == "dense":
             M = pt.extra.get("bp_matrix")
-            if M is None:
-                return None, None
-            v = np.linalg.svd(M)[2][-1]
+            v = None if M is None else np.linalg.svd(M)[2][-1]
         else:
             v = pt.extra.get("bp_v")
-            if v is None:
-                return None, None
-        vu, vl = v[:-1].copy(), float(v[-1])
-        c = self.inner_t(vu, vl, pt.tu, pt.tl)
-        vu, vl = vu - c * pt.tu, vl - c * pt.tl
-        return self.normalize(vu, vl)
+        cands = [(pt.tu, pt.tl)] + ([] if v is None else [(v[:-1], float(v[-1]))])
+        best, best_n = None, 0.0
+        for cu, cl in cands:
+            c = self.inner_t(cu, cl, tu, tl)
+            ru, rl = cu - c * tu, cl - c * tl
+            nrm = math.sqrt(max(self.inner_t(ru, rl, ru, rl), 0.0))
+            full = math.sqrt(max(self.inner_t(cu, cl, cu, cl), 0.0))
+            if full > 0 and nrm / full > best_n:
+                best, best_n = (ru, rl), nrm / full
+        if best is None or best_n < 1e-8:
+            return None, None
+        return self.normalize(*best)
 
     # -- milestones and bounds -------------------------------------------------------------
     def crossing_target(self, prev: _Pt, new: _Pt):

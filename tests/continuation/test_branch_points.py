@@ -100,9 +100,9 @@ def test_branch_point_on_curved_branch(method):
     primary = continuation(CurvedPitchfork(), [np.sin(-0.5)], {"p": -0.5}, "p", options=o)
     assert len(primary.branch_points) == 1
     bp = primary.branch_points[0]
-    # On a generic branch the corrector's solution near the singular point is only accurate to
-    # ~sqrt(tol) along the kernel (F = O(w^2) there), which bounds the location accuracy.
-    tol = {"dense": 1e-6, "bordered": 1e-4}[method]
+    # On a generic branch the corrector's solution near the singular point is less accurate
+    # along the kernel (F = O(w^2) there), which bounds the location accuracy.
+    tol = {"dense": 1e-10, "bordered": 1e-8}[method]
     assert abs(bp.param("p") - P_C) < tol
     assert abs(bp.u[0] - np.sin(P_C)) < tol
     second = switch_branch(CurvedPitchfork(), bp, "p", ds=0.05,
