@@ -55,7 +55,7 @@ __all__ = [
 
 SCHEMA = "nanoptera.families/1"
 _STR = h5py.string_dtype()
-_JSON_ATTRS = ("fixed", "lattice", "grid", "tolerances", "options")
+_JSON_ATTRS = ("fixed", "lattice", "grid", "tolerances", "options", "params", "range", "compacted")
 
 
 class BranchExistsError(ValueError):

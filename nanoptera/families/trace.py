@@ -403,6 +403,12 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
         else:
             row = (np.zeros_like(u_cur), math.copysign(1.0, rec["fold_test"][last]) if rec["fold_test"][last] else direction)
         ds_next = _next_ds(rec["ds"][last], rec["n_newton"][last], opt) if last else abs(opt.ds)
+        if not box.in_window(float(rec["L"][last])):
+            # killed between the last point and its re-boxing: re-box as the run would have
+            new = box.problem(p_cur, param)
+            u_cur = fam.transfer(u_cur, p_cur, new)
+            row = (_transfer_direction(fam, new, p_cur, row[0]), row[1])
+            fam = new
         writer = BranchWriter(path, name, param=param, attrs=attrs, resume=True,
                               special_columns=[other, *MONITORS], special_solutions=True)
         merged.special_points = list(merged.special_points)

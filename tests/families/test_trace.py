@@ -1,0 +1,172 @@
+"""A real nu-branch on a small grid: folds passed, anti-resonance located, stored exactly."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+from nanoptera.families.problem import FamilyProblem, fit_tail
+from nanoptera.families.store import list_branches, load_branch, read_branch
+from nanoptera.families.trace import BoxOptions, default_options, solve_start, trace
+from nanoptera.waves import symbol
+
+NU1 = 1.0 / (4 * np.pi ** 2 - 1)  # nu_1(1), for comparison only
+
+
+def test_fold_is_found_and_passed(nu_branch):
+    res, _ = nu_branch
+    b = res.branch
+    assert b.status >= 0, b.message
+    assert len(b.folds) >= 1
+    fold = b.folds[0]
+    assert fold.tolerance_reached
+    nu = b["nu"]
+    i = fold.index
+    # past the fold nu decreases while the tail keeps growing: the branch went round it
+    assert nu[i + 3] < fold.param("nu") and nu[i - 1] < fold.param("nu")
+    assert b["tail_amplitude"][i + 3] > b["tail_amplitude"][i - 1]
+    assert np.all(nu <= fold.param("nu") + 1e-12)
+    # the fold is where dnu/ds changes sign (independent of the driver's location)
+    dnu = np.diff(nu)
+    assert np.sum(np.diff(np.sign(dnu)) != 0) >= 1
+    assert 0.1 < fold.param("nu") < 0.25
+    # every point is a solution
+    assert np.max(b["residual"]) < 1e-9
+
+
+def test_antiresonance_event_on_the_computed_tail(nu_branch):
+    res, _ = nu_branch
+    mins = [sp for sp in res.branch.events if sp.name == "tail_minimum"]
+    assert len(mins) == 1
+    sp = mins[0]
+    # located on the computed tail; compared afterwards with nu_1(1) = 1/(4 pi^2 - 1)
+    assert abs(sp.param("nu") - NU1) / NU1 < 1e-9   # achieved: ~1e-13
+    assert sp.data["monitors"]["tail_amplitude"] < 1e-15 * sp.data["monitors"]["amplitude"]
+    # the tail amplitude on either side is orders of magnitude larger
+    rec = res.branch.records
+    assert rec["tail_amplitude"][sp.index] > 1e6 * sp.data["monitors"]["tail_amplitude"]
+
+
+def test_stored_branch_reads_back_equal(nu_branch):
+    res, path = nu_branch
+    back = load_branch(path, res.name)
+    assert back == res.branch
+    st = read_branch(path, res.name)
+    assert st.complete and st.attrs["command"] == "pytest"
+    assert st.attrs["grid"]["n_points"] == 384 and st.attrs["box_phase"] == 0.5
+    assert {"xi", "R", "S", "u", "point"} <= set(st.solutions)
+
+
+def test_box_transfer_and_tail_fit():
+    box = BoxOptions(n_points=384, L_target=30.0)
+    p = {"nu": 0.05, "c": 1.0}
+    fam, u = solve_start(box, p, "nu")
+    other = fam.with_wavelengths(fam.wavelengths + 4)
+    from continuation import NewtonOptions, newton
+    r = newton(other, fam.transfer(u, p, other), p, NewtonOptions(tol=1e-11))
+    assert r.converged and r.n_newton <= 4
+    m0, m1 = fam.monitors(u, p), other.monitors(r.u, p)
+    assert abs(m1["amplitude"] - m0["amplitude"]) < 1e-5 * m0["amplitude"]
+    assert abs(m1["tail_amplitude"] - m0["tail_amplitude"]) < 1e-3 * m0["tail_amplitude"]
+    assert m0["real_space_residual"] if "real_space_residual" in m0 else fam.real_space_residual(u, p) < 1e-6
+    xi = np.linspace(0, 30, 601)
+    A, ph, d, t = fit_tail(xi, 0.1 + 2e-3 * np.cos(3.0 * xi - 0.4), 3.0, 10.0, L=30.0)
+    assert abs(A - 2e-3) < 1e-15 and abs(ph - 0.4) < 1e-12
+    assert abs(t - 2e-3 * np.cos(0.4 - 45.0)) < 1e-15
+
+
+def _short(path, max_steps, resume=False):
+    return trace("nu", 0.02, 0.3, c=1.0, box=BoxOptions(n_points=384, L_target=30.0),
+                 options=default_options(max_steps=max_steps), out=path, resume=resume)
+
+
+def _compare(a, b, rtol=1e-7):
+    assert len(a) == len(b)
+    for key in ("nu", "amplitude", "tail_amplitude", "s", "ds"):
+        np.testing.assert_allclose(a[key], b[key], rtol=rtol, atol=1e-14, err_msg=key)
+    assert [(sp.kind, sp.name) for sp in a.special_points] == [(sp.kind, sp.name) for sp in b.special_points]
+    for x, y in zip(a.special_points, b.special_points):
+        assert abs(x.param("nu") - y.param("nu")) < 1e-9
+
+
+def test_resume_continues_and_matches_uninterrupted(tmp_path):
+    full = _short(tmp_path / "full.h5", 30).branch
+    part = _short(tmp_path / "part.h5", 12)
+    assert len(part.branch) == 13
+    resumed = _short(tmp_path / "part.h5", 30, resume=True)
+    assert resumed.resumed_from == 12
+    _compare(resumed.branch, full)
+    assert load_branch(tmp_path / "part.h5") == resumed.branch
+
+
+_TRACER = textwrap.dedent("""
+    import sys
+    from nanoptera.families.trace import BoxOptions, default_options, trace
+    trace("nu", 0.02, 0.3, c=1.0, box=BoxOptions(n_points=384, L_target=30.0),
+          options=default_options(max_steps=30), out=sys.argv[1])
+""")
+
+
+def test_sigkill_during_trace_then_resume(tmp_path):
+    path = tmp_path / "killed.h5"
+    proc = subprocess.Popen([sys.executable, "-c", _TRACER, str(path)])
+    n = 0
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        time.sleep(0.05)
+        if path.exists():
+            try:
+                n = read_branch(path).n_points
+            except (OSError, KeyError, ValueError):
+                continue
+            if n >= 8:
+                break
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    st = read_branch(path)
+    assert st.n_points >= 8 and not st.complete and "interrupted" in st.message
+    resumed = _short(path, 30, resume=True)
+    assert resumed.status >= 0
+    full = _short(tmp_path / "full.h5", 30).branch
+    _compare(resumed.branch, full)
+    assert list_branches(path) == ["nu_c=1"]
+
+
+def test_c_branch_short(small_box):
+    res = trace("c", 1.0, 0.9, nu=0.05, box=small_box, options=default_options(max_steps=10))
+    b = res.branch
+    assert b.status >= 0 and len(b) >= 3
+    assert np.all(np.diff(b["c"]) < 0)          # towards stop
+    assert np.all(b["nu"] == 0.05) if "nu" in b else b.params["nu"] == 0.05
+    # the wave amplitude scales roughly like c^4 (Hertz): it falls with c
+    assert b["amplitude"][-1] < b["amplitude"][0]
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(param="x", start=0.1, stop=0.2, c=1.0), "param must be one of"),
+    (dict(param="nu", start=-0.1, stop=0.2, c=1.0), "start must be in"),
+    (dict(param="nu", start=0.1, stop=1e3, c=1.0), "stop must be in"),
+    (dict(param="nu", start=0.1, stop=0.1, c=1.0), "stop must differ"),
+    (dict(param="nu", start=0.1, stop=0.2), "c must be given"),
+    (dict(param="c", start=1.0, stop=0.5, nu=-1.0), "nu must be in"),
+])
+def test_bad_input_rejected(kw, match):
+    with pytest.raises(ValueError, match=match):
+        trace(kw.pop("param"), kw.pop("start"), kw.pop("stop"), **kw)
+
+
+def test_bad_options_rejected():
+    with pytest.raises(ValueError, match="ds_max"):
+        default_options(ds_min=1e-2, ds_max=1e-3, ds=1e-3)
+    with pytest.raises(ValueError, match="n_points"):
+        BoxOptions(n_points=101)
+    with pytest.raises(ValueError, match="tail_start"):
+        BoxOptions(L_target=30.0, tail_start=20.0)
+    with pytest.raises(ValueError, match="resume needs out"):
+        trace("nu", 0.02, 0.03, c=1.0, resume=True)
