@@ -79,8 +79,8 @@ class ReleaseResult:
     checks : dict
         name -> (value, tolerance, ok).
     t_end, n_beads, j0, W, T : float/int
-    snapshot_t, snapshot_strain : ndarray
-        Strains at the recorded times (for plots).
+    snapshot_t, snapshot_strain, snapshot_inner_strain : ndarray
+        Outer and inner strains Delta_j, d_j at the recorded times (for plots).
     simulation : SimulationResult
     wall_s : float
     """
@@ -99,6 +99,7 @@ class ReleaseResult:
     T: float
     snapshot_t: np.ndarray
     snapshot_strain: np.ndarray
+    snapshot_inner_strain: np.ndarray
     simulation: object
     wall_s: float
 
@@ -263,5 +264,6 @@ def verify(wave, t_end: float = 200.0, *, W: float | None = None, T: float = 10.
     return ReleaseResult(speed=speed, speed_error=speed_err, amplitude_drift=drift, profile_error=prof,
                          tail_persistence=persistence, passed=passed, checks=checks, t_end=t_end, n_beads=n_beads,
                          j0=j0, W=W, T=T, snapshot_t=np.asarray(rec["snapshot_t"]),
-                         snapshot_strain=np.asarray(rec["snapshot_strain"]), simulation=sim,
+                         snapshot_strain=np.asarray(rec["snapshot_strain"]),
+                         snapshot_inner_strain=np.asarray(rec["snapshot_inner_strain"]), simulation=sim,
                          wall_s=time.perf_counter() - t0)

@@ -83,6 +83,10 @@ class Wave:
     newton : NewtonResult or None
     path : tuple of str
         What the solver did (seed, homotopy stages).
+    u : ndarray
+        R on the half grid xi_j = j dx, j = 0..N/2 (the unknown of :class:`WaveProblem`).
+    n_newton_total, n_krylov_total : int
+        Newton steps and GMRES iterations summed over all solves (homotopy included).
     wall_s : float
     """
 
@@ -108,6 +112,8 @@ class Wave:
     path: tuple
     wall_s: float
     u: np.ndarray = dataclasses.field(repr=False, default=None)
+    n_newton_total: int = 0
+    n_krylov_total: int = 0
 
     @property
     def converged(self) -> bool:
@@ -124,11 +130,6 @@ class Wave:
     @property
     def xi_half(self) -> np.ndarray:
         return np.arange(self.N // 2 + 1) * self.dx
-
-    @property
-    def S_half(self) -> np.ndarray:
-        return self.S[self.N // 2:] if self.S.shape[0] == self.N else self.S
-    # (S on the half grid: S[N//2:] covers xi = 0..L/2-dx; the last point is S[0] by symmetry)
 
     def _half(self, f):
         return np.concatenate([f[self.N // 2:], f[:1]])
@@ -150,8 +151,7 @@ class Wave:
             "tail_wavenumber": self.tail.wavenumber, "tail_fit_quality": self.tail.quality,
             "residual": self.residual, "real_space_residual": self.real_space_residual,
             "kind": self.kind, "status": self.status, "message": self.message, "converged": self.converged,
-            "newton_iterations": self.newton.n_newton if self.newton else 0,
-            "krylov_iterations": self.newton.n_krylov if self.newton else 0,
+            "newton_iterations": self.n_newton_total, "krylov_iterations": self.n_krylov_total,
             "path": list(self.path), "wall_s": self.wall_s,
         }
 
@@ -175,6 +175,20 @@ def _solitary_seed(N: int, L: float, c: float, backend) -> np.ndarray:
     return pego_english(prob, 1.5 * c ** 4 * np.exp(-x * x / 4.0), p, tol=1e-12, max_iter=2000).u
 
 
+class _Work:
+    """Newton/GMRES work summed over every solve of one solve_wave call."""
+
+    def __init__(self):
+        self.newton = 0
+        self.krylov = 0
+
+    def __call__(self, *args, **kw):
+        res = newton_krylov(*args, **kw)
+        self.newton += res.n_newton
+        self.krylov += res.n_krylov
+        return res
+
+
 def _kind_of(prob, u, p) -> str:
     xi = prob.grid(p)
     nu, c = float(p["nu"]), float(p["c"])
@@ -182,7 +196,7 @@ def _kind_of(prob, u, p) -> str:
     return classify(float(u[0]), tf.amplitude, c, float(np.max(np.abs(u))))
 
 
-def _continue(make_problem, u, s0, s1, p_of, opts, path, label, max_steps=200):
+def _continue(make_problem, u, s0, s1, p_of, opts, path, label, work, max_steps=200):
     """Natural continuation in a scalar s from s0 (solution u) to s1 with a secant predictor."""
     s, u_prev, s_prev = s0, None, None
     ds = (s1 - s0) / 4.0
@@ -193,7 +207,7 @@ def _continue(make_problem, u, s0, s1, p_of, opts, path, label, max_steps=200):
         if (s1 - sn) * math.copysign(1, s1 - s0) < 0:
             sn = s1
         guess = u if u_prev is None else u + (u - u_prev) * (sn - s) / (s - s_prev)
-        res = newton_krylov(make_problem(sn), guess, p_of(sn), dataclasses.replace(opts, max_iter=15))
+        res = work(make_problem(sn), guess, p_of(sn), dataclasses.replace(opts, max_iter=15))
         if res.converged and _kind_of(make_problem(sn), res.u, p_of(sn)) in ("solitary", "nanopteron"):
             u_prev, s_prev, u, s = u, s, res.u, sn
             if res.n_newton <= 4:
@@ -280,6 +294,7 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
         path.append("seed: nu=0 solitary wave (Pego-English)")
 
     newton_res = None
+    work = _Work()
     if method == "pego-english":
         pe = pego_english(prob, u0, p, tol=tol, max_iter=20000)
         u = pe.u
@@ -287,22 +302,22 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
         path.append(f"pego-english: {pe.status} in {pe.n_iter} iterations")
         resid = pe.residual
     else:
-        newton_res = newton_krylov(prob, u0, p, opts)
+        newton_res = work(prob, u0, p, opts)
         path.append(f"newton: {newton_res.status} ({newton_res.n_newton} steps)")
         ok = newton_res.converged and _kind_of(prob, newton_res.u, p) in ("solitary", "nanopteron")
         if not ok and homotopy and nu > 0:
-            u = _homotopy(box, u0, seed is None, opts, backend, path)
+            u = _homotopy(box, u0, seed is None, opts, backend, path, work)
             if u is not None:
-                newton_res = newton_krylov(prob, u, p, opts)
+                newton_res = work(prob, u, p, opts)
                 path.append(f"newton (after homotopy): {newton_res.status}")
         u = newton_res.u
         status = newton_res.status
         resid = newton_res.residual
 
-    return _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0)
+    return _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0, work)
 
 
-def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path):
+def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path, work):
     """Box phase 1/2 first (then continuation in the phase); nu-continuation if needed."""
     nu, c, N = box.nu, box.c, box.N
     m, phi_t = box.wavelengths, box.box_phase
@@ -314,7 +329,7 @@ def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path):
     seed_half = u_seed if seed_is_solitary else _solitary_seed(N, L_of(0.5), c, backend)
     prob_half = WaveProblem(N, L=L_of(0.5), backend=backend)
     p = {"nu": nu, "c": c}
-    res = newton_krylov(prob_half, seed_half, p, opts)
+    res = work(prob_half, seed_half, p, opts)
     u = res.u if res.converged and _kind_of(prob_half, res.u, p) in ("solitary", "nanopteron") else None
     path.append(f"homotopy: box phase 1/2 newton {res.status}")
     if u is None and m >= 1:
@@ -328,7 +343,7 @@ def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path):
                 break
             ps = {"nu": nu_s, "c": c}
             seed_s = _solitary_seed(N, follow.L(ps), c, backend)
-            r = newton_krylov(follow, seed_s, ps, opts)
+            r = work(follow, seed_s, ps, opts)
             if r.converged and _kind_of(follow, r.u, ps) in ("solitary", "nanopteron"):
                 start = r.u
                 break
@@ -337,16 +352,16 @@ def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path):
             return None
         path.append(f"homotopy: nu-continuation start at nu={nu_s:.6g}")
         u = _continue(lambda s: follow, start, nu_s, nu, lambda s: {"nu": s, "c": c}, opts, path,
-                      "homotopy nu")
+                      "homotopy nu", work)
         if u is None:
             return None
     if abs(phi_t - 0.5) < 1e-14:
         return u
     return _continue(lambda s: WaveProblem(N, L=L_of(s), backend=backend), u, 0.5, phi_t,
-                     lambda s: p, opts, path, "homotopy box phase")
+                     lambda s: p, opts, path, "homotopy box phase", work)
 
 
-def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0) -> Wave:
+def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0, work) -> Wave:
     nu, c, N, L = box.nu, box.c, box.N, box.L
     xi_h = prob.grid(p)
     S_h = prob.S_of(u, p)
@@ -373,4 +388,5 @@ def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t
                 wavelengths=box.wavelengths, box_phase=box.box_phase, amplitude=amp,
                 tail_amplitude=tf.amplitude, tail_phase=tf.phase, tail=tf, residual=resid,
                 real_space_residual=rs, kind=kind, status=status, message=message, newton=newton_res,
-                path=tuple(path), wall_s=time.perf_counter() - t0, u=u)
+                path=tuple(path), wall_s=time.perf_counter() - t0, u=u,
+                n_newton_total=work.newton, n_krylov_total=work.krylov)

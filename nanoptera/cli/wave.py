@@ -1,0 +1,74 @@
+"""``nanoptera wave``: compute one traveling wave (and optionally its canonical tail and release).
+
+Examples::
+
+    nanoptera wave --nu 0.05 --c 1 --json
+    nanoptera wave --nu 0.2 --c 1 --L 120 --dx 0.01 --json
+    nanoptera wave --nu 0.1 --c 1 --wavelengths 40 --box-phase 0.3 --canonical-tail --json
+    nanoptera wave --nu 0.05 --c 1 --verify --t-end 200 --plot wave.png
+"""
+from __future__ import annotations
+
+import math
+import time
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("wave", help="traveling wave (nanopteron) of the mass-in-mass chain",
+                              description="Solve eqn5-eqn8 (kappa = 1) for the traveling wave of speed c.")
+    p.add_argument("--nu", type=float, required=True, help="mass ratio nu >= 0")
+    p.add_argument("--c", type=float, required=True, help="wave speed c > 0")
+    box = p.add_mutually_exclusive_group()
+    box.add_argument("--wavelengths", type=int, default=None, help="box of M tail wavelengths (+ box phase)")
+    box.add_argument("--L", type=float, default=None, help="box length instead of --wavelengths")
+    p.add_argument("--box-phase", type=float, default=0.5, help="box phase phi in (0, 1) (default 0.5)")
+    p.add_argument("--dx", type=float, default=None, help="grid spacing (default: amplitude converged to 1e-8)")
+    p.add_argument("--tol", type=float, default=1e-12, help="relative residual target (default 1e-12)")
+    p.add_argument("--backend", default="pyfftw", choices=("pyfftw", "scipy", "numpy"))
+    p.add_argument("--canonical-tail", action="store_true", help="minimize the tail over the box phase")
+    p.add_argument("--verify", action="store_true", help="release the wave on the lattice")
+    p.add_argument("--t-end", type=float, default=200.0, help="release run time (default 200)")
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.add_argument("--plot", metavar="FILE.png", default=None, help="draw Figs. 1 and 2 for this wave")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from nanoptera.cli._common import emit_json
+    from nanoptera.waves import canonical_tail, solve_wave
+
+    t0 = time.perf_counter()
+    wave = solve_wave(args.nu, args.c, wavelengths=args.wavelengths, box_phase=args.box_phase, L=args.L,
+                      dx=args.dx, tol=args.tol, backend=args.backend)
+    out = wave.summary()
+    if args.canonical_tail:
+        ct = canonical_tail(args.nu, args.c, wavelengths=wave.wavelengths, dx=args.dx, tol=args.tol,
+                            backend=args.backend)
+        out.update({"canonical_tail_amplitude": ct.amplitude, "canonical_box_phase": ct.box_phase,
+                    "canonical_tail_phase": ct.wave.tail_phase if ct.wave is not None else math.nan,
+                    "canonical_tail_predicted": ct.predicted, "canonical_tail_ratio": ct.ratio,
+                    "canonical_tail_status": ct.status})
+    release = None
+    if args.verify or args.plot:
+        if wave.converged:
+            from nanoptera.waves import verify
+
+            release = verify(wave, t_end=args.t_end)
+            if args.verify:
+                out.update(release.summary())
+        elif args.verify:
+            out.update({"release_passed": False, "release_message": "wave not converged; not released"})
+    if args.plot and release is not None:
+        from nanoptera.figures.fig_waves import plot_wave
+
+        out["plot"] = str(plot_wave(wave, release, args.plot))
+    out["wall_s"] = time.perf_counter() - t0
+    if args.json:
+        emit_json(out)
+    else:
+        for key in ("nu", "c", "L", "N", "wavelengths", "box_phase", "amplitude", "tail_amplitude", "tail_phase",
+                    "residual", "real_space_residual", "kind", "status", "newton_iterations", "wall_s"):
+            print(f"{key:22s} {out[key]}")
+        for key in sorted(k for k in out if k.startswith(("canonical", "release")) and k != "release_checks"):
+            print(f"{key:22s} {out[key]}")
+    return 0 if wave.converged else 1

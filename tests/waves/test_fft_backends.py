@@ -1,0 +1,76 @@
+"""FFT backends: pyfftw, scipy.fft and numpy.fft agree; plans are cached; wisdom round-trips."""
+import numpy as np
+import pytest
+
+from nanoptera import config
+from nanoptera.waves import WaveProblem, solve_wave
+from nanoptera.waves.fft import PyFFTWBackend, get_backend
+
+NAMES = ("pyfftw", "scipy", "numpy")
+
+
+@pytest.mark.parametrize("n", [9, 17, 1025, 1621])
+def test_dct1_and_rfft_agree(n):
+    rng = np.random.default_rng(n)
+    x = rng.standard_normal(n)
+    ref = get_backend("scipy").dct1(x)
+    for name in NAMES:
+        b = get_backend(name)
+        assert np.max(np.abs(b.dct1(x) - ref)) <= 1e-13 * np.max(np.abs(ref))
+        m = 2 * (n // 2)
+        X = b.rfft(x[:m])
+        assert np.allclose(X, np.fft.rfft(x[:m]), rtol=0, atol=1e-12 * m)
+        assert np.max(np.abs(b.irfft(X, m) - x[:m])) < 1e-13
+
+
+def test_dct1_is_rfft_of_even_extension():
+    x = np.random.default_rng(0).standard_normal(33)
+    ext = np.concatenate([x, x[-2:0:-1]])
+    assert np.allclose(get_backend("pyfftw").dct1(x), np.fft.rfft(ext).real, atol=1e-12)
+
+
+def test_plans_cached_per_size_and_kind():
+    b = get_backend("pyfftw")
+    assert b.plan("dct1", 129) is b.plan("dct1", 129)
+    assert b.plan("dct1", 129) is not b.plan("dct1", 257)
+    assert b.plan("rfft", 128) is not b.plan("irfft", 128)
+
+
+def test_wisdom_saved_and_loaded(tmp_path):
+    path = str(tmp_path / "wisdom.pkl")
+    b = PyFFTWBackend(planner="FFTW_ESTIMATE", wisdom_path=path)
+    b.dct1(np.ones(77))
+    b.save_wisdom()
+    assert (tmp_path / "wisdom.pkl").stat().st_size > 0
+    b2 = PyFFTWBackend(planner="FFTW_ESTIMATE", wisdom_path=path)  # loads without error
+    assert np.allclose(b2.dct1(np.ones(77)), b.dct1(np.ones(77)))
+
+
+def test_config_validates_and_env_override(monkeypatch):
+    with pytest.raises(ValueError, match="fftw_threads"):
+        config.MachineSettings(fftw_threads=0)
+    with pytest.raises(ValueError, match="fftw_planner"):
+        config.MachineSettings(fftw_planner="FAST")
+    monkeypatch.setenv("NANOPTERA_FFTW_THREADS", "2")
+    monkeypatch.setenv("NANOPTERA_FFTW_PLANNER", "FFTW_ESTIMATE")
+    s = config._from_environment()
+    assert s.fftw_threads == 2 and s.fftw_planner == "FFTW_ESTIMATE"
+
+
+def test_residual_and_solution_agree_across_backends():
+    p = {"nu": 0.05, "c": 1.0}
+    u = None
+    res = {}
+    for name in NAMES:
+        prob = WaveProblem(800, wavelengths=25, box_phase=0.5, backend=name)
+        if u is None:
+            x = prob.grid(p)
+            u = 1.6 * np.exp(-x ** 2 / 3)
+        res[name] = prob.residual(u, p)
+    assert np.max(np.abs(res["pyfftw"] - res["scipy"])) < 1e-14
+    assert np.max(np.abs(res["numpy"] - res["scipy"])) < 1e-14
+    w1 = solve_wave(0.05, 1.0, wavelengths=25, backend="pyfftw")
+    w2 = solve_wave(0.05, 1.0, wavelengths=25, backend="scipy")
+    assert w1.converged and w2.converged
+    assert abs(w1.amplitude - w2.amplitude) < 1e-12
+    assert abs(w1.tail_amplitude - w2.tail_amplitude) < 1e-12

@@ -1,0 +1,154 @@
+"""solve_wave: exact cases, agreement of solvers, reach, classification, grid convergence, bad input."""
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from nanoptera.waves import (NearResonanceWarning, NewtonOptions, WaveProblem, newton_krylov, pego_english,
+                             solve_wave, symbol)
+
+
+def test_nu0_hertz_scaling_is_exact():
+    """nu = 0: R(xi; c) = c^4 R(xi; 1) exactly (eqn7 with M = (sin(k/2)/(c k/2))^2)."""
+    ref = solve_wave(0.0, 1.0, L=40.0, dx=0.05)
+    assert ref.converged and ref.kind == "solitary"
+    for c in (0.5, 2.0, 3.0):
+        w = solve_wave(0.0, c, L=40.0, dx=0.05)
+        assert w.converged
+        assert w.amplitude / c ** 4 == pytest.approx(ref.amplitude, rel=1e-12)
+        assert np.max(np.abs(w.R / c ** 4 - ref.R)) < 1e-12
+
+
+def test_nu0_default_grid_converged_to_1e8():
+    a = solve_wave(0.0, 1.0).amplitude
+    b = solve_wave(0.0, 1.0, dx=0.0125).amplitude
+    assert abs(a - b) / b < 1e-8
+
+
+def test_default_grid_amplitude_converged_nu_positive():
+    """Defaults: amplitude converged in the grid to 1e-8 relative (same box, dx halved twice)."""
+    for nu in (0.05, 0.2):
+        w = solve_wave(nu, 1.0, wavelengths=30)
+        fine = solve_wave(nu, 1.0, wavelengths=30, dx=w.dx / 4)
+        assert w.converged and fine.L == pytest.approx(w.L)
+        assert abs(w.amplitude - fine.amplitude) / fine.amplitude < 1e-8
+
+
+def test_amplitude_is_continuum_maximum():
+    w = solve_wave(0.05, 1.0)
+    xi = np.linspace(-0.5, 0.5, 2001)
+    dense = w.R_at(xi)
+    assert w.amplitude >= dense.max() - 1e-14
+    assert w.R_at(0.0, 1)[0] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_pego_english_and_newton_agree():
+    prob = WaveProblem(1620, wavelengths=58, box_phase=0.5)
+    p = {"nu": 0.05, "c": 1.0}
+    x = prob.grid(p)
+    u0 = 1.5 * np.exp(-x ** 2 / 4)
+    pe = pego_english(prob, u0, p, tol=1e-13, max_iter=5000)
+    nk = newton_krylov(prob, pe.u * (1 + 1e-3 * np.cos(x)), p, NewtonOptions(tol=1e-13))
+    assert pe.converged and nk.converged
+    assert np.max(np.abs(pe.u - nk.u)) < 1e-11
+    assert pe.factor == pytest.approx(1.0, abs=1e-10)
+    w = solve_wave(0.05, 1.0, wavelengths=58, n_points=1620, method="pego-english", tol=1e-13)
+    assert w.converged and abs(w.amplitude - nk.u[0]) < 1e-11
+
+
+def test_plain_iteration_is_unstable_in_the_scaling_direction():
+    prob = WaveProblem(800, L=40.0)
+    p = {"nu": 0.0, "c": 1.0}
+    exact = pego_english(prob, np.exp(-prob.grid(p) ** 2), p, tol=1e-13).u
+    down = pego_english(prob, 0.999 * exact, p, tol=1e-13, stabilize=False, max_iter=3000)
+    up = pego_english(prob, 1.001 * exact, p, tol=1e-13, stabilize=False, max_iter=3000)
+    assert down.status == "collapsed"
+    assert up.status == "diverged"
+    stab = pego_english(prob, 1.001 * exact, p, tol=1e-13)
+    assert stab.converged
+
+
+def test_cold_start_reach_nu02_L120():
+    """nu = 0.2, c = 1, L = 120, dx = 0.01: the seed iteration alone collapses; solve_wave gets there."""
+    box_prob = WaveProblem(12000, L=120.0)
+    p = {"nu": 0.2, "c": 1.0}
+    x = box_prob.grid(p)
+    seed = pego_english(WaveProblem(12000, L=120.0), np.exp(-x ** 2 / 4), {"nu": 0.0, "c": 1.0}, tol=1e-12).u
+    pe = pego_english(box_prob, seed, p, tol=1e-12, max_iter=3000)
+    w_pe = solve_wave(0.2, 1.0, L=120.0, dx=0.01, method="pego-english")
+    # the fixed point reached is not the nanopteron: a small periodic wave (the core collapsed)
+    assert pe.u[0] < 0.1 and w_pe.kind in ("periodic", "zero") and not w_pe.converged
+    assert w_pe.status == "trivial"
+    w = solve_wave(0.2, 1.0, L=120.0, dx=0.01)
+    assert w.converged and w.kind == "nanopteron"
+    assert w.residual < 1e-12
+    assert w.amplitude == pytest.approx(1.8871, abs=1e-3)
+    assert any("homotopy" in s for s in w.path)
+
+
+def test_warm_start_takes_few_newton_steps():
+    w1 = solve_wave(0.05, 1.0, wavelengths=40)
+    w2 = solve_wave(0.051, 1.0, wavelengths=40, seed=w1.u)
+    assert w2.converged and w2.newton.n_newton <= 4
+
+
+def test_zero_is_never_a_converged_wave():
+    n = solve_wave(0.05, 1.0, wavelengths=40).u.size
+    w = solve_wave(0.05, 1.0, wavelengths=40, seed=np.zeros(n), homotopy=False)
+    assert w.newton.converged and w.kind == "zero"
+    assert not w.converged and w.status == "trivial"
+    # with the homotopy the solver escapes the trivial solution
+    w = solve_wave(0.05, 1.0, wavelengths=40, seed=np.zeros(n))
+    assert w.converged and w.kind == "nanopteron"
+
+
+def test_real_space_residual_is_independent():
+    w = solve_wave(0.05, 1.0, wavelengths=40)
+    assert w.real_space_residual < 1e-6
+    coarse = solve_wave(0.2, 1.0, wavelengths=30, dx=0.2, rs_tol=1e-6)
+    assert coarse.newton.converged and coarse.status == "under_resolved" and not coarse.converged
+
+
+def test_spectral_convergence_at_antiresonance():
+    """k0 = 2 pi: no tail, R > 0 up to roundoff, geometric convergence of the amplitude in N."""
+    nu1 = symbol.nu_antiresonance(1, 1.0)
+    amps = {N: solve_wave(nu1, 1.0, wavelengths=30, n_points=N, rs_tol=0.5).amplitude for N in (72, 90, 110, 140, 400)}
+    err = [abs(amps[N] - amps[400]) for N in (72, 90, 110, 140)]
+    assert err[-1] < 1e-13
+    assert err[0] > 100 * max(err[2], 1e-16)
+
+
+def test_observed_order_away_from_antiresonance():
+    """nu = 0.1: the kinks of R_+^{3/2} at the tail's zero crossings limit the order (observed ~1.7)."""
+    dxs, res = [], []
+    for N in (400, 800, 1600, 3200):
+        w = solve_wave(0.1, 1.0, wavelengths=20, n_points=N, rs_tol=0.5)
+        dxs.append(w.dx)
+        res.append(w.real_space_residual)
+    order = np.polyfit(np.log(dxs), np.log(res), 1)[0]
+    assert 1.0 < order < 2.6
+
+
+@pytest.mark.parametrize("kw, name", [
+    (dict(nu=-0.1, c=1.0), "nu"),
+    (dict(nu=0.1, c=0.0), "c"),
+    (dict(nu=0.1, c=-1.0), "c"),
+    (dict(nu=float("nan"), c=1.0), "nu"),
+    (dict(nu=0.1, c=float("inf")), "c"),
+    (dict(nu=0.1, c=1.0, box_phase=1.0), "box_phase"),
+    (dict(nu=0.1, c=1.0, wavelengths=3), "wavelengths"),
+    (dict(nu=0.1, c=1.0, L=10.0), "L"),
+    (dict(nu=0.01, c=1.0, dx=0.5), "dx"),
+    (dict(nu=0.1, c=1.0, dx=1.5), "dx"),
+    (dict(nu=0.0, c=1.0, wavelengths=10), "wavelengths"),
+    (dict(nu=0.1, c=1.0, tol=0.0), "tol"),
+])
+def test_bad_input_names_parameter(kw, name):
+    with pytest.raises(ValueError, match=name):
+        solve_wave(**kw)
+
+
+def test_near_resonant_box_warns():
+    with pytest.warns(NearResonanceWarning):
+        solve_wave(0.1, 1.0, wavelengths=30, box_phase=0.005, homotopy=False)
