@@ -1,0 +1,76 @@
+"""The families subcommands: --json outputs, plot, verify, bad input."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from nanoptera.cli import main
+
+SMALL = ["--n-points", "384", "--L-target", "30"]
+
+
+def _json(capsys, argv):
+    rc = main(argv)
+    out = capsys.readouterr().out.strip().splitlines()
+    return rc, json.loads(out[-1])
+
+
+def test_trace_json_plot_and_verify(tmp_path, capsys):
+    path = tmp_path / "f.h5"
+    rc, s = _json(capsys, ["trace", "--param", "nu", "--start", "0.02", "--stop", "0.03", "--c", "1",
+                           "--out", str(path), "--json", "--max-steps", "30", *SMALL])
+    assert rc == 0
+    for key in ("points", "folds", "events", "status", "wall_s"):
+        assert key in s
+    assert s["status"] == 1 and "bound" in s["message"]
+    ev = [e for e in s["events"] if e["type"] == "event:tail_minimum"]
+    assert len(ev) == 1 and abs(ev[0]["value"] - 0.0259885947) < 1e-9
+    # a second run refuses to overwrite; --resume of a finished branch is a no-op
+    assert main(["trace", "--param", "nu", "--start", "0.02", "--stop", "0.03", "--c", "1",
+                 "--out", str(path), *SMALL]) == 2
+    assert "already exists" in capsys.readouterr().err
+    rc, s2 = _json(capsys, ["trace", "--param", "nu", "--start", "0.02", "--stop", "0.03", "--c", "1",
+                            "--out", str(path), "--json", "--resume", *SMALL])
+    assert rc == 0 and s2["points"] == s["points"]
+    rc, p = _json(capsys, ["plot", str(path), "--out", str(tmp_path / "f.png"), "--json"])
+    assert rc == 0 and (tmp_path / "f.png").stat().st_size > 10_000
+    rc, v = _json(capsys, ["verify", str(path), "--every", "100", "--t-end", "20", "--json"])
+    assert [r["point"] for r in v["points"]] == [0, s["points"] - 1]
+    assert all(r["release_speed_error"] < 1e-4 for r in v["points"])
+    assert rc == 0 and v["all_passed"]
+
+
+def test_trace_param_c(capsys):
+    rc, s = _json(capsys, ["trace", "--param", "c", "--start", "1.0", "--stop", "0.98", "--nu", "0.05",
+                           "--json", "--max-steps", "5", *SMALL])
+    assert rc == 0 and s["param"] == "c" and s["fixed"] == {"nu": 0.05}
+
+
+def test_antiresonance_json(capsys):
+    rc, s = _json(capsys, ["antiresonance", "--c", "1", "--n", "1", "--json", *SMALL])
+    assert rc == 0
+    assert abs(s["nu"] - 0.025988594704756) < 1e-12
+    assert s["tail_amplitude"] < 1e-15 and 1.5 < s["amplitude"] < 1.6
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["trace", "--param", "k", "--start", "0.1", "--stop", "0.2", "--c", "1"], "param must be one of"),
+    (["trace", "--param", "nu", "--start", "-0.1", "--stop", "0.2", "--c", "1"], "start must be in"),
+    (["trace", "--param", "nu", "--start", "0.1", "--stop", "500", "--c", "1"], "stop must be in"),
+    (["trace", "--param", "nu", "--start", "0.1", "--stop", "0.2", "--c", "1", "--ds-min", "0.1",
+      "--ds-max", "0.01", "--ds", "0.01"], "ds_max must be in"),
+    (["trace", "--param", "nu", "--start", "0.1", "--stop", "0.2", "--nu", "0.1"], "continuation parameter"),
+    (["trace", "--param", "nu", "--start", "0.1", "--stop", "0.2", "--c", "1", "--n-points", "101"],
+     "n_points must be"),
+    (["antiresonance", "--n", "0"], "n must be"),
+    (["verify", "missing.h5"], ""),
+])
+def test_bad_input_message(argv, match, capsys):
+    if argv[0] == "verify":
+        with pytest.raises((OSError, FileNotFoundError)):
+            main(argv)
+        return
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "error:" in err and match in err
