@@ -148,6 +148,14 @@ class _Run:
                 pt.n_krylov += kit
                 t["bp_test"] = float(x[-1])
                 pt.extra["bp_v"] = x[:-1]
+        if opt.stability:
+            t["n_unstable"] = math.nan
+            n = pt.u.size
+            if n <= opt.dense_max:
+                M = pt.extra.get("bp_matrix")
+                J = M[:n, :n] if M is not None else _linalg.dense_matrix(
+                    _linalg.jacobian_operator(self.pb, pt.u, p))
+                t["n_unstable"] = float(np.sum(np.linalg.eigvals(J).real > 0))
         for ev in self.events:
             if ev.kind == "crossing":
                 t[ev.column] = float(ev.fn(pt.u, p)) - ev.level

@@ -93,7 +93,11 @@ class ContinuationOptions:
         ``"bordered"``: matrix-free bordered test function (one extra GMRES solve per step);
         ``"auto"``: dense for ``n <= dense_max``.
     dense_max : int
-        Largest problem size handled densely by ``bp_method="auto"``.
+        Largest problem size handled densely by ``bp_method="auto"`` and by ``stability``.
+    stability : bool
+        Record ``n_unstable``, the number of eigenvalues of ``dF/du`` with positive real part
+        (stability of ``u`` as an equilibrium of ``du/dt = F``), from a dense eigen-decomposition
+        (``n`` jvps); only for ``n <= dense_max`` (NaN otherwise).
     events : tuple of Event
         User events (also accepted by the driver's ``events`` argument; both are used).
     locate : bool
@@ -132,6 +136,7 @@ class ContinuationOptions:
     detect_branch_points: bool = True
     bp_method: str = "auto"
     dense_max: int = 100
+    stability: bool = False
     events: tuple = ()
     locate: bool = True
     locate_tol: float = 1e-10

@@ -112,3 +112,12 @@ def test_branch_point_on_curved_branch(method):
     w = u - np.sin(second["p"])
     np.testing.assert_allclose(w**2, second["p"] - P_C, atol=1e-11)
     assert np.all(np.abs(w) > 0.05)
+
+
+def test_stability_changes_at_the_pitchfork():
+    o = dataclasses.replace(OPTS, stability=True)
+    br = continuation(Pitchfork(3, P_C), np.zeros(3), {"p": -0.5}, "p", options=o)
+    n_unst = br["n_unstable"]
+    p = br["p"]
+    # F_i = u_i - a_i u_0^2 (i >= 1) contributes two eigenvalues +1; u_0's is p - p_c
+    assert np.all(n_unst[p < P_C] == 2) and np.all(n_unst[p > P_C] == 3)
