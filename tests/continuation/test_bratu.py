@@ -78,3 +78,14 @@ def test_bratu_branch_points_absent_matrix_free():
     br = continuation(Bratu(300), np.zeros(300), {"lam": 0.0}, "lam", options=o)
     assert len(br.folds) == 1 and not br.branch_points
     assert abs(br.folds[0].param("lam") - dense_fold(300)) < 1e-10
+
+
+def test_bratu_fold_order_on_finer_grids_and_large_n():
+    ns = np.array([160, 320, 640, 1280, 2560])
+    errs = np.array([abs(located_fold(n)[0] - BRATU_FOLD) for n in ns])
+    slope = np.polyfit(np.log(1.0 / (ns + 1)), np.log(errs), 1)[0]
+    assert 1.98 < slope < 2.02, (slope, errs)
+    o = dataclasses.replace(OPTS, detect_branch_points=True, bp_method="bordered",
+                            newton=NewtonOptions(tol=2e-6, krylov_rtol=1e-8))
+    lam, br = located_fold(10000, o)
+    assert not br.branch_points and abs(lam - (BRATU_FOLD - 1.8281 / 10001**2)) < 1e-9
