@@ -33,6 +33,7 @@ from scipy.integrate import solve_ivp  # noqa: E402
 
 from nanoptera.lattice import (Chain, InitialState, LastBeadMaxVelocity, LastBeadSettled,  # noqa: E402
                                simulate)
+from nanoptera.lattice.reference import numpy_rhs as reference_rhs  # noqa: E402
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "benchmarks" / "lattice.md"
 T_END = 400.0
@@ -40,18 +41,9 @@ GOAL_ERR = 1e-8
 
 
 def numpy_rhs(chain):
-    """The right-hand side of eq. (29) as a numpy user writes it."""
-    n, r, eps, nu, m = chain.n_beads, chain.resonator_index, chain.eps, chain.nu, chain.n_resonators
-
-    def f(t, y):
-        X, V, x, v = y[:n], y[n:2 * n], y[2 * n:2 * n + m], y[2 * n + m:]
-        d = np.maximum(X[:-1] - X[1:], 0.0) ** 1.5
-        a = np.zeros(n)
-        a[:-1] -= d
-        a[1:] += d
-        s = eps * (x - X[r])
-        a[r] += s
-        return np.concatenate([V, a, v, -s / nu])
+    """The numpy right-hand side (nanoptera.lattice.reference) and a V_N event function."""
+    n, m, eps = chain.n_beads, chain.n_resonators, chain.eps
+    f = reference_rhs(chain)
 
     def accel_last(t, y):
         d = max(y[n - 2] - y[n - 1], 0.0)
@@ -116,13 +108,31 @@ def work_precision(quick):
             rows.append((m, f"dt {dt:g}", abs(v / ref - 1), w, nf))
     srtols = [1e-7, 1e-9, 1e-10] if quick else [1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11]
     for rt in srtols:
-        v, w, nf = best_of(lambda: scipy_vn(chain, rt, rt * 1e-2), 1 if quick else 2)
+        v, w, nf = best_of(lambda: scipy_vn(chain, rt, rt * 1e-2), 1 if (quick or rt < 1e-9) else 2)
         rows.append(("scipy solve_ivp DOP853 (numpy rhs)", f"rtol {rt:.0e}", abs(v / ref - 1), w, nf))
     # cross-check of the reference with scipy at rtol 1e-12
     check = None
     if not quick:
         check = abs(scipy_vn(chain, 1e-12, 1e-14)[0] / ref - 1)
     return chain, ref, rows, check
+
+
+def default_accuracy(quick):
+    """Defaults (DOP853 rtol 1e-10, atol 1e-12) against rtol 1e-13 on several (eps~, nu)."""
+    from nanoptera.lattice import PrimaryPeaks
+    pts = [(0.05, 0.128), (0.105, 0.004)] if quick else \
+        [(0.05, 0.128), (0.105, 0.004), (0.105, 0.10245), (0.01, 0.3), (0.5, 0.9), (1.0, 1.0)]
+    out = []
+    rec = [PrimaryPeaks(), LastBeadMaxVelocity()]
+    for eps, nu in pts:
+        chain = Chain(eps=eps, nu=nu)
+        ref = simulate(chain, 600.0, record=rec, rtol=1e-13, atol=1e-15, stop=LastBeadSettled())
+        d = simulate(chain, 600.0, record=rec, stop=LastBeadSettled())
+        ok = np.isfinite(ref["primary_amplitude"])
+        out.append((eps, nu, abs(d["v_last_max"] / ref["v_last_max"] - 1),
+                    np.max(np.abs(d["primary_amplitude"][ok] / ref["primary_amplitude"][ok] - 1)),
+                    np.max(np.abs(d["primary_time"][ok] - ref["primary_time"][ok])), d.wall_s))
+    return out
 
 
 def cheapest(rows, name, goal=GOAL_ERR):
@@ -226,6 +236,7 @@ def main(argv=None):
     base = cheapest(rows, "scipy solve_ivp DOP853 (numpy rhs)")
     nsb = ns_per_bead(quick)
     rhs_ns = rhs_only(quick)
+    acc = default_accuracy(quick)
     comp = None if quick else compile_cost()
     sn = scaling_n(quick)
     st = scaling_t(quick)
@@ -241,6 +252,12 @@ def main(argv=None):
          f"unit kick, t_end = {T_END:g}; V_N reference (DOP853 rtol 1e-13) = {ref:.15f}."]
     if check is not None:
         L.append(f"scipy DOP853 at rtol 1e-12 differs from the reference by {check:.1e} (relative).")
+    L += ["", "## Accuracy of the defaults", "",
+          "DOP853 rtol 1e-10, atol 1e-12 (with `LastBeadSettled`) against rtol 1e-13, atol 1e-15; "
+          "N = 125, K = 40, unit kick:", "",
+          "| eps~ | nu | rel. error V_N | max rel. error primary amplitudes | max abs. error primary times | wall [ms] |",
+          "|---:|---:|---:|---:|---:|---:|"]
+    L += [f"| {e} | {n} | {a:.1e} | {b:.1e} | {c:.1e} | {w * 1e3:.0f} |" for e, n, a, b, c, w in acc]
     L += ["", "## Work-precision for V_N", "",
           "| integrator | setting | rel. error of V_N | wall [ms] | rhs evals |",
           "|---|---|---:|---:|---:|"]

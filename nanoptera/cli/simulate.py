@@ -30,8 +30,8 @@ def register(subparsers) -> None:
     p.add_argument("--rtol", type=float, default=None, help="DOP853 relative tolerance (default 1e-10)")
     p.add_argument("--atol", type=float, default=None, help="DOP853 absolute tolerance (default 1e-12)")
     p.add_argument("--dt", type=float, default=None,
-                   help="step of the symplectic methods (default verlet 0.002, yoshida4 0.01, "
-                        "yoshida6 0.02); with dop853: fixed steps, no error control")
+                   help="step of the symplectic methods (default verlet 0.0005, yoshida4 0.01, "
+                        "yoshida6 0.01); with dop853: fixed steps, no error control")
     p.add_argument("--stop-settled", action="store_true",
                    help="stop once the last bead's maximal velocity can no longer change")
     p.add_argument("--json", action="store_true", help="print one JSON object")

@@ -12,9 +12,9 @@ secondary hump
     per contact, the largest of the later recorded maxima (columns 1.. of
     ``peak_amplitudes``; ``PrimaryPeaks(max_peaks=K)`` keeps the first K maxima).
 Region 2 end (Fig. 4)
-    the first contact at or after the interface (index ``n_plain``, the first contact
-    between beads with resonators... or the first resonator contact) at which the secondary
-    hump exceeds the primary one.
+    the first contact ``j >= n_plain`` (0-based; contact ``n_plain`` joins the first two
+    beads with a resonator in the paper's setup) at which the secondary hump exceeds the
+    primary one.
 V_N (Sec. IV D)
     the maximal velocity of the last bead (``LastBeadMaxVelocity``).
 """

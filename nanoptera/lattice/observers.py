@@ -88,33 +88,44 @@ class PrimaryPeaks:
 
 
 @dataclass(frozen=True)
-class StrainSamples:
+class _Sampled:
+    """Base of the observers sampled at ``t = 0, every, 2 every, ...`` on the dense output."""
+
+    every: float = 1.0
+    inner: bool = False
+
+    def __post_init__(self):
+        object.__setattr__(self, "every", check_real("every", self.every, 0.0, math.inf,
+                                                     lo_open=True, hi_open=True))
+        object.__setattr__(self, "inner", bool(self.inner))
+
+
+@dataclass(frozen=True, init=False)
+class StrainSamples(_Sampled):
     """Strains Delta_j (and with ``inner=True`` inner strains d_j, eq. 5) at chosen contacts,
     sampled at ``t = 0, every, 2 every, ...`` on the dense output.  ``contacts=None``: all."""
 
     contacts: tuple | None = None
-    every: float = 1.0
-    inner: bool = False
 
-    def __post_init__(self):
-        object.__setattr__(self, "contacts", _indices("contacts", self.contacts, None))
-        object.__setattr__(self, "every", check_real("every", self.every, 0.0, math.inf, lo_open=True, hi_open=True))
-        object.__setattr__(self, "inner", bool(self.inner))
+    def __init__(self, contacts=None, every=1.0, inner=False):
+        object.__setattr__(self, "contacts", _indices("contacts", contacts, None))
+        object.__setattr__(self, "every", every)
+        object.__setattr__(self, "inner", inner)
+        super().__post_init__()
 
 
-@dataclass(frozen=True)
-class BeadVelocities:
+@dataclass(frozen=True, init=False)
+class BeadVelocities(_Sampled):
     """Outer velocities V_i (and inner v_i with ``inner=True``) of chosen beads, sampled at
     ``t = 0, every, ...`` on the dense output.  ``beads=None``: all beads."""
 
     beads: tuple | None = None
-    every: float = 1.0
-    inner: bool = False
 
-    def __post_init__(self):
-        object.__setattr__(self, "beads", _indices("beads", self.beads, None))
-        object.__setattr__(self, "every", check_real("every", self.every, 0.0, math.inf, lo_open=True, hi_open=True))
-        object.__setattr__(self, "inner", bool(self.inner))
+    def __init__(self, beads=None, every=1.0, inner=False):
+        object.__setattr__(self, "beads", _indices("beads", beads, None))
+        object.__setattr__(self, "every", every)
+        object.__setattr__(self, "inner", inner)
+        super().__post_init__()
 
 
 @dataclass(frozen=True)

@@ -115,6 +115,17 @@ def _sample_times(every, t_end):
     return np.arange(n) * every
 
 
+def _sampled(obs, indices, n, name, t_end):
+    """Index array, sample times and NaN-filled outputs of a sampling observer."""
+    idx = np.arange(n) if indices is None else np.asarray(indices, dtype=np.int64)
+    if idx.min() < 0 or idx.max() > n - 1:
+        raise ValueError(f"{name} must be in [0, {n - 1}]; got {indices}")
+    t = _sample_times(obs.every, t_end)
+    val = np.full((t.size, idx.size), np.nan)
+    inner = np.full((t.size, idx.size), np.nan) if obs.inner else np.zeros((0, 0))
+    return idx.astype(np.int64), t, val, inner
+
+
 def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
              record=None, method="dop853", rtol: float | None = None,
              atol: float | None = None, dt: float | None = None,
@@ -135,8 +146,8 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
     rtol, atol : float, optional
         DOP853 tolerances (defaults 1e-10 and 1e-12).
     dt : float, optional
-        Step of the symplectic methods (defaults: verlet 0.002, yoshida4 0.01,
-        yoshida6 0.02); for DOP853 a fixed step without error control.
+        Step of the symplectic methods (defaults: verlet 0.0005, yoshida4 0.01,
+        yoshida6 0.01); for DOP853 a fixed step without error control.
     stop : LastBeadSettled, optional
         Stop event; the run then ends with status 1 when it fires.
     v0 : float
@@ -209,22 +220,10 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
             peak_time = np.full((nc, obs.max_peaks), np.nan)
             peak_count = np.zeros(nc, dtype=np.int64)
         elif isinstance(obs, StrainSamples):
-            c = np.arange(nc) if obs.contacts is None else np.asarray(obs.contacts, dtype=np.int64)
-            if c.min() < 0 or c.max() > nc - 1:
-                raise ValueError(f"contacts must be in [0, {nc - 1}]; got {obs.contacts}")
-            s_idx = c.astype(np.int64)
-            s_t = _sample_times(obs.every, t_end)
-            s_val = np.full((s_t.size, c.size), np.nan)
-            s_in = np.full((s_t.size, c.size), np.nan) if obs.inner else empty_2
+            s_idx, s_t, s_val, s_in = _sampled(obs, obs.contacts, nc, "contacts", t_end)
             iobs[4] = int(obs.inner)
         elif isinstance(obs, BeadVelocities):
-            b = np.arange(N) if obs.beads is None else np.asarray(obs.beads, dtype=np.int64)
-            if b.min() < 0 or b.max() > N - 1:
-                raise ValueError(f"beads must be in [0, {N - 1}]; got {obs.beads}")
-            b_idx = b.astype(np.int64)
-            b_t = _sample_times(obs.every, t_end)
-            b_val = np.full((b_t.size, b.size), np.nan)
-            b_in = np.full((b_t.size, b.size), np.nan) if obs.inner else empty_2
+            b_idx, b_t, b_val, b_in = _sampled(obs, obs.beads, N, "beads", t_end)
             iobs[5] = int(obs.inner)
         elif isinstance(obs, LastBeadMaxVelocity):
             iobs[2] = 1

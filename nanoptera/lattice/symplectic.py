@@ -33,6 +33,8 @@ class SymplecticIntegrator:
     ----------
     dt : float
         Requested step; the run uses ``t_end / ceil(t_end / dt)`` so it ends on t_end.
+        The defaults (Verlet 0.0005, Yoshida4 0.01, Yoshida6 0.01) give V_N of the paper's
+        case to ~5e-8 relative (docs/benchmarks/lattice.md).
     max_steps : int
         Run fails (status -3) after this many steps.
     """
@@ -58,7 +60,7 @@ class SymplecticIntegrator:
 class Verlet(SymplecticIntegrator):
     """Velocity Verlet (kick-drift-kick), order 2, one force evaluation per step."""
 
-    dt: float = 0.002
+    dt: float = 0.0005
     name: ClassVar[str] = "verlet"
     order: ClassVar[int] = 2
     weights: ClassVar[np.ndarray] = np.array([1.0])
@@ -78,7 +80,7 @@ class Yoshida4(SymplecticIntegrator):
 class Yoshida6(SymplecticIntegrator):
     """Yoshida's 6th-order composition (solution A), 7 Verlet substeps."""
 
-    dt: float = 0.02
+    dt: float = 0.01
     name: ClassVar[str] = "yoshida6"
     order: ClassVar[int] = 6
     weights: ClassVar[np.ndarray] = np.array([_Y6_W[2], _Y6_W[1], _Y6_W[0], _Y6_W0,

@@ -5,6 +5,7 @@ from scipy.integrate import solve_ivp
 
 from nanoptera.lattice import (DOP853, Chain, EnergyCheckpoints, InitialState, Snapshots, Verlet,
                                Yoshida4, Yoshida6, simulate)
+from nanoptera.lattice.reference import numpy_rhs
 
 T = 1.0
 CASES = [(DOP853, [0.5, 0.25, 0.125]), (Verlet, [0.05, 0.025, 0.0125, 0.00625]),
@@ -66,26 +67,11 @@ def test_dop853_energy_tolerance_proportional():
     assert drift[0] > 3e-8          # ... fails at rtol 1e-7
 
 
-def _numpy_rhs(chain):
-    n, r, eps, nu, m = chain.n_beads, chain.resonator_index, chain.eps, chain.nu, chain.n_resonators
-
-    def f(t, y):
-        X, V, x, v = y[:n], y[n:2 * n], y[2 * n:2 * n + m], y[2 * n + m:]
-        d = np.maximum(X[:-1] - X[1:], 0.0) ** chain.p
-        a = np.zeros(n)
-        a[:-1] -= d
-        a[1:] += d
-        s = eps * (x - X[r])
-        a[r] += s
-        return np.concatenate([V, a, v, -s / nu])
-    return f
-
-
 def test_agrees_with_scipy_dop853():
     chain = Chain(n_beads=30, n_plain=8, eps=0.2, nu=0.5)
     init = InitialState.impulse(chain, 1.0)
     t_end = 15.0
-    ref = solve_ivp(_numpy_rhs(chain), (0, t_end), init.to_flat(chain), method="DOP853",
+    ref = solve_ivp(numpy_rhs(chain), (0, t_end), init.to_flat(chain), method="DOP853",
                     rtol=1e-12, atol=1e-14)
     r = simulate(chain, t_end, initial=init, record=[], rtol=1e-12, atol=1e-14)
     assert np.max(np.abs(r.final_state.to_flat(chain) - ref.y[:, -1])) < 1e-9
