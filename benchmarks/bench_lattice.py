@@ -58,9 +58,9 @@ def numpy_rhs(chain):
 def scipy_vn(chain, rtol, atol):
     f, ev = numpy_rhs(chain)
     y0 = InitialState.impulse(chain).to_flat(chain)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     sol = solve_ivp(f, (0.0, T_END), y0, method="DOP853", rtol=rtol, atol=atol, events=ev)
-    wall = time.perf_counter() - t0
+    wall = time.process_time() - t0
     n = chain.n_beads
     vals = [sol.y[2 * n - 1].max()]
     if sol.y_events[0].size:
@@ -80,18 +80,19 @@ def best_of(fn, repeat):
 
 def ours_vn(chain, method, repeat, stop=False, **kw):
     def run():
+        c0 = time.process_time()
         r = simulate(chain, T_END, record=[LastBeadMaxVelocity()], method=method,
                      stop=LastBeadSettled() if stop else None, **kw)
-        return r["v_last_max"], r.wall_s, r.n_rhs
+        return r["v_last_max"], time.process_time() - c0, r.n_rhs
     return best_of(run, repeat)
 
 
 def work_precision(quick):
     chain = Chain(n_beads=125, n_plain=40, eps=0.05, nu=0.128)
-    ref = simulate(chain, T_END, record=[LastBeadMaxVelocity()], rtol=1e-13, atol=1e-15)["v_last_max"]
+    ref = simulate(chain, T_END, record=[LastBeadMaxVelocity()], rtol=3e-14, atol=3e-16)["v_last_max"]
     rep = 3 if quick else 5
     rows = []
-    rtols = [1e-7, 1e-9, 1e-10, 1e-11] if quick else [1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12]
+    rtols = [1e-8, 1e-10, 1e-12] if quick else [1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12]
     for rt in rtols:
         v, w, nf = ours_vn(chain, "dop853", rep, rtol=rt, atol=rt * 1e-2)
         rows.append(("dop853", f"rtol {rt:.0e}", abs(v / ref - 1), w, nf))
@@ -106,32 +107,30 @@ def work_precision(quick):
         for dt in dts:
             v, w, nf = ours_vn(chain, m, max(1, rep - 2), dt=dt)
             rows.append((m, f"dt {dt:g}", abs(v / ref - 1), w, nf))
-    srtols = [1e-7, 1e-9, 1e-10] if quick else [1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11]
+    srtols = [1e-8, 1e-10] if quick else [1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12]
     for rt in srtols:
         v, w, nf = best_of(lambda: scipy_vn(chain, rt, rt * 1e-2), 1 if (quick or rt < 1e-9) else 2)
         rows.append(("scipy solve_ivp DOP853 (numpy rhs)", f"rtol {rt:.0e}", abs(v / ref - 1), w, nf))
-    # cross-check of the reference with scipy at rtol 1e-12
-    check = None
-    if not quick:
-        check = abs(scipy_vn(chain, 1e-12, 1e-14)[0] / ref - 1)
-    return chain, ref, rows, check
+    ref13 = simulate(chain, T_END, record=[LastBeadMaxVelocity()], rtol=1e-13, atol=1e-15)["v_last_max"]
+    return chain, ref, rows, abs(ref13 / ref - 1)
 
 
 def default_accuracy(quick):
-    """Defaults (DOP853 rtol 1e-10, atol 1e-12) against rtol 1e-13 on several (eps~, nu)."""
+    """Defaults (DOP853 rtol 1e-12, atol 1e-14) against rtol 3e-14 on several (eps~, nu)."""
     from nanoptera.lattice import PrimaryPeaks
     pts = [(0.05, 0.128), (0.105, 0.004)] if quick else \
-        [(0.05, 0.128), (0.105, 0.004), (0.105, 0.10245), (0.01, 0.3), (0.5, 0.9), (1.0, 1.0)]
+        [(0.05, 0.128), (0.105, 0.004), (0.105, 0.10245), (0.01, 0.3), (0.5, 0.9), (1.0, 1.0),
+         (0.05, 0.05), (0.3, 0.6)]
     out = []
     rec = [PrimaryPeaks(), LastBeadMaxVelocity()]
     for eps, nu in pts:
         chain = Chain(eps=eps, nu=nu)
-        ref = simulate(chain, 600.0, record=rec, rtol=1e-13, atol=1e-15, stop=LastBeadSettled())
-        d = simulate(chain, 600.0, record=rec, stop=LastBeadSettled())
+        ref = simulate(chain, 600.0, record=rec, rtol=3e-14, atol=3e-16, stop=LastBeadSettled())
+        d, c = cpu(lambda: simulate(chain, 600.0, record=rec, stop=LastBeadSettled()))
         ok = np.isfinite(ref["primary_amplitude"])
         out.append((eps, nu, abs(d["v_last_max"] / ref["v_last_max"] - 1),
                     np.max(np.abs(d["primary_amplitude"][ok] / ref["primary_amplitude"][ok] - 1)),
-                    np.max(np.abs(d["primary_time"][ok] - ref["primary_time"][ok])), d.wall_s))
+                    np.max(np.abs(d["primary_time"][ok] - ref["primary_time"][ok])), c))
     return out
 
 
@@ -140,16 +139,22 @@ def cheapest(rows, name, goal=GOAL_ERR):
     return min(ok, key=lambda r: r[3]) if ok else None
 
 
+def cpu(fn):
+    c0 = time.process_time()
+    r = fn()
+    return r, time.process_time() - c0
+
+
 def ns_per_bead(quick):
-    """Wall / (n_rhs * N) for fixed-step DOP853 runs without observers (whole integrator)."""
+    """CPU time / (n_rhs * N) for fixed-step DOP853 runs without observers (whole integrator)."""
     out = []
     for n in ([125, 1000] if quick else [125, 1000, 10000]):
         chain = Chain(n_beads=n, n_plain=min(40, n))
         t_end = 20.0
         simulate(chain, 0.1, record=[], dt=0.01)
-        rs = [simulate(chain, t_end, record=[], dt=0.02) for _ in range(5 if n <= 1000 else 2)]
-        w = min(r.wall_s for r in rs)
-        out.append((n, w / (rs[0].n_rhs * n) * 1e9))
+        rs = [cpu(lambda: simulate(chain, t_end, record=[], dt=0.02)) for _ in range(5 if n <= 1000 else 2)]
+        w = min(c for _, c in rs)
+        out.append((n, w / (rs[0][0].n_rhs * n) * 1e9))
     return out
 
 
@@ -173,9 +178,9 @@ def rhs_only(quick):
     rep = 20000 if quick else 100000
     ts = []
     for _ in range(5):
-        t = time.perf_counter()
+        t = time.process_time()
         loop(y, out, fw, N, M, r, rep)
-        ts.append(time.perf_counter() - t)
+        ts.append(time.process_time() - t)
     return min(ts) / rep / N * 1e9
 
 
@@ -203,10 +208,11 @@ def scaling_n(quick):
     ns = [125, 500, 2000] if quick else [125, 500, 2000, 10000]
     for n in ns:
         chain = Chain(n_beads=n, n_plain=40)
-        rs = [simulate(chain, 100.0, record=[LastBeadMaxVelocity()], rtol=1e-8, atol=1e-10)
-              for _ in range(3 if n <= 2000 else 1)]
-        w = min(r.wall_s for r in rs)
-        out.append((n, w, rs[0].n_steps, w / n * 1e6))
+        rs = [cpu(lambda: simulate(chain, 100.0, record=[LastBeadMaxVelocity()], rtol=1e-8,
+                                   atol=1e-10)) for _ in range(3 if n <= 2000 else 1)]
+        w = min(c for _, c in rs)
+        st = rs[0][0].n_steps
+        out.append((n, w, st, w / (n * st) * 1e9))
     return out
 
 
@@ -214,10 +220,11 @@ def scaling_t(quick):
     chain = Chain(n_beads=1000, n_plain=40)
     out = []
     for t_end in ([100, 200, 400] if quick else [100, 200, 400, 800]):
-        rs = [simulate(chain, float(t_end), record=[LastBeadMaxVelocity()], rtol=1e-8, atol=1e-10)
-              for _ in range(2)]
-        w = min(r.wall_s for r in rs)
-        out.append((t_end, w, rs[0].n_steps, w / t_end * 1e3))
+        rs = [cpu(lambda: simulate(chain, float(t_end), record=[LastBeadMaxVelocity()], rtol=1e-8,
+                                   atol=1e-10)) for _ in range(2)]
+        w = min(c for _, c in rs)
+        st = rs[0][0].n_steps
+        out.append((t_end, w, st, w / st * 1e6))
     return out
 
 
@@ -245,31 +252,36 @@ def main(argv=None):
     L = ["# Lattice engine benchmark", "",
          f"Generated by `python benchmarks/bench_lattice.py{' --quick' if quick else ''}` "
          f"on {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-         f"Python {platform.python_version()}; load average during the run {load[0]:.1f}/{load[1]:.1f}/"
-         f"{load[2]:.1f} (shared machine: wall times are minima over repeats and noisy; "
-         f"ratios come from the same process).", "",
+         f"Python {platform.python_version()}; load average at the end {load[0]:.1f}/{load[1]:.1f}/"
+         f"{load[2]:.1f}. The machine is shared (2 cores, several users): all times are **CPU "
+         f"times of this process** (`time.process_time`, minimum over repeats), which time-sharing "
+         f"does not inflate as it does wall times; ratios come from the same process.", "",
          f"Case: N = {chain.n_beads}, K = {chain.n_plain}, eps~ = {chain.eps}, nu = {chain.nu}, "
-         f"unit kick, t_end = {T_END:g}; V_N reference (DOP853 rtol 1e-13) = {ref:.15f}."]
-    if check is not None:
-        L.append(f"scipy DOP853 at rtol 1e-12 differs from the reference by {check:.1e} (relative).")
+         f"unit kick, t_end = {T_END:g}; V_N reference (DOP853 rtol 3e-14) = {ref:.15f} "
+         f"(rtol 1e-13 differs by {check:.1e})."]
     L += ["", "## Accuracy of the defaults", "",
-          "DOP853 rtol 1e-10, atol 1e-12 (with `LastBeadSettled`) against rtol 1e-13, atol 1e-15; "
+          "DOP853 rtol 1e-12, atol 1e-14 (with `LastBeadSettled`) against rtol 3e-14, atol 3e-16; "
           "N = 125, K = 40, unit kick:", "",
-          "| eps~ | nu | rel. error V_N | max rel. error primary amplitudes | max abs. error primary times | wall [ms] |",
+          "| eps~ | nu | rel. error V_N | max rel. error primary amplitudes | max abs. error primary times | CPU [ms] |",
           "|---:|---:|---:|---:|---:|---:|"]
     L += [f"| {e} | {n} | {a:.1e} | {b:.1e} | {c:.1e} | {w * 1e3:.0f} |" for e, n, a, b, c, w in acc]
     L += ["", "## Work-precision for V_N", "",
-          "| integrator | setting | rel. error of V_N | wall [ms] | rhs evals |",
+          "| integrator | setting | rel. error of V_N | CPU [ms] | rhs evals | us / rhs |",
           "|---|---|---:|---:|---:|"]
     for name, setting, err, wall, nf in rows:
-        L.append(f"| {name} | {setting} | {err:.1e} | {wall * 1e3:.1f} | {nf} |")
+        L.append(f"| {name} | {setting} | {err:.1e} | {wall * 1e3:.1f} | {nf} | {wall / nf * 1e6:.2f} |")
     L += ["", f"Cheapest run with error <= {GOAL_ERR:g}:", ""]
     for label, r in (("ours (dop853, to t_end)", ours), ("ours (dop853 + LastBeadSettled)", ours_stop),
                      ("scipy solve_ivp DOP853", base)):
         L.append(f"- {label}: " + (f"{r[1]}, error {r[2]:.1e}, {r[3] * 1e3:.1f} ms" if r else "none"))
     if ours and base:
-        L.append(f"- **speed-up at equal error <= {GOAL_ERR:g}: {base[3] / ours[3]:.0f}x** (to t_end), "
-                 f"{base[3] / ours_stop[3]:.0f}x with the stop event (goal >= 50x)" if ours_stop else "")
+        L.append(f"- **speed-up at equal error <= {GOAL_ERR:g}: {base[3] / ours[3]:.0f}x** (both to t_end), "
+                 f"{base[3] / ours_stop[3]:.0f}x with the stop event (goal >= 50x)")
+    same = [(r, q) for r in rows if r[0] == "dop853"
+            for q in rows if q[0].startswith("scipy") and q[1] == r[1]]
+    if same:
+        L.append("- at equal rtol (same algorithm and controller, nearly the same steps): "
+                 + ", ".join(f"{r[1]}: {q[3] / r[3]:.0f}x" for r, q in same))
     L += ["", "## Cost per bead per right-hand-side evaluation", "",
           "Whole fixed-step DOP853 integrator (stages, combination, FSAL), no observers:", "",
           "| N | ns / bead / rhs |", "|---:|---:|"]
@@ -281,11 +293,14 @@ def main(argv=None):
               f"First call (import + both drivers) in a fresh process with an empty numba cache: "
               f"{comp[0]:.1f} s; with the cache filled (`cache=True`): {comp[1]:.2f} s.", ""]
     L += ["## Scaling with N (t_end = 100, rtol 1e-8)", "",
-          "| N | wall [ms] | steps | us per bead |", "|---:|---:|---:|---:|"]
-    L += [f"| {n} | {w * 1e3:.1f} | {s} | {u:.3f} |" for n, w, s, u in sn]
+          "| N | CPU [ms] | steps | ns per bead per step |", "|---:|---:|---:|---:|"]
+    L += [f"| {n} | {w * 1e3:.1f} | {s} | {u:.0f} |" for n, w, s, u in sn]
     L += ["", "## Scaling with t_end (N = 1000, rtol 1e-8)", "",
-          "| t_end | wall [ms] | steps | ms per time unit |", "|---:|---:|---:|---:|"]
-    L += [f"| {t} | {w * 1e3:.1f} | {s} | {u:.3f} |" for t, w, s, u in st]
+          "The cost per step is constant; the number of steps per unit time grows because more "
+          "and more contacts behind the pulse keep opening and closing (each such event needs "
+          "small steps).", "",
+          "| t_end | CPU [ms] | steps | us per step |", "|---:|---:|---:|---:|"]
+    L += [f"| {t} | {w * 1e3:.1f} | {s} | {u:.0f} |" for t, w, s, u in st]
     L += ["", f"Benchmark wall time: {time.perf_counter() - t_start:.0f} s.", ""]
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(L))

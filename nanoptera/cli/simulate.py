@@ -8,10 +8,10 @@ _HELP = """Simulate the impact of bead 1 (X_1'(0) = V0, eq. 291) on the locally 
 Records the first strain peak of every contact and the largest velocity of the last
 bead, both located on the integrator's dense output.
 
-Accuracy of the defaults (DOP853, rtol 1e-10, atol 1e-12), measured on the paper's case
-(N=125, K=40, eps=0.05, nu=0.128, V0=1, t_end=400) against rtol 1e-13: v_last_max and the
-primary peak amplitudes to ~2e-8 relative (<= 1e-7), peak times to ~3e-7 absolute.
-See docs/lattice.md."""
+Accuracy of the defaults (DOP853, rtol 1e-12, atol 1e-14), measured for N=125, K=40,
+V0=1 at 8 points (eps, nu) in [0.01, 1] x [0.004, 1] against rtol 3e-14: v_last_max to
+<= 2.3e-8 relative (paper's case eps=0.05, nu=0.128: 4e-10), primary peak amplitudes to
+<= 5e-10 relative, primary times to <= 6e-9 absolute. See docs/lattice.md."""
 
 
 def register(subparsers) -> None:
@@ -27,8 +27,8 @@ def register(subparsers) -> None:
     p.add_argument("--t-end", type=float, default=400.0, help="final time (> 0; default 400)")
     p.add_argument("--method", default="dop853", choices=["dop853", "verlet", "yoshida4", "yoshida6"],
                    help="integrator (default dop853)")
-    p.add_argument("--rtol", type=float, default=None, help="DOP853 relative tolerance (default 1e-10)")
-    p.add_argument("--atol", type=float, default=None, help="DOP853 absolute tolerance (default 1e-12)")
+    p.add_argument("--rtol", type=float, default=None, help="DOP853 relative tolerance (default 1e-12)")
+    p.add_argument("--atol", type=float, default=None, help="DOP853 absolute tolerance (default 1e-14)")
     p.add_argument("--dt", type=float, default=None,
                    help="step of the symplectic methods (default verlet 0.0005, yoshida4 0.01, "
                         "yoshida6 0.01); with dop853: fixed steps, no error control")

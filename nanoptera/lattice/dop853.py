@@ -27,8 +27,11 @@ class DOP853:
     Parameters
     ----------
     rtol, atol : float
-        Relative and absolute tolerances in (0, 1).  Defaults 1e-10, 1e-12: V_N and the
-        primary peak amplitudes are then right to ~1e-9 relative (docs/lattice.md).
+        Relative and absolute tolerances in (0, 1).  Defaults 1e-12, 1e-14: on 8 points
+        (eps~, nu) of the paper's setup V_N is then right to <= 2.3e-8 relative, the primary
+        peak amplitudes to <= 5e-10 and their times to <= 6e-9 (against rtol 3e-14;
+        docs/lattice.md).  The contact law is not smooth where contacts open and close, so
+        the error is not proportional to rtol: rtol 1e-10 gives errors up to 2.7e-7.
     dt : float, optional
         If given: fixed steps of about ``dt`` (``t_end / ceil(t_end/dt)``) and no error
         control (used to measure the convergence order).
@@ -38,8 +41,8 @@ class DOP853:
         Run fails (status -3) after this many steps.
     """
 
-    rtol: float = 1e-10
-    atol: float = 1e-12
+    rtol: float = 1e-12
+    atol: float = 1e-14
     dt: float | None = None
     first_step: float | None = None
     max_steps: int = 50_000_000

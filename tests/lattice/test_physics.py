@@ -98,17 +98,18 @@ def paper_case():
     """The paper's case (Figs. 3/4): N = 125, K = 40, eps = 0.05, nu = 0.128, V0 = 1."""
     chain = Chain()
     rec = [PrimaryPeaks(max_peaks=4), LastBeadMaxVelocity()]
-    ref = simulate(chain, 400.0, record=rec, rtol=1e-13, atol=1e-15, stop=LastBeadSettled())
+    ref = simulate(chain, 400.0, record=rec, rtol=3e-14, atol=3e-16, stop=LastBeadSettled())
     default = simulate(chain, 400.0, record=rec, stop=LastBeadSettled())
     return chain, ref, default
 
 
 def test_default_accuracy(paper_case):
-    """Defaults are accurate: V_N and primary peak amplitudes to 1e-7 relative."""
+    """Defaults are accurate: V_N and primary peak amplitudes to 1e-7 relative (measured:
+    4e-10 and 5e-10; docs/lattice.md), peak times to 1e-7 (measured 6e-9)."""
     _, ref, d = paper_case
     assert d["v_last_max"] == pytest.approx(ref["v_last_max"], rel=1e-7)
     assert np.allclose(d["primary_amplitude"], ref["primary_amplitude"], rtol=1e-7, atol=0)
-    assert np.allclose(d["primary_time"], ref["primary_time"], rtol=0, atol=1e-5)
+    assert np.allclose(d["primary_time"], ref["primary_time"], rtol=0, atol=1e-7)
 
 
 def test_region2_diagnostics(paper_case):
