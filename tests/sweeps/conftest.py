@@ -59,7 +59,9 @@ def dask_two_workers(tmp_path):
             c.wait_for_workers(2, timeout=90)
         yield addr
     finally:
-        _stop(procs)
+        # stop the workers first (SIGTERM: they close and say goodbye), then the scheduler
+        _stop(procs[1:], grace=10.0)
+        _stop(procs[:1], grace=10.0)
         for log in logs:
             log.close()
 

@@ -100,3 +100,16 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path, killable):
     assert (after.session[kept] == 1).all() and (after.session[~kept] == 2).all()
     np.testing.assert_array_equal(after.computed_at[kept], before.computed_at[kept])
     np.testing.assert_array_equal(after.value[kept], before.value[kept])
+
+
+def test_cli_json_flattens_nu_fastest(embedded, tmp_path):
+    out = subprocess.run(
+        [sys.executable, "-m", "nanoptera", "sweep", "--eps", "0.05,0.5", "--nu", "0.05,0.9",
+         "--rtol", repr(SETTINGS.rtol), "--atol", repr(SETTINGS.atol), "--scheduler", "serial",
+         "--out", str(tmp_path / "s.h5"), "--json", "--quiet"],
+        capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    rec = json.loads(out.stdout.strip().splitlines()[-1])
+    assert rec["eps"] == [0.05, 0.5] and rec["nu"] == [0.05, 0.9]
+    assert rec["values"] == embedded.values.ravel().tolist()       # [(e0,n0), (e0,n1), (e1,n0), ...]
+    assert load(tmp_path / "s.h5").value.tolist() == embedded.values.tolist()
