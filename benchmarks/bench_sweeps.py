@@ -41,19 +41,20 @@ def tolerance_table(n_points: int, rtols) -> tuple[list[str], dict]:
     ref_s = RunSettings(rtol=1e-12, atol=1e-14)
     obs.warm(ref_s)
     ref = np.array([obs(e, n, ref_s).value for e, n in pts])
-    rows = ["| rtol | atol | cost per run (ms), mean | median n_rhs | max abs V_N error | median abs error | max rel error |",
-            "|---|---|---|---|---|---|---|"]
+    rows = ["| rtol | atol | wall per run (ms), mean | CPU per run (ms), mean | median n_rhs | max abs V_N error | median abs error | max rel error |",
+            "|---|---|---|---|---|---|---|---|"]
     out = {}
     for rtol in rtols:
         atol = rtol * 1e-3
         s = RunSettings(rtol=rtol, atol=atol)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r = [obs(e, n, s) for e, n in pts]
         cost = (time.perf_counter() - t0) / len(pts)
+        cpu = (time.process_time() - c0) / len(pts)
         v = np.array([x.value for x in r])
         err = np.abs(v - ref)
         out[rtol] = dict(cost=cost, max_err=float(err.max()))
-        rows.append(f"| {rtol:g} | {atol:g} | {cost * 1e3:.1f} | {int(np.median([x.n_rhs for x in r]))} | "
+        rows.append(f"| {rtol:g} | {atol:g} | {cost * 1e3:.1f} | {cpu * 1e3:.1f} | {int(np.median([x.n_rhs for x in r]))} | "
                     f"{err.max():.1e} | {np.median(err):.1e} | {np.max(err / ref):.1e} |")
     return rows, out
 
@@ -63,12 +64,13 @@ def chunk_table(chunks, n: int = 20) -> list[str]:
     from nanoptera.sweeps.attenuation import map_settings
 
     g = Grid(np.linspace(0.01, 1, n), np.linspace(0.01, 1, n))
-    rows = [f"| chunk size | tasks | wall (s), {n}x{n} points | sum of run times / workers (s) | overhead (s) |",
-            "|---|---|---|---|---|"]
+    rows = [f"| chunk size | tasks | wall (s), {n}x{n} points | sum of run wall times / workers (s) | sum of run CPU / workers (s) | wall - run wall (s) |",
+            "|---|---|---|---|---|---|"]
     for c in chunks:
         r = run_sweep(g, "v_last_max", map_settings(), n_workers=os.cpu_count(), chunk_size=c)
         busy = np.nansum(r.run_wall_s) / r.n_workers
-        rows.append(f"| {c} | {r.n_chunks} | {r.wall_s:.1f} | {busy:.1f} | {r.wall_s - busy:.1f} |")
+        cpu = np.nansum(r.run_cpu_s) / r.n_workers
+        rows.append(f"| {c} | {r.n_chunks} | {r.wall_s:.1f} | {busy:.1f} | {cpu:.1f} | {r.wall_s - busy:.1f} |")
     return rows
 
 
@@ -102,6 +104,10 @@ def full_map(n: int) -> tuple[list[str], object]:
             f"| scheduling + transfer + HDF5 writes + idle tail | {res.wall_s - busy:.1f} s |",
             f"| cost per run on a worker: mean / median / 95th pct | {np.nanmean(res.run_wall_s) * 1e3:.1f} / "
             f"{np.nanmedian(res.run_wall_s) * 1e3:.1f} / {np.nanpercentile(res.run_wall_s, 95) * 1e3:.1f} ms |",
+            f"| CPU per run on a worker: mean / median | {np.nanmean(res.run_cpu_s) * 1e3:.1f} / "
+            f"{np.nanmedian(res.run_cpu_s) * 1e3:.1f} ms |",
+            f"| ideal wall at this CPU cost (sum of CPU / workers) | {np.nansum(res.run_cpu_s) / w:.1f} s |",
+            f"| median right-hand sides per run | {int(np.median(res.n_rhs))} |",
             f"| failed runs | {res.n_failed} |",
             f"| load average before / after | {la0} / {la1} |"]
     return rows, amap

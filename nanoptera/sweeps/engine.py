@@ -77,6 +77,7 @@ class SweepResult:
     status: np.ndarray
     n_rhs: np.ndarray
     run_wall_s: np.ndarray
+    run_cpu_s: np.ndarray
     done: np.ndarray
     n_computed: int
     n_skipped: int
@@ -102,6 +103,12 @@ class SweepResult:
         w = self.run_wall_s[self.done & np.isfinite(self.run_wall_s)]
         return float(w.mean()) if w.size else math.nan
 
+    @property
+    def cpu_per_run_s(self) -> float:
+        """Mean CPU seconds of one run (what the run costs without competing load)."""
+        w = self.run_cpu_s[self.done & np.isfinite(self.run_cpu_s)]
+        return float(w.mean()) if w.size else math.nan
+
 
 # --------------------------------------------------------------------------- worker side
 _WARMED: dict[tuple, float] = {}
@@ -120,7 +127,8 @@ def _ensure_warm(obs: Observable, settings: RunSettings) -> float:
 def compute_chunk(obs: Observable, settings: RunSettings, points: np.ndarray) -> dict:
     """Evaluate ``obs`` at ``points`` (``(k, 2)`` array of eps, nu) in this process.
 
-    Returns a dict of per-point arrays ``value``, ``status``, ``n_rhs``, ``wall_s`` plus
+    Returns a dict of per-point arrays ``value``, ``status``, ``n_rhs``, ``wall_s``,
+    ``cpu_s`` (CPU time of the calling thread, insensitive to other load) plus
     ``warmup_s`` (compile time spent before the first point in this process) and
     ``worker`` (the process id).
     """
@@ -128,10 +136,12 @@ def compute_chunk(obs: Observable, settings: RunSettings, points: np.ndarray) ->
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
     k = pts.shape[0]
     out = {"value": np.full(k, np.nan), "status": np.zeros(k, dtype=np.int8),
-           "n_rhs": np.zeros(k, dtype=np.int64), "wall_s": np.zeros(k)}
+           "n_rhs": np.zeros(k, dtype=np.int64), "wall_s": np.zeros(k), "cpu_s": np.zeros(k)}
     for m in range(k):
         t0 = time.perf_counter()
+        c0 = time.thread_time()
         r = obs(pts[m, 0], pts[m, 1], settings)
+        out["cpu_s"][m] = time.thread_time() - c0
         out["value"][m] = r.value
         out["status"][m] = max(-127, min(127, int(r.status)))
         out["n_rhs"][m] = r.n_rhs
@@ -255,6 +265,7 @@ def run_sweep(grid: Grid, observable="v_last_max", settings: RunSettings | None 
     status = np.full(shape, -128, dtype=np.int8)
     n_rhs = np.zeros(shape, dtype=np.int64)
     run_wall = np.full(shape, np.nan)
+    run_cpu = np.full(shape, np.nan)
     done = np.zeros(shape, dtype=bool)
 
     st = None
@@ -268,6 +279,7 @@ def run_sweep(grid: Grid, observable="v_last_max", settings: RunSettings | None 
             status[...] = data.status
             n_rhs[...] = data.n_rhs
             run_wall[...] = data.wall_s
+            run_cpu[...] = data.cpu_s
             done[...] = data.done
             pending = st.pending()
         else:
@@ -308,6 +320,7 @@ def run_sweep(grid: Grid, observable="v_last_max", settings: RunSettings | None 
             status[i, j] = out["status"]
             n_rhs[i, j] = out["n_rhs"]
             run_wall[i, j] = out["wall_s"]
+            run_cpu[i, j] = out["cpu_s"]
             done[i, j] = True
             warmup = max(warmup, float(out["warmup_s"]))
             if st is not None:
@@ -359,7 +372,7 @@ def run_sweep(grid: Grid, observable="v_last_max", settings: RunSettings | None 
     else:
         code, msg = 0, f"{grid.size} points done ({n_computed} computed, {n_skipped} already stored)"
     return SweepResult(grid=grid, observable=obs.name, settings=settings, values=values,
-                       status=status, n_rhs=n_rhs, run_wall_s=run_wall, done=done,
+                       status=status, n_rhs=n_rhs, run_wall_s=run_wall, run_cpu_s=run_cpu, done=done,
                        n_computed=n_computed, n_skipped=int(n_skipped), n_failed=n_failed,
                        wall_s=time.perf_counter() - t_start, warmup_s=warmup,
                        chunk_size=int(csize), n_chunks=len(chunks), n_workers=int(workers),

@@ -14,6 +14,7 @@ every 2-D dataset has dimensions ``(eps, nu)`` attached as HDF5 dimension scales
     /status        int8     SimulationResult.status of the run (-128: not run)
     /n_rhs         int64    right-hand-side evaluations of the run
     /wall_s        float64  seconds the run took on its worker
+    /cpu_s         float64  CPU seconds of the run (insensitive to competing load)
     /attempts      int32    how many times the point was computed and written
     /session       int32    which session (1, 2, ...) computed it (0: none)
     /computed_at   float64  UNIX time at which it was stored
@@ -53,6 +54,7 @@ FIELDS = {
     "status": (np.int8, -128),
     "n_rhs": (np.int64, 0),
     "wall_s": (np.float64, np.nan),
+    "cpu_s": (np.float64, np.nan),
     "attempts": (np.int32, 0),
     "session": (np.int32, 0),
     "computed_at": (np.float64, np.nan),
@@ -64,6 +66,7 @@ _FIELD_DOCS = {
     "status": "SimulationResult.status (1 settled by event, 0 reached t_max, <0 failed, -128 not run)",
     "n_rhs": "right-hand-side evaluations",
     "wall_s": "wall-clock seconds of the run on its worker",
+    "cpu_s": "CPU seconds of the run on its worker",
     "attempts": "number of times this point was computed and stored",
     "session": "sweep session that stored this point (0: none)",
     "computed_at": "UNIX time at which the point was stored",
@@ -84,6 +87,7 @@ class SweepData:
     status: np.ndarray
     n_rhs: np.ndarray
     wall_s: np.ndarray
+    cpu_s: np.ndarray
     attempts: np.ndarray
     session: np.ndarray
     computed_at: np.ndarray
@@ -222,7 +226,8 @@ class SweepStore:
     def write(self, indices, fields: dict) -> None:
         """Store finished points ``indices`` (flat) with per-point ``fields`` arrays.
 
-        ``fields`` holds ``value``, ``status``, ``n_rhs`` and ``wall_s``; ``attempts``,
+        ``fields`` holds ``value``, ``status``, ``n_rhs``, ``wall_s`` (and optionally
+        ``cpu_s``); ``attempts``,
         ``session``, ``computed_at`` and ``done`` are maintained here. Raises
         ``RuntimeError`` if any point is already stored (stored data is never overwritten).
         """
@@ -243,7 +248,8 @@ class SweepStore:
                 raise RuntimeError(f"refusing to overwrite stored point(s) in row {i} of {self.path}")
         now = time.time()
         f = self._f
-        per_point = {k: np.asarray(fields[k])[order] for k in ("value", "status", "n_rhs", "wall_s")}
+        per_point = {k: np.asarray(fields[k])[order] for k in ("value", "status", "n_rhs", "wall_s", "cpu_s")
+                     if k in fields}
         for i, j0, j1, sl in runs:
             for k, v in per_point.items():
                 f[k][i, j0:j1] = v[sl].astype(FIELDS[k][0])
