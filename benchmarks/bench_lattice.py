@@ -267,7 +267,7 @@ def main(argv=None):
     L += [f"| {e} | {n} | {a:.1e} | {b:.1e} | {c:.1e} | {w * 1e3:.0f} |" for e, n, a, b, c, w in acc]
     L += ["", "## Work-precision for V_N", "",
           "| integrator | setting | rel. error of V_N | CPU [ms] | rhs evals | us / rhs |",
-          "|---|---|---:|---:|---:|"]
+          "|---|---|---:|---:|---:|---:|"]
     for name, setting, err, wall, nf in rows:
         L.append(f"| {name} | {setting} | {err:.1e} | {wall * 1e3:.1f} | {nf} | {wall / nf * 1e6:.2f} |")
     L += ["", f"Cheapest run with error <= {GOAL_ERR:g}:", ""]
