@@ -15,7 +15,7 @@ from .box import Box, NearResonanceWarning
 from .newton import NewtonOptions, NewtonResult, newton_krylov, gmres
 from .pego_english import PegoEnglishResult, pego_english
 from .problem import WaveProblem
-from .solve import Wave, solve_wave, classify
+from .solve import RS_TOL, Wave, classify, solve_wave
 from .tails import CanonicalTail, TailFit, canonical_tail, fit_tail, residue_prediction
 
 
@@ -29,4 +29,4 @@ def __getattr__(name):
 
 __all__ = ["solve_wave", "Wave", "canonical_tail", "CanonicalTail", "verify", "ReleaseResult", "WaveProblem",
            "NewtonOptions", "NewtonResult", "newton_krylov", "gmres", "pego_english", "PegoEnglishResult",
-           "Box", "NearResonanceWarning", "TailFit", "fit_tail", "residue_prediction", "classify", "symbol"]
+           "Box", "NearResonanceWarning", "TailFit", "fit_tail", "residue_prediction", "classify", "symbol", "RS_TOL"]

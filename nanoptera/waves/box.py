@@ -206,7 +206,8 @@ class Box:
         if nu > 0 and kk >= math.pi / box.dx:
             raise ValueError(f"dx must be < pi/k0 = {math.pi / kk:.4g} to resolve the tail wavenumber "
                              f"k0 = {kk:.4g}; got dx = {box.dx:.4g}")
-        if warn and box.resonance_distance() < RESONANCE_MARGIN:
+        antiresonant = nu > 0 and abs(math.sin(kk / 2)) < 1e-6  # h(k0) ~ 0: a mode on k0 is harmless
+        if warn and not antiresonant and box.resonance_distance() < RESONANCE_MARGIN:
             warnings.warn(f"near-resonant box: a box mode lies {box.resonance_distance():.3g} mode spacings "
                           f"from k0 = {kk:.6g} (box phase {box.box_phase:.3g}); the solution is a box artifact",
                           NearResonanceWarning, stacklevel=2)

@@ -45,7 +45,7 @@ def window(xi, W: float, T: float):
     """1 for |xi| <= W - T, cos^2 taper to 0 at |xi| = W, 0 beyond."""
     a = np.abs(np.asarray(xi, dtype=float))
     s = np.clip((a - (W - T)) / T, 0.0, 1.0)
-    return np.cos(0.5 * math.pi * s) ** 2
+    return np.where(s >= 1.0, 0.0, np.cos(0.5 * math.pi * s) ** 2)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -138,6 +138,8 @@ def release_state(wave, n_beads: int, j0: int, W: float | None = None, T: float 
     from ..lattice import Chain, InitialState
 
     check_choice("front", front, ("keep", "truncate"))
+    if wave.kind != "nanopteron" or not math.isfinite(wave.tail.wavenumber):
+        front = "truncate"  # no tail to keep (and the box is periodic: never sample past L/2)
     if W is None:
         W = min(wave.L / 2, 60.0)
     W = check_real("W", W, T, wave.L / 2)

@@ -64,17 +64,30 @@ def dh(k):
     return 2.0 * s * ds
 
 
+def _over_pole(num, den, hk):
+    """num/den with the removable singularity at anti-resonance (0 where h(k) ~ 0 ~ den)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = num / den
+    return np.where((np.abs(den) < 1e-12) & (hk < 1e-24), 0.0, out)
+
+
 def multiplier_S(k, nu: float, c: float):
     """M_S(k) = h(k) / (c^2 (1 + nu - nu c^2 k^2)): S_hat = M_S F_hat."""
     k = np.asarray(k, dtype=float)
-    return h(k) / (c * c * (1.0 + nu - nu * c * c * k * k))
+    hk = h(k)
+    return _over_pole(hk, c * c * (1.0 + nu - nu * c * c * k * k), hk)
 
 
 def multiplier(k, nu: float, c: float):
-    """M_R(k) of eqn7: R_hat = M_R F_hat."""
+    """M_R(k) of eqn7: R_hat = M_R F_hat.
+
+    At anti-resonance a box mode exactly at k0 = 2 pi n gets the limit 0 (h has a double
+    zero there, the pole is simple).
+    """
     k = np.asarray(k, dtype=float)
     a = nu * c * c * k * k
-    return (1.0 - a) * h(k) / (c * c * (1.0 + nu - a))
+    hk = h(k)
+    return _over_pole((1.0 - a) * hk, c * c * (1.0 + nu - a), hk)
 
 
 def dmultiplier(k, nu: float, c: float, name: str):

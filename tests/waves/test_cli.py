@@ -1,0 +1,47 @@
+"""``nanoptera wave`` command line."""
+import json
+
+import pytest
+
+from nanoptera.cli import main
+
+KEYS = ("amplitude", "tail_amplitude", "box_phase", "L", "N", "residual", "real_space_residual",
+        "newton_iterations", "converged", "wall_s")
+
+
+def _run(capsys, argv):
+    rc = main(argv)
+    out = capsys.readouterr().out
+    return rc, json.loads(out.strip().splitlines()[-1])
+
+
+def test_wave_json(capsys):
+    rc, d = _run(capsys, ["wave", "--nu", "0.05", "--c", "1", "--json"])
+    assert rc == 0
+    for k in KEYS:
+        assert k in d
+    assert d["converged"] is True and d["kind"] == "nanopteron" and d["residual"] < 1e-12
+
+
+def test_wave_box_options(capsys):
+    rc, d = _run(capsys, ["wave", "--nu", "0.05", "--c", "1", "--wavelengths", "40", "--box-phase", "0.3", "--json"])
+    assert rc == 0 and d["wavelengths"] == 40 and d["box_phase"] == pytest.approx(0.3)
+    rc, d = _run(capsys, ["wave", "--nu", "0", "--c", "2", "--L", "30", "--dx", "0.05", "--json"])
+    assert rc == 0 and d["L"] == 30 and d["kind"] == "solitary"
+
+
+def test_wave_canonical_and_verify(capsys, tmp_path):
+    png = tmp_path / "w.png"
+    rc, d = _run(capsys, ["wave", "--nu", "0.05", "--c", "1", "--wavelengths", "30", "--canonical-tail",
+                          "--verify", "--t-end", "30", "--plot", str(png), "--json"])
+    assert rc == 0
+    assert d["canonical_tail_amplitude"] <= d["tail_amplitude"] * (1 + 1e-9)
+    assert 0 < d["canonical_box_phase"] < 1 and "canonical_tail_phase" in d
+    assert d["release_passed"] is True and d["release_speed_error"] < 1e-4
+    assert png.stat().st_size > 0
+
+
+def test_wave_bad_input(capsys):
+    assert main(["wave", "--nu", "-1", "--c", "1", "--json"]) == 2
+    assert "nu" in capsys.readouterr().err
+    assert main(["wave", "--nu", "0.1", "--c", "1", "--L", "8"]) == 2

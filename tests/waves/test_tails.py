@@ -1,0 +1,88 @@
+"""Tails: the fit, box independence, canonical tail vs the residue prediction, anti-resonance."""
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from nanoptera.waves import canonical_tail, fit_tail, residue_prediction, solve_wave, symbol
+
+
+def test_fit_recovers_a_sinusoid():
+    xi = np.linspace(0, 60, 3001)
+    R = 0.01 * np.cos(3.31 * xi + 0.7) + 2e-4 + np.exp(-xi ** 2)
+    tf = fit_tail(xi, R, k0=3.3)
+    assert tf.amplitude == pytest.approx(0.01, rel=1e-8)
+    assert tf.wavenumber == pytest.approx(3.31, rel=1e-8)
+    assert tf.phase == pytest.approx(0.7, abs=1e-6)
+    assert tf.offset == pytest.approx(2e-4, rel=1e-5)
+    assert tf.quality < 1e-6
+
+
+def test_tail_wavenumber_near_k0():
+    w = solve_wave(0.1, 1.0, wavelengths=40)
+    assert w.kind == "nanopteron"
+    assert abs(w.tail.wavenumber - w.k0) / w.k0 < 2e-3  # nonlinear shift of the tail (R_+ > 0 half the time)
+    assert w.tail.quality < 1e-3
+
+
+def test_box_independence_fixed_phase():
+    """m vs 1.5 m wavelengths at fixed box phase. Achieved (measured): 1.2e-4 at nu = 0.05,
+    phi = 0.5; 2.0e-3 at nu = 0.05, phi = 0.3; 1.2e-2 at nu = 0.1, phi = 0.3. The tail's
+    wavenumber exceeds k0 (by 1.4e-4 at nu = 0.05, 3.8e-3 at nu = 0.1: the nonlinear shift,
+    R_+ > 0 half the time), so the effective phase at the box end drifts with L; the
+    canonical tail (minimum over phi) is box independent to 1e-5 (slow test)."""
+    for nu, m, phi, tol in ((0.05, 58, 0.5, 2.5e-4), (0.05, 58, 0.3, 4e-3), (0.1, 40, 0.3, 2e-2)):
+        a = solve_wave(nu, 1.0, wavelengths=m, box_phase=phi)
+        b = solve_wave(nu, 1.0, wavelengths=3 * m // 2, box_phase=phi)
+        assert a.converged and b.converged
+        assert abs(a.tail_amplitude - b.tail_amplitude) / b.tail_amplitude < tol
+        assert abs(a.amplitude - b.amplitude) / b.amplitude < 2e-3
+
+
+@pytest.mark.slow
+def test_canonical_tail_box_independent_slow():
+    """The canonical tail (minimum over phi) for m and 1.5 m: measured 1.3e-7 (nu=0.05), 4e-6 (nu=0.1)."""
+    for nu, m in ((0.05, 58), (0.1, 40)):
+        a = canonical_tail(nu, 1.0, wavelengths=m)
+        b = canonical_tail(nu, 1.0, wavelengths=3 * m // 2)
+        assert abs(a.amplitude - b.amplitude) / b.amplitude < 1e-5
+
+
+def test_canonical_tail_minimizes_and_matches_residue():
+    ct = canonical_tail(0.05, 1.0, wavelengths=40)
+    assert ct.status == "converged" and ct.wave.converged
+    # a minimum: neighbouring phases give larger tails
+    for dphi in (-0.1, 0.1):
+        w = solve_wave(0.05, 1.0, wavelengths=40, box_phase=ct.box_phase + dphi)
+        assert w.tail_amplitude > ct.amplitude
+    # leading-order residue prediction (principal value): ratio measured ~1.0017
+    assert ct.ratio == pytest.approx(1.0, abs=0.01)
+    assert ct.n_solves < 20
+
+
+def test_residue_ratio_grows_with_tail():
+    """Leading order gets worse as the tail grows: ratio 1.0017 at nu=0.05, 1.077 at nu=0.1."""
+    w = solve_wave(0.1, 1.0, wavelengths=40, box_phase=0.36)
+    pred = residue_prediction(w.xi_half, w.u, 0.1, 1.0)
+    assert 1.02 < w.tail_amplitude / pred < 1.15
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_antiresonance_tail_vanishes(n):
+    """k0 = 2 pi n: the tail vanishes. Neighbouring nu (+-10%, +25%) for comparison. At c = 1 the
+    tails near n = 2 (left side) and n = 3 are below roundoff (predicted 1e-16 ... 1e-22), so
+    there the test can only check that the tail is at roundoff and the residue vanishes."""
+    nun = symbol.nu_antiresonance(n, 1.0)
+    at = solve_wave(nun, 1.0, L=80.0)
+    assert at.converged and at.kind == "solitary"
+    assert at.tail_amplitude < 1e-15 * at.amplitude
+    neighbours = [solve_wave(nun * f, 1.0, L=80.0) for f in (0.9, 1.1, 1.25)]
+    biggest = max(w.tail_amplitude for w in neighbours)
+    if n == 1:
+        assert at.tail_amplitude < 1e-9 * biggest and biggest > 1e-7
+    elif n == 2:
+        assert at.tail_amplitude < 1e-4 * biggest and biggest > 1e-13
+    pred_at = residue_prediction(at.xi_half, at.u, nun, 1.0)
+    pred_nb = max(residue_prediction(w.xi_half, w.u, w.nu, 1.0) for w in neighbours)
+    assert pred_at < 1e-20 * pred_nb
