@@ -51,6 +51,10 @@ class FFTBackend:
     def irfft(self, X: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover - interface
         raise NotImplementedError
 
+    def cosine_filter(self, f: np.ndarray, sym: np.ndarray) -> np.ndarray:
+        """dct1(sym * dct1(f)): a real even Fourier multiplier (``sym`` already divided by N)."""
+        return self.dct1(sym * self.dct1(f))
+
     def __repr__(self):
         return f"<{type(self).__name__} {self.name!r}>"
 
@@ -188,6 +192,16 @@ class PyFFTWBackend(FFTBackend):
     def dct1(self, x):
         x = np.asarray(x, dtype=float)
         return self._run("dct1", x.shape[0], x)
+
+    def cosine_filter(self, f, sym):
+        """Both transforms on one plan, the multiplier applied in place between them."""
+        plan = self.plan("dct1", f.shape[0])
+        with self._lock:
+            plan.input_array[:] = f
+            plan.execute()
+            np.multiply(plan.output_array, sym, out=plan.input_array)
+            plan.execute()
+            return plan.output_array.copy()
 
     def rfft(self, x):
         x = np.asarray(x, dtype=float)

@@ -134,7 +134,7 @@ class WaveProblem:
 
     def apply(self, sym: np.ndarray, f: np.ndarray) -> np.ndarray:
         """C^{-1}[sym C[f]] with ``sym`` already scaled by 1/N."""
-        return self.fft.dct1(sym * self.fft.dct1(f))
+        return self.fft.cosine_filter(f, sym)
 
     def apply_multiplier(self, u, p):
         """M_R * F(u): the Pego-English map of eqn7."""

@@ -172,7 +172,7 @@ def _solitary_seed(N: int, L: float, c: float, backend) -> np.ndarray:
     prob = WaveProblem(N, L=L, backend=backend)
     p = {"nu": 0.0, "c": c}
     x = prob.grid(p)
-    return pego_english(prob, 1.5 * c ** 4 * np.exp(-x * x / 4.0), p, tol=1e-12, max_iter=2000).u
+    return pego_english(prob, 1.5 * c ** 4 * np.exp(-x * x / 4.0), p, tol=1e-8, max_iter=2000).u
 
 
 class _Work:

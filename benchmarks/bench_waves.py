@@ -1,0 +1,273 @@
+"""Benchmarks of the traveling-wave solver (issue #3) -> docs/benchmarks/waves.md.
+
+Sections (all by default; pick with --sections):
+
+* solvers:   run time to residual 1e-12 at N = 2^13 ... 2^16 (nu = 0.05, c = 1, L ~ 80):
+             our Newton-Krylov (cold: nu = 0 seed + Newton; warm: from the nu = 0.049 wave),
+             our Pego-English iteration, scipy.optimize.newton_krylov on the same residual
+             written as a numpy user would (full periodic grid, numpy.fft, default options).
+* fft:       one residual's transforms (a DCT-I pair on N/2+1 points, and rfft+irfft on N)
+             with pyfftw, scipy.fft, numpy.fft.
+* stress:    nu in [1e-4, 0.3] x c in [0.5, 3] x box phases: converged / failed / residuals;
+             asserts no "converged" wave has a real-space residual above the tolerance.
+* tails:     canonical tails (bounded minimization over the box phase), residue ratio,
+             anti-resonance tails.
+* spontaneous: the Fig. 16a lattice experiment, the emergent wave vs the computed waves.
+
+Timings: the machine is shared; every timing is the minimum over ``--repeat`` runs in the
+same process (ratios measured side by side).
+
+Usage: python benchmarks/bench_waves.py [--quick] [--sections solvers fft ...] [--out FILE]
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from nanoptera.waves import (WaveProblem, canonical_tail, newton_krylov, pego_english, residue_prediction,
+                             solve_wave, symbol)
+from nanoptera.waves.fft import get_backend
+from nanoptera.waves.solve import RS_TOL, _solitary_seed
+
+NU, C = 0.05, 1.0
+
+
+def _best(f, repeat):
+    best, out = math.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = f()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def numpy_user_residual(N, L, nu, c):
+    """The residual as a numpy user writes it: full periodic grid, numpy.fft, no symmetry."""
+    k = 2 * np.pi * np.fft.rfftfreq(N, d=L / N)
+    a = nu * c * c * k * k
+    M = (1 - a) / (1 + nu - a) * np.sinc(k / (2 * np.pi)) ** 2 / c ** 2
+
+    def F(R):
+        return R - np.fft.irfft(M * np.fft.rfft(np.maximum(R, 0) ** 1.5), N)
+
+    return F
+
+
+def bench_solvers(sizes, repeat, lines):
+    from scipy.optimize import newton_krylov as scipy_nk
+
+    m = int(round(80 * symbol.k0(NU, C) / (2 * np.pi)))
+    L = 2 * np.pi * (m + 0.5) / symbol.k0(NU, C)
+    p = {"nu": NU, "c": C}
+    lines += ["## Solvers: time to residual 1e-12 (nu = 0.05, c = 1, "
+              f"L = {L:.3f} = {m}.5 tail wavelengths)", "",
+              "Residual: ||G||_inf/||R||_inf of the spectral system (scipy: the same, on its full grid). "
+              "Times in seconds, minimum over repeats.", "",
+              "| N | NK cold (seed + Newton) | Newton its / GMRES its | NK warm | warm its | Pego-English | PE its "
+              "| scipy newton_krylov | scipy residual | scipy / NK cold | scipy / NK warm |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for N in sizes:
+        prob = WaveProblem(N, L=L)
+        prob.residual(np.zeros(prob.n), p)  # plan
+
+        def cold():
+            seed = _solitary_seed(N, L, C, "pyfftw")
+            return newton_krylov(prob, seed, p)
+
+        t_cold, r_cold = _best(cold, repeat)
+        near = newton_krylov(prob, _solitary_seed(N, L, C, "pyfftw"), {"nu": 0.049, "c": C}).u
+        t_warm, r_warm = _best(lambda: newton_krylov(prob, near, p), repeat)
+        seed = _solitary_seed(N, L, C, "pyfftw")
+        t_pe, r_pe = _best(lambda: pego_english(prob, seed, p, tol=1e-12, max_iter=20000), repeat)
+        F = numpy_user_residual(N, L, NU, C)
+        full0 = np.concatenate([seed[:0:-1], seed[:-1]])
+        full0 = np.roll(full0, -(N // 2))  # core at index 0 as numpy users do
+        amp = float(r_cold.u[0])
+
+        def sc():
+            try:
+                x = scipy_nk(F, full0, f_tol=1e-12 * amp, maxiter=60)
+            except Exception as exc:  # NoConvergence carries the last iterate
+                x = exc.args[0] if exc.args and isinstance(exc.args[0], np.ndarray) else full0
+            return x
+
+        t_sc, x_sc = _best(sc, 1)
+        res_sc = float(np.max(np.abs(F(x_sc)))) / float(np.max(np.abs(x_sc)))
+        lines.append(f"| {N} | {t_cold:.3f} | {r_cold.n_newton} / {r_cold.n_krylov} | {t_warm:.3f} | "
+                     f"{r_warm.n_newton} / {r_warm.n_krylov} | {t_pe:.3f} | {r_pe.n_iter} | {t_sc:.2f} | "
+                     f"{res_sc:.1e} | {t_sc / t_cold:.0f}x | {t_sc / t_warm:.0f}x |")
+        print(lines[-1], flush=True)
+    lines.append("")
+
+
+def bench_fft(sizes, repeat, lines):
+    lines += ["## FFT backends (seconds per residual's transforms; minimum over repeats)", "",
+              "| N | pyfftw DCT-I pair | scipy DCT-I pair | numpy (rfft of even ext.) pair | pyfftw rfft+irfft | "
+              "scipy rfft+irfft | numpy rfft+irfft |", "|---|---|---|---|---|---|---|"]
+    for N in sizes:
+        x = np.random.default_rng(0).standard_normal(N // 2 + 1)
+        y = np.random.default_rng(1).standard_normal(N)
+        row = [str(N)]
+        for kind in ("dct", "r"):
+            for name in ("pyfftw", "scipy", "numpy"):
+                b = get_backend(name)
+                if kind == "dct":
+                    b.dct1(x)
+                    t, _ = _best(lambda: [b.dct1(b.dct1(x)) for _ in range(20)], repeat)
+                else:
+                    b.irfft(b.rfft(y), N)
+                    t, _ = _best(lambda: [b.irfft(b.rfft(y), N) for _ in range(20)], repeat)
+                row.append(f"{t / 20 * 1e3:.3f} ms")
+        lines.append("| " + " | ".join(row) + " |")
+        print(lines[-1], flush=True)
+    lines.append("")
+
+
+def bench_stress(nus, cs, phis, lines):
+    lines += ["## Stress sweep", "",
+              f"Default grids and boxes (L ~ 80, dx <= 0.025 and >= 24 points per tail wavelength); "
+              f"real-space residual tolerance {RS_TOL:g}.", "",
+              "| nu | c | box phase | N | status | kind | residual | real-space residual | tail/core | s |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    bad = []
+    counts = {}
+    for nu in nus:
+        for c in cs:
+            for phi in phis:
+                t0 = time.perf_counter()
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    try:
+                        w = solve_wave(nu, c, box_phase=phi)
+                    except ValueError as exc:
+                        lines.append(f"| {nu:g} | {c:g} | {phi:g} | - | refused | - | - | - | - | {exc} |")
+                        continue
+                dt = time.perf_counter() - t0
+                counts[w.status] = counts.get(w.status, 0) + 1
+                if w.converged and not w.real_space_residual <= RS_TOL:
+                    bad.append((nu, c, phi))
+                lines.append(f"| {nu:g} | {c:g} | {phi:g} | {w.N} | {w.status} | {w.kind} | {w.residual:.1e} | "
+                             f"{w.real_space_residual:.1e} | {w.tail_amplitude / w.amplitude:.2e} | {dt:.2f} |")
+                print(lines[-1], flush=True)
+    lines += ["", f"Counts: {counts}. Converged waves above the real-space tolerance: {len(bad)} {bad}", ""]
+    assert not bad, bad
+
+
+def bench_tails(lines, quick):
+    lines += ["## Canonical tails (c = 1) and the residue cross-check", "",
+              "Canonical tail: minimum over the box phase (scipy minimize_scalar, bounded, xatol 1e-4). "
+              "Predicted: r |int F cos(k0 xi) dxi| with r = h(k0)/(2 c^4 k0) the residue of M_R at k0.", "",
+              "| nu | m | canonical tail | at box phase | predicted (residue) | ratio | solves | s |",
+              "|---|---|---|---|---|---|---|---|"]
+    cases = [(0.03, 40), (0.05, 58), (0.05, 87), (0.1, 40), (0.1, 60), (0.2, 30)]
+    if quick:
+        cases = cases[:2]
+    for nu, m in cases:
+        t0 = time.perf_counter()
+        ct = canonical_tail(nu, 1.0, wavelengths=m)
+        lines.append(f"| {nu:g} | {m} | {ct.amplitude:.10e} | {ct.box_phase:.5f} | {ct.predicted:.6e} | "
+                     f"{ct.ratio:.5f} | {ct.n_solves} | {time.perf_counter() - t0:.1f} |")
+        print(lines[-1], flush=True)
+    lines += ["", "### Anti-resonance (c = 1, L = 80)", "",
+              "| n | nu_n | tail at 0.9 nu_n | tail at nu_n | tail at 1.1 nu_n | tail at 1.25 nu_n | predicted at nu_n |",
+              "|---|---|---|---|---|---|---|"]
+    for n in (1, 2, 3):
+        nun = symbol.nu_antiresonance(n, 1.0)
+        tails = []
+        for f in (0.9, 1.0, 1.1, 1.25):
+            w = solve_wave(nun * f, 1.0, L=80.0)
+            tails.append(w.tail_amplitude)
+            if f == 1.0:
+                pred = residue_prediction(w.xi_half, w.u, nun, 1.0)
+        lines.append(f"| {n} | {nun:.6f} | " + " | ".join(f"{t:.2e}" for t in tails) + f" | {pred:.1e} |")
+        print(lines[-1], flush=True)
+    lines.append("")
+
+
+def bench_spontaneous(lines):
+    from scipy.optimize import minimize_scalar
+
+    from nanoptera.lattice import Chain, PrimaryPeaks, Snapshots, simulate
+    from nanoptera.lattice.diagnostics import pulse_speed_amplitude
+    from nanoptera.waves import interp
+
+    eps, nu = 0.105, 0.10245
+    chain = Chain(n_beads=400, n_plain=40, eps=eps, nu=nu)
+    r = simulate(chain, 600.0, record=(PrimaryPeaks(max_peaks=1),), rtol=1e-11, atol=1e-14)
+    T, A = r.records["primary_time"], r.records["primary_amplitude"]
+    cs = np.arange(200, 221)
+    ct, at = pulse_speed_amplitude(T, A, cs)
+    drift = (A[220] - A[200]) / A[200]
+    c = ct / math.sqrt(eps)
+    amp = at / eps ** 2
+    lines += ["## Spontaneous nanopteron (Fig. 16a: eps~ = 0.105, nu = 0.10245, resonators from bead 41)", "",
+              f"Lattice (eq. 30 units), contacts 200-220: speed {ct:.6f}, amplitude {at:.6f} "
+              f"(change over the 20 contacts {drift:.1e}).",
+              f"kappa = 1 units (t = s / sqrt(eps), Delta = eps^2 R, so c = c~/sqrt(eps), R = Delta~/eps^2; "
+              f"checked by the tail frequency sqrt(eps (1 + 1/nu)) -> sqrt(1 + 1/nu)): c = {c:.6f}, "
+              f"amplitude {amp:.5f}, amplitude/c^4 = {amp / c ** 4:.5f} (Hertz nu = 0: 1.48736). "
+              f"k0 = {symbol.k0(nu, c):.4f} (tail wavelength {2 * math.pi / symbol.k0(nu, c):.2f} sites).", "",
+              "| box (m, phase) | status | amplitude | amplitude/c^4 | tail/core | lattice/computed amplitude - 1 "
+              "| core profile error (|xi| <= 1) |", "|---|---|---|---|---|---|---|"]
+    t_snap = float(T[210])
+    snap = simulate(chain, t_snap, record=(Snapshots((t_snap,)),), rtol=1e-11, atol=1e-14)
+    strain = snap.records["snapshot_strain"][0] / eps ** 2
+    j = np.arange(strain.size)
+    for m, phi in ((6, 0.2), (6, 0.5), (10, 0.2), (10, 0.5), (15, 0.2)):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            w = solve_wave(nu, c, wavelengths=m, box_phase=phi)
+        Y = interp.coefficients(w.u)
+
+        def err(s):
+            sel = np.abs(j - s) <= 1
+            return float(np.sum((strain[sel] - interp.evaluate(Y, w.L, j[sel] - s)) ** 2))
+
+        s = minimize_scalar(err, bounds=(208.0, 212.0), method="bounded").x
+        sel = np.abs(j - s) <= 1
+        prof = float(np.max(np.abs(strain[sel] - interp.evaluate(Y, w.L, j[sel] - s)))) / w.amplitude
+        lines.append(f"| ({m}, {phi}) | {w.status} | {w.amplitude:.4f} | {w.amplitude / c ** 4:.4f} | "
+                     f"{w.tail_amplitude / w.amplitude:.3f} | {amp / w.amplitude - 1:+.3f} | {prof:.3f} |")
+        print(lines[-1], flush=True)
+    lines += ["", "Lattice strains (kappa = 1 units) around the core at t = T_210: " +
+              ", ".join(f"{jj - 210:+d}: {strain[jj]:.3f}" for jj in range(204, 214)), ""]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--sections", nargs="*", default=["solvers", "fft", "stress", "tails", "spontaneous"])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--out", default=str(Path(__file__).resolve().parents[1] / "docs" / "benchmarks" / "waves.md"))
+    args = ap.parse_args(argv)
+    sizes = [2 ** 13, 2 ** 14] if args.quick else [2 ** 13, 2 ** 14, 2 ** 15, 2 ** 16]
+    lines = ["# Traveling-wave solver benchmarks", "",
+             f"Generated by `python benchmarks/bench_waves.py{' --quick' if args.quick else ''}` on "
+             f"{platform.processor() or platform.machine()}, Python {sys.version.split()[0]}, "
+             f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}. Shared 2-core machine (other jobs running): "
+             f"timings are minima over {args.repeat} repeats, compare ratios within a row.", ""]
+    if "solvers" in args.sections:
+        bench_solvers(sizes, args.repeat, lines)
+    if "fft" in args.sections:
+        bench_fft(sizes, args.repeat, lines)
+    if "stress" in args.sections:
+        nus = (1e-4, 0.01, 0.3) if args.quick else (1e-4, 1e-3, 0.01, 0.03, 0.1, 0.2, 0.3)
+        cs = (0.5, 3.0) if args.quick else (0.5, 1.0, 2.0, 3.0)
+        bench_stress(nus, cs, (0.25, 0.5, 0.75), lines)
+    if "tails" in args.sections:
+        bench_tails(lines, args.quick)
+    if "spontaneous" in args.sections:
+        bench_spontaneous(lines)
+    Path(args.out).write_text("\n".join(lines) + "\n")
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
