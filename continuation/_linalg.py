@@ -103,6 +103,8 @@ def gmres(A: Operator, rhs: np.ndarray, rtol: float, maxiter: int, restart: int,
         for k in range(m):
             Z.append(np.asarray(A.psolve(V[k]), dtype=float))
             w = np.array(A.matvec(Z[k]), dtype=float)
+            if not np.all(np.isfinite(w)):     # non-finite operator or preconditioner values
+                return np.full(n, np.nan), it, False, math.nan
             for j in range(k + 1):
                 H[j, k] = float(np.dot(w, V[j]))
                 w -= H[j, k] * V[j]
@@ -156,15 +158,17 @@ def dense_matrix(A: Operator) -> np.ndarray:
 def solve(A: Operator, rhs: np.ndarray, newton_options, x0=None):
     """Solve ``A x = rhs`` with the method of ``newton_options.linear_solver``.
 
-    Returns ``(x, krylov_iterations, converged)``.
+    Returns ``(x, krylov_iterations, converged, relative_residual)``: ``x`` is all NaN when the
+    operator produced non-finite values or the dense matrix is singular; the relative residual
+    ``|rhs - A x| / |rhs|`` is GMRES's (0 for an exact dense solve, NaN on failure).
     """
     if newton_options.linear_solver == "dense":
         M = dense_matrix(A)
         try:
             x = sla.lu_solve(sla.lu_factor(M, check_finite=True), rhs)
         except (ValueError, sla.LinAlgError):
-            return np.full(A.n, np.nan), 0, False
-        return x, 0, bool(np.all(np.isfinite(x)))
-    x, it, conv, _ = gmres(A, rhs, newton_options.krylov_rtol, newton_options.krylov_maxiter,
-                           newton_options.krylov_restart, x0=x0)
-    return x, it, conv
+            return np.full(A.n, np.nan), 0, False, math.nan
+        ok = bool(np.all(np.isfinite(x)))
+        return x, 0, ok, 0.0 if ok else math.nan
+    return gmres(A, rhs, newton_options.krylov_rtol, newton_options.krylov_maxiter,
+                 newton_options.krylov_restart, x0=x0)

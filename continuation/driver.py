@@ -116,7 +116,7 @@ class _Run:
         A = bordered_jacobian(self.pb, u, self.p_at(lam), self.param, row_u, row_l, self.theta)
         rhs = np.zeros(u.size + 1)
         rhs[-1] = 1.0
-        x, kit, _ = _linalg.solve(A, rhs, self.nopt)
+        x, kit, *_ = _linalg.solve(A, rhs, self.nopt)
         if not np.all(np.isfinite(x)) or not np.any(x):
             return None, None, kit
         tu, tl = self.normalize(x[:-1], float(x[-1]))
@@ -144,7 +144,7 @@ class _Run:
                 Mop = _linalg.bordered(A, b, lambda x: float(np.dot(b, x)), 0.0)
                 rhs = np.zeros(A.n + 1)
                 rhs[-1] = 1.0
-                x, kit, _ = _linalg.solve(Mop, rhs, self.nopt)
+                x, kit, *_ = _linalg.solve(Mop, rhs, self.nopt)
                 pt.n_krylov += kit
                 t["bp_test"] = float(x[-1])
                 pt.extra["bp_v"] = x[:-1]
@@ -179,7 +179,7 @@ class _Run:
             b = np.random.default_rng(12345).standard_normal(n + 1)
             for _ in range(2):               # inverse iteration towards A's smallest mode
                 b = b / np.linalg.norm(b)
-                x, kit, _ = _linalg.solve(A, b, self.nopt)
+                x, kit, *_ = _linalg.solve(A, b, self.nopt)
                 pt.n_krylov += kit
                 b = x if np.all(np.isfinite(x)) and np.any(x) else b
             self.bp_b = b / np.linalg.norm(b)

@@ -127,26 +127,28 @@ def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: st
     bordered = constraint is not None
     if bordered and param not in p:
         raise ValueError(f"param must be one of {sorted(p)}; got {param!r}")
+
+    def residual(u, p):
+        """``(F, N, sqrt(inner(F, F) + N^2))`` at ``(u, p)``."""
+        F = np.asarray(problem.residual(u, p), dtype=float)
+        N = constraint.value(problem, u, p[param]) if bordered else 0.0
+        return F, N, math.sqrt(max(float(problem.inner(F, F)), 0.0) + N * N)
+
+    def result(converged, it, status, message):
+        return NewtonResult(u, np.array(norms), converged, it, n_krylov, status, message, p)
+
     norms = []
     n_krylov = 0
-    first = None
+    F, N, rn = residual(u, p)
     for it in range(options.max_iter + 1):
-        F = np.asarray(problem.residual(u, p), dtype=float)
-        rn2 = float(problem.inner(F, F))
-        N = constraint.value(problem, u, p[param]) if bordered else 0.0
-        rn = math.sqrt(max(rn2, 0.0) + N * N)
         norms.append(rn)
         if not math.isfinite(rn):
-            return NewtonResult(u, np.array(norms), False, it, n_krylov, 3,
-                                "non-finite residual", p)
+            return result(False, it, 3, "non-finite residual")
         if rn <= options.tol and it >= min_iter:
-            return NewtonResult(u, np.array(norms), True, it, n_krylov, 0,
-                                f"converged in {it} iterations (residual {rn:.3g})", p)
-        first = rn if first is None else first
-        if rn > options.divergence_factor * first:
-            return NewtonResult(u, np.array(norms), False, it, n_krylov, 2,
-                                f"diverged: residual {rn:.3g} > {options.divergence_factor:g}"
-                                f" x {first:.3g}", p)
+            return result(True, it, 0, f"converged in {it} iterations (residual {rn:.3g})")
+        if rn > options.divergence_factor * norms[0]:
+            return result(False, it, 2, f"diverged: residual {rn:.3g} > "
+                                        f"{options.divergence_factor:g} x {norms[0]:.3g}")
         if it == options.max_iter:
             break
         if bordered:
@@ -156,11 +158,10 @@ def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: st
         else:
             A = _linalg.jacobian_operator(problem, u, p)
             rhs = -F
-        dx, kit, _ = _linalg.solve(A, rhs, options)
+        dx, kit, _, rel = _linalg.solve(A, rhs, options)
         n_krylov += kit
         if not np.all(np.isfinite(dx)):
-            return NewtonResult(u, np.array(norms), False, it, n_krylov, 3,
-                                "linear solve gave non-finite values (singular Jacobian?)", p)
+            return result(False, it, 3, "linear solve gave non-finite values (singular Jacobian?)")
         u = u + dx[:u.size]
         step2 = float(problem.inner(dx[:u.size], dx[:u.size]))
         size2 = float(problem.inner(u, u))
@@ -168,15 +169,15 @@ def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: st
             p[param] = p[param] + float(dx[-1])
             step2 += float(dx[-1]) ** 2
             size2 += p[param] ** 2
-        if math.sqrt(max(step2, 0.0)) <= options.step_tol * (1.0 + math.sqrt(max(size2, 0.0))):
-            F = np.asarray(problem.residual(u, p), dtype=float)
-            N = constraint.value(problem, u, p[param]) if bordered else 0.0
-            rn = math.sqrt(max(float(problem.inner(F, F)), 0.0) + N * N)
+        F, N, rn = residual(u, p)
+        # step criterion (roundoff floor of the residual): a short step counts only if it is a
+        # Newton step, i.e. the linear solve reduced the linearized residual (rel <= 1/2); a
+        # stalled Krylov solve also gives a short step, and must not be taken for convergence
+        short = math.sqrt(max(step2, 0.0)) <= options.step_tol * (1.0 + math.sqrt(max(size2, 0.0)))
+        if (short and rel <= 0.5 and math.isfinite(rn) and rn <= max(1e3 * options.tol, norms[0])
+                and it + 1 >= min_iter):
             norms.append(rn)
-            if math.isfinite(rn) and rn <= max(1e3 * options.tol, norms[0]):
-                return NewtonResult(u, np.array(norms), True, it + 1, n_krylov, 0,
-                                    f"converged in {it + 1} iterations by the step criterion "
-                                    f"(residual {rn:.3g})", p)
-    return NewtonResult(u, np.array(norms), False, options.max_iter, n_krylov, 1,
-                        f"not converged in {options.max_iter} iterations (residual {norms[-1]:.3g}"
-                        f" > tol {options.tol:g})", p)
+            return result(True, it + 1, 0, f"converged in {it + 1} iterations by the step "
+                                           f"criterion (residual {rn:.3g})")
+    return result(False, options.max_iter, 1, f"not converged in {options.max_iter} iterations "
+                                              f"(residual {norms[-1]:.3g} > tol {options.tol:g})")

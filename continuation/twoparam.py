@@ -162,7 +162,7 @@ class EventCurveProblem(_Extended):
         if ev.kind == "crossing":
             return float(ev.fn(u, q)) - ev.level
         J = _linalg.jacobian_operator(self.pb, u, q)
-        w, _, _ = _linalg.solve(J, -np.asarray(self.pb.dres_dp(u, q, self.param), dtype=float), self.nopt)
+        w, *_ = _linalg.solve(J, -np.asarray(self.pb.dres_dp(u, q, self.param), dtype=float), self.nopt)
         h = ev.fd_step
         return (float(ev.fn(u + h * w, self.full(lam + h, p)))
                 - float(ev.fn(u - h * w, self.full(lam - h, p)))) / (2 * h)

@@ -1,5 +1,5 @@
 """Branches known in closed form: circle (two folds), parabola; natural vs arclength,
-milestones, bounds, events, step rejection, round trip."""
+milestones, bounds, events, round trip (step rejection: test_failures.py)."""
 import dataclasses
 import math
 
@@ -69,22 +69,6 @@ def test_natural_constant_predictor_and_work_counts():
     br = continuation(Circle(), [1.0], {"p": 0.0}, "p", algorithm=Natural("constant"), options=o)
     np.testing.assert_allclose(br["p"], 0.1 * np.arange(6), atol=1e-15)
     assert np.all(br["n_newton"][1:] >= 2) and np.all(br["n_newton"][1:] <= 6)
-
-
-class Fragile(Circle):
-    """The circle whose residual is NaN beyond p = 0.5 (a solver that cannot go there)."""
-
-    def residual(self, u, p):
-        return super().residual(u, p) * (np.nan if p["p"] > 0.5 else 1.0)
-
-
-def test_step_rejection_down_to_ds_min():
-    o = dataclasses.replace(OPTS, ds=0.1, ds_min=1e-4, max_steps=50)
-    br = continuation(Fragile(), [1.0], {"p": 0.0}, "p", options=o)
-    assert br.status == Status.STEP_TOO_SMALL and not br.success
-    assert 0.5 - 2e-4 < br["p"][-1] <= 0.5
-    assert br.info["n_rejected"] >= 5
-    assert f"point {len(br) - 1}" in br.message and "non-finite" in br.message
 
 
 def test_start_failure_is_reported():

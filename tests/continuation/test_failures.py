@@ -1,0 +1,71 @@
+"""Failing steps: retried with smaller steps down to ds_min, then the branch ends with a status
+saying where and why; no non-finite or unconverged point is ever recorded."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from continuation import (ContinuationOptions, Natural, NewtonOptions, PseudoArclength, Status,
+                          continuation, newton)
+from continuation.examples import Circle
+
+DS_MIN = 1e-4
+OPTS = ContinuationOptions(ds=0.1, ds_min=DS_MIN, ds_max=0.2, max_steps=50,
+                           newton=NewtonOptions(tol=1e-12, krylov_rtol=1e-12))
+
+
+class NanResidual(Circle):
+    """The circle whose residual is NaN beyond p = 0.5 (a solver that cannot go there)."""
+
+    def residual(self, u, p):
+        return super().residual(u, p) * (np.nan if p["p"] > 0.5 else 1.0)
+
+
+class InfJacobian(Circle):
+    """Finite residual everywhere, but the Jacobian-vector product is inf beyond p = 0.5."""
+
+    def jvp(self, u, p, v):
+        return super().jvp(u, p, v) * (np.inf if p["p"] > 0.5 else 1.0)
+
+
+@pytest.mark.parametrize("problem, why", [(NanResidual(), "non-finite residual"),
+                                          (InfJacobian(), "non-finite values")])
+@pytest.mark.parametrize("alg", [PseudoArclength("secant"), PseudoArclength("tangent"),
+                                 Natural()], ids=["secant", "tangent", "natural"])
+def test_failing_region_ends_the_branch_where_and_why(problem, why, alg):
+    br = continuation(problem, [1.0], {"p": 0.0}, "p", algorithm=alg, options=OPTS)
+    assert br.status == Status.STEP_TOO_SMALL and not br.success
+    last = len(br) - 1
+    assert f"point {last}" in br.message and f"p={br['p'][-1]:.12g}" in br.message
+    assert "ds_min" in br.message and why in br.message
+    # stopped at the edge of the region: within a few ds_min of p = 0.5
+    assert 0.5 - 3 * DS_MIN < br["p"][-1] <= 0.5
+    assert br.info["n_rejected"] >= int(np.log2(OPTS.ds_max / DS_MIN)) - 2
+    # every recorded number is finite and every point solves the true equation
+    for name, col in br.records.items():
+        assert np.all(np.isfinite(col)), name
+    for i in range(len(br)):
+        u = br.solution(i)
+        assert np.all(np.isfinite(u))
+        assert abs(u[0] ** 2 + br["p"][i] ** 2 - 1) < 1e-11
+
+
+def test_stalled_krylov_solve_is_not_convergence():
+    """A Krylov solve that gains nothing gives a zero Newton step: that is a stall, not the
+    step criterion's convergence (F = R u - (p, 0) with R a rotation: one GMRES iteration
+    per restart gains nothing)."""
+    class Rotation:
+        R = np.array([[0.0, 1.0], [-1.0, 0.0]])
+        def residual(self, u, p): return self.R @ u - np.array([p["p"], 0.0])
+        def jvp(self, u, p, v): return self.R @ v
+        def dres_dp(self, u, p, name): return -np.array([1.0, 0.0])
+        def inner(self, a, b): return float(np.dot(a, b))
+
+    stalled = NewtonOptions(krylov_restart=1, krylov_maxiter=5)
+    r = newton(Rotation(), np.zeros(2), {"p": 1.0}, stalled)
+    assert not r.converged and r.status == 1 and r.residual_norm == 1.0
+    ok = newton(Rotation(), np.zeros(2), {"p": 1.0}, dataclasses.replace(stalled, krylov_restart=2))
+    assert ok.converged and np.allclose(ok.u, [0.0, 1.0], atol=1e-14)
+    br = continuation(Rotation(), np.array([0.0, 1.0]), {"p": 1.0}, "p",
+                      options=dataclasses.replace(OPTS, newton=stalled, max_steps=3))
+    assert br.status == Status.STEP_TOO_SMALL and len(br) == 1   # nothing accepted
