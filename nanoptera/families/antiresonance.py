@@ -196,12 +196,12 @@ def antiresonance_curve(n: int = 1, c0: float = 1.0, c_stop: float = 0.6, *, box
     mon.problem = fam
     ev = tail_minimum_event(mon, sign=float(np.sign(sp.data["monitors"]["tail_signed"]) or 1.0))
     direction = 1.0 if c_stop > c0 else -1.0
-    # the event condition g = d(tail)/d nu is a difference quotient of a quantity with a
-    # round-off floor of ~1e-17: g carries ~1e-11 of noise, so the corrector's tolerance is 1e-9
+    # the event condition g = d(tail_signed)/d nu is a smooth (linear-in-u) difference quotient:
+    # the corrector can be held to 1e-12 (the error along the curve follows it: ~1e-10)
     base = default_options()
-    opt = options or default_options(ds=direction * 0.01, ds_max=0.05, ds_min=1e-8, max_steps=max_steps,
+    opt = options or default_options(ds=direction * 0.01, ds_max=0.02, ds_min=1e-8, max_steps=max_steps,
                                      detect_folds=True,
-                                     newton=dataclasses.replace(base.newton, tol=1e-9, max_iter=15))
+                                     newton=dataclasses.replace(base.newton, tol=1e-12, max_iter=15))
     opt = dataclasses.replace(opt, p_min=min(c0, c_stop), p_max=max(c0, c_stop),
                               ds=direction * abs(opt.ds), save_solutions=False)
     monitors = {"amplitude": mon.column("amplitude"), "tail_amplitude": mon.column("tail_amplitude"),

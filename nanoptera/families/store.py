@@ -305,6 +305,9 @@ def _atomic_rewrite(path, branches: Iterable[StoredBranch]) -> None:
                 _write_whole(f, b)
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a family file is an ordinary file
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

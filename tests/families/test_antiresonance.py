@@ -34,7 +34,7 @@ def test_antiresonance_curve_follows_formula():
     assert cr.branch.status >= 0, cr.branch.message
     assert cr.c.min() == pytest.approx(0.9) and cr.c.size >= 3
     # the curve comes from d(tail)/d nu = 0 only; compared with nu_1(c) along its length
-    assert cr.max_relative_error < 1e-6
+    assert cr.max_relative_error < 1e-8   # achieved ~1e-10 (corrector tolerance 1e-12)
     assert np.all(cr.branch["tail_amplitude"] < 1e-12)
 
 
