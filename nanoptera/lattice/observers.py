@@ -72,8 +72,9 @@ class PrimaryPeaks:
     A peak is a sign change + -> - of dDelta_j/dt = V_j - V_{j+1} inside a step; its time
     is the root of the dense interpolant of V_j - V_{j+1} (Illinois, to ~1e-14 of the
     step) and its amplitude the interpolated Delta_j there.  Maxima with
-    ``Delta_j <= threshold`` are ignored; the default threshold is
-    ``1e-6 * max|V(0)|^(2/(p+1))`` (1e-6 of the impact's strain scale, eq. 30).
+    ``Delta_j <= threshold`` are ignored; the default threshold is 1e-6 of the strain
+    scale of the motion, ``max(max|V(0)|^(2/(p+1)), max Delta(0))`` (for an impulse V0 the
+    scale V0^(4/5) of eq. 30).
     The primary pulse's first peak is column 0 (``primary_amplitude``/``primary_time``).
     """
 

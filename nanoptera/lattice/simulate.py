@@ -188,8 +188,11 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
     rpos[ridx] = np.arange(M)
     p = chain.p
     hertz = p == 1.5
-    vscale = float(np.max(np.abs(initial.V))) if np.any(initial.V) else 1.0
-    default_thr = 1e-6 * vscale ** (2.0 / (p + 1.0))
+    # strain scale of the motion: V0^(2/(p+1)) of an impulse (eq. 30), or the largest
+    # initial compression if that is larger (e.g. a released traveling wave)
+    vscale = float(np.max(np.abs(initial.V)))
+    sscale = max(vscale ** (2.0 / (p + 1.0)), float(np.max(initial.strain, initial=0.0)))
+    default_thr = 1e-6 * (sscale if sscale > 0 else 1.0)
 
     iobs = np.zeros(11, dtype=np.int64)
     fobs = np.zeros(8)
