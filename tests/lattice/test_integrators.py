@@ -88,3 +88,16 @@ def test_dense_output_samples_match_step_ends():
         e = simulate(chain, t, record=[], rtol=1e-12, atol=1e-14)
         assert np.max(np.abs(r["snapshot_X"][k] - e.final_state.X)) < 1e-10
         assert np.max(np.abs(r["snapshot_V"][k] - e.final_state.V)) < 1e-10
+
+
+def test_general_exponent_and_scattered_mask_agree_with_scipy():
+    """p = 2 and resonators on non-contiguous beads (the general rhs path)."""
+    chain = Chain(n_beads=12, p=2.0, eps=0.3, nu=0.7,
+                  resonators=[1, 0, 1, 1, 0, 0, 1, 0, 1, 1, 0, 1])
+    init = InitialState.impulse(chain, 1.3)
+    ref = solve_ivp(numpy_rhs(chain), (0, 10.0), init.to_flat(chain), method="DOP853",
+                    rtol=1e-12, atol=1e-14)
+    r = simulate(chain, 10.0, initial=init, record=[])
+    assert np.max(np.abs(r.final_state.to_flat(chain) - ref.y[:, -1])) < 1e-9
+    assert abs(r.momentum_final - r.momentum_initial) < 1e-13
+    assert r.energy_relative_drift < 1e-10
