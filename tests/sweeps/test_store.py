@@ -54,3 +54,19 @@ def test_resume_checks_same_sweep(tmp_path):
     with pytest.raises(ValueError, match="rtol"):
         SweepStore.open_for_sweep(p, g, "toy", RunSettings(rtol=1e-5), resume=True)
     SweepStore.open_for_sweep(p, g, "toy", RunSettings(), resume=True).close()
+
+
+def test_xarray_opens_the_store_with_coordinates(tmp_path):
+    xr = pytest.importorskip("xarray")
+    pytest.importorskip("h5netcdf")
+    g = Grid([0.1, 0.2], [0.5, 0.6, 0.7])
+    p = tmp_path / "s.h5"
+    with SweepStore.create(p, g, "toy", RunSettings()) as st:
+        st.begin_session()
+        st.write([1, 5], _fields(2, 3.0))
+    with xr.open_dataset(p, engine="h5netcdf") as ds:
+        assert ds["value"].dims == ("eps", "nu")
+        np.testing.assert_array_equal(ds["nu"].values, g.nu)
+        assert float(ds["value"].sel(eps=0.1, nu=0.6)) == 3.0
+        assert float(ds["value"].sel(eps=0.2, nu=0.7)) == 4.0
+        assert ds.attrs["observable"] == "toy"
