@@ -26,7 +26,7 @@ from .integrals import (MapConstants, cos4_closed_form, cosine_transform, eq18_r
                         pulse_energy, resonator_integral_numeric)
 from .longwave import closed_form, long_wave
 from .maps import (MapResult, NoRootError, foundation_map, homogenized_map, nonlinear_map,
-                   omega0_of, solve_step)
+                   omega0_of, resonator_loss, solve_step)
 
 __all__ = [
     "PAPER_B", "PAPER_ALPHA", "Cos4Ansatz", "ExactProfile", "cos4_ansatz", "exact_profile",
@@ -35,7 +35,7 @@ __all__ = [
     "resonator_integral", "resonator_integral_numeric", "eq18_resonator_term", "pulse_energy",
     "energy_map",
     "MapResult", "NoRootError", "solve_step", "nonlinear_map", "foundation_map",
-    "homogenized_map", "omega0_of", "long_wave", "closed_form",
+    "homogenized_map", "omega0_of", "resonator_loss", "long_wave", "closed_form",
     "FoundationResult", "foundation_rhs", "simulate_foundation", "low_amplitude_scales",
     "attachment_coefficients", "attachment_response", "attachment_response_numeric",
     "REDUCTIONS", "Comparison", "compare_to_lattice", "predict",

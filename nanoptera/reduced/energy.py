@@ -61,8 +61,7 @@ def energy_map(A0: float, eps: float, nu: float, n_contacts: int, *, ansatz="exa
             if sh == 0.0:
                 return math.inf
             return A ** 1.5 * (c.C(W) / sh) ** 2
-    A, status, msg = _iterate(A0, n, k, loss, 1.0, power=2.5)
+    A, status, msg = _iterate(A0, n, k, loss, 1.0, power=2.5, equation="the energy-flux map")
     if hit[0]:
         flags.append("near_lattice_resonance")
-    res = MapResult("energy", A, eps, nu, om, c, status, msg, tuple(flags))
-    return res
+    return MapResult("energy", A, eps, nu, om, c, status, msg, tuple(flags))

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validation import check_real
+from .._validation import check_array, check_real
 from .ansatz import Cos4Ansatz, ExactProfile, PAPER_ALPHA, PAPER_B, get_profile
 
 __all__ = [
@@ -81,10 +81,15 @@ class MapConstants:
     # -- the resonator kernel -------------------------------------------------
     @functools.cached_property
     def _table(self):
-        return _transform_table(self.profile) if isinstance(self.profile, ExactProfile) else None
+        return _TransformTable(self.profile) if isinstance(self.profile, ExactProfile) else None
 
     def C(self, W: float) -> float:
-        """``C(W) = int_{-inf}^0 s(u) cos(W u) du`` (scalar, fast path for the root finder)."""
+        """``C(W) = int_{-inf}^0 s(u) cos(W u) du`` (scalar, fast path for the root finder).
+
+        cos^4 (and ``"paper"``): closed form; exact profile: spline table of the
+        direct sum, built on first use. ``C(0) = g1000``; ``A^{3/4} C(omega0 A^{-1/4})``
+        is the last term of eq. (18).
+        """
         if isinstance(self.profile, ExactProfile):
             return self._table(W)
         return _cos4_C_scalar(W, self.alpha)
@@ -94,19 +99,27 @@ class MapConstants:
         """Energy of the unit-speed wave, ``sum_n [V_n^2/2 + (2/5) Delta_n^{5/2}]`` (for the energy-flux map)."""
         return pulse_energy(self.profile, self.B)
 
-    def loss(self, A: float, omega0: float) -> float:
-        """``A^{3/4} C(omega0 A^{-1/4})``: the net resonator term of eq. (18) (without ``eps/(f1 sqrt B)``)."""
-        return A ** 0.75 * self.C(omega0 / A ** 0.25)
-
 
 # ---------------------------------------------------------------------------
 # cos^4 closed forms
 def pulse_energy(profile, B: float | None = None) -> float:
-    """Energy of the unit-speed pulse with strain ``B s(xi)`` on the lattice (kinetic + Hertz).
+    """Energy of the unit-speed pulse with strain ``B s(xi)`` on the lattice (kinetic + Hertz, eq. 3).
 
     With ``X_n(t) = Y(n - t)`` and ``R = Y(xi) - Y(xi + 1)``, the bead velocity has
     ``|V^(k)| = |k| |R^(k)| / (2 |sin(k/2)|)``; the lattice sums equal the integrals over
     ``xi`` up to (negligible) aliasing. Computed spectrally on the profile grid (cos^4: sampled).
+
+    Parameters
+    ----------
+    profile : Cos4Ansatz or ExactProfile
+        Normalized pulse shape.
+    B : float, optional
+        Peak strain (default ``profile.B``).
+
+    Returns
+    -------
+    float
+        ``E1``; a pulse of amplitude ``A`` (eq. 10) carries ``E1 A^{5/2}``.
     """
     if isinstance(profile, ExactProfile):
         xi, s = profile.xi, profile.s
@@ -127,7 +140,24 @@ def pulse_energy(profile, B: float | None = None) -> float:
 
 
 def cos4_closed_form(alpha: float) -> dict:
-    """Closed forms of ``f1, f2, f3, g1000`` for ``s = cos^4(alpha u)`` (requires ``alpha <= pi/2``)."""
+    """Closed forms of the integrals of eq. (13) for ``s = cos^4(alpha u)``.
+
+    Parameters
+    ----------
+    alpha : float
+        Width, in ``(0, pi/2]`` (the support must reach past ``u = +-1``).
+
+    Returns
+    -------
+    dict
+        ``f1, f3 = f2 +- J``, ``f2 = 5 pi/(32 alpha)``, ``g1000 = 3 pi/(16 alpha)`` with
+        ``J = int_0^1 cos^6(alpha u) du``.
+
+    Examples
+    --------
+    >>> round(cos4_closed_form(0.6446)["f1"], 4)
+    1.4568
+    """
     alpha = check_real("alpha", alpha, 0.0, math.pi / 2, lo_open=True)
     f2 = 5 * math.pi / (32 * alpha)
     a = alpha
@@ -141,6 +171,7 @@ def _h(m: float) -> float:
 
 
 def _cos4_C_scalar(W: float, alpha: float) -> float:
+    """``C(W)`` for cos^4, scalar (no numpy overhead: it runs inside the root finder)."""
     b = W / alpha
     if abs(b) > 6.0:  # rational form (eq. 18), accurate away from its removable poles 0, 2, 4
         full = 48.0 * math.sin(0.5 * math.pi * b) / (b * (b * b - 4.0) * (b * b - 16.0))
@@ -150,6 +181,7 @@ def _cos4_C_scalar(W: float, alpha: float) -> float:
 
 
 def _cos4_C(W, alpha):
+    """``C(W)`` for cos^4, vectorized (sinc form; removable poles of eq. 18 handled by np.sinc)."""
     b = np.asarray(W, dtype=float) / alpha
     h = lambda m: np.pi * np.sinc(0.5 * m)  # noqa: E731  (= 2 sin(m pi/2)/m)
     full = 0.375 * h(b) + 0.25 * (h(b - 2) + h(b + 2)) + 0.0625 * (h(b - 4) + h(b + 4))
@@ -159,6 +191,7 @@ def _cos4_C(W, alpha):
 # ---------------------------------------------------------------------------
 # exact-profile quadrature
 def _exact_integrals(p: ExactProfile) -> dict:
+    """Eq. (13) over the tabulated profile: trapezoid sums (spectrally accurate) and a spline on [-1, 1]."""
     from scipy.interpolate import CubicSpline
 
     dx = p.dx
@@ -198,10 +231,6 @@ class _TransformTable:
         t = W - i * self.h
         c3, c2, c1, c0 = self.c[i]
         return ((c3 * t + c2) * t + c1) * t + c0
-
-
-def _transform_table(p: ExactProfile) -> _TransformTable:
-    return _TransformTable(p)
 
 
 # ---------------------------------------------------------------------------
@@ -257,12 +286,33 @@ def paper_constants() -> MapConstants:
 
 
 def cosine_transform(W, ansatz="cos4"):
-    """``C(W) = int_{-inf}^0 s(u) cos(W u) du`` (vectorized)."""
+    """The kernel of eq. (18): ``C(W) = int_{-inf}^0 s(u) cos(W u) du`` (vectorized).
+
+    Parameters
+    ----------
+    W : float or array
+        Scaled frequency ``omega0 A^{-1/4}`` (finite; ``C`` is even in ``W``).
+    ansatz : {"cos4", "exact", "paper"}, shape object or MapConstants
+
+    Returns
+    -------
+    float or ndarray
+        ``C(W)``; ``C(0) = g1000`` and ``A^{3/4} C(omega0 A^{-1/4})`` is the last
+        term of eq. (18) (``24 alpha^4 A^2 sin(...)/(omega0 K)`` for cos^4).
+    """
+    W = check_array("W", W)
     c = map_constants(ansatz)
     if isinstance(c.profile, ExactProfile):
         W = np.asarray(W, dtype=float)
         return np.vectorize(c.C, otypes=[float])(W) if W.ndim else c.C(float(W))
     return _cos4_C(W, c.alpha)
+
+
+def _positive(name, x):
+    x = check_array(name, x)
+    if np.any(x <= 0):
+        raise ValueError(f"{name} must be in (0, inf); got {x.min() if x.ndim else float(x)!r}")
+    return x
 
 
 def resonator_integral(omega0, A, ansatz="cos4"):
@@ -274,19 +324,33 @@ def resonator_integral(omega0, A, ansatz="cos4"):
         Resonator frequency ``sqrt(eps/nu)`` (``> 0``).
     A : float or array
         Normalized pulse amplitude (``> 0``).
+    ansatz : {"cos4", "exact", "paper"}, shape object or MapConstants
+
+    Returns
+    -------
+    float or ndarray
+        ``I(omega0, A)`` (obtained by exchanging the order of integration in eq. 17).
     """
-    om = np.asarray(omega0, dtype=float)
-    A = np.asarray(A, dtype=float)
-    if np.any(~np.isfinite(om)) or np.any(om <= 0):
-        raise ValueError("omega0 must be in (0, inf)")
-    if np.any(~np.isfinite(A)) or np.any(A <= 0):
-        raise ValueError("A must be in (0, inf)")
+    om, A = _positive("omega0", omega0), _positive("A", A)
     c = map_constants(ansatz)
     return A ** -0.25 * (c.g1000 - cosine_transform(om * A ** -0.25, ansatz))
 
 
 def resonator_integral_numeric(omega0: float, A: float, ansatz="cos4", **quad_opts) -> float:
-    """Eq. (17) by direct numerical double integration (``scipy.integrate.dblquad``) -- a test oracle."""
+    """Eq. (17) by direct numerical double integration (``scipy.integrate.dblquad``) -- a test oracle.
+
+    Parameters
+    ----------
+    omega0, A : float
+        As in :func:`resonator_integral` (scalars, ``> 0``).
+    ansatz : {"cos4", "exact", "paper"} or shape object
+    **quad_opts
+        Passed to ``dblquad`` (default ``epsabs = epsrel = 1e-10``).
+
+    Returns
+    -------
+    float
+    """
     from scipy.integrate import dblquad
 
     omega0 = check_real("omega0", omega0, 0.0, math.inf, lo_open=True)
@@ -306,8 +370,23 @@ def resonator_integral_numeric(omega0: float, A: float, ansatz="cos4", **quad_op
 
 
 def eq18_resonator_term(omega0, A, alpha):
-    """The last term of eq. (18) as printed: ``24 alpha^4 A^2 sin(pi w0/(2 alpha A^{1/4})) / (w0 K)``."""
-    om = np.asarray(omega0, dtype=float)
-    A = np.asarray(A, dtype=float)
+    """The last term of eq. (18) exactly as printed (a check of the closed form, not used by the maps).
+
+    Parameters
+    ----------
+    omega0, A : float or array
+        ``> 0``.
+    alpha : float
+        cos^4 width, in ``(0, pi/2]``.
+
+    Returns
+    -------
+    float or ndarray
+        ``24 alpha^4 A^2 sin(pi omega0/(2 alpha A^{1/4})) / (omega0 K)``,
+        ``K = omega0^4 - 20 omega0^2 alpha^2 A^{1/2} + 64 alpha^4 A``; equals
+        ``A^{3/4} C(omega0 A^{-1/4})`` but is 0/0 at the removable poles ``K = 0``.
+    """
+    om, A = _positive("omega0", omega0), _positive("A", A)
+    alpha = check_real("alpha", alpha, 0.0, math.pi / 2, lo_open=True)
     K = om ** 4 - 20 * om ** 2 * alpha ** 2 * np.sqrt(A) + 64 * alpha ** 4 * A
     return 24 * alpha ** 4 * A ** 2 * np.sin(np.pi * om / (2 * alpha * A ** 0.25)) / (om * K)

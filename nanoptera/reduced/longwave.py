@@ -19,8 +19,8 @@ import numpy as np
 
 from .._validation import check_choice, check_real
 from .integrals import map_constants
-from .maps import (DECAY_SMALL, MapResult, _check_common, _coefficients, _eps_flags,
-                   _foundation_assumptions, omega0_of)
+from .maps import (DECAY_SMALL, MapResult, _check_common, _eps_flags, _foundation_assumptions,
+                   omega0_of, resonator_loss)
 
 __all__ = ["long_wave", "closed_form"]
 
@@ -57,16 +57,13 @@ def long_wave(A0: float, eps: float, nu: float, n_contacts: int, *, ansatz="cos4
     nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
     check_choice("denominator", denominator, ("f1-f3", "f1"))
     c = map_constants(ansatz)
-    _, r = _coefficients(c)
     om = omega0_of(eps, nu)
     den = c.f1 - c.f3 if denominator == "f1-f3" else c.f1
     kB = eps / math.sqrt(c.B) / den
+    loss = resonator_loss(c, om)
 
     def rhs(_, y):
-        D = max(y[0], 1e-300)
-        A = D ** 0.8
-        Cv = c.g1000 if om == 0.0 else c.C(om / A ** 0.25)
-        return [-kB * A ** 0.75 * (Cv - r)]
+        return [-kB * loss(max(y[0], 1e-300) ** 0.8)]
 
     def extinct(_, y):
         return y[0] - 1e-12 * A0 ** 1.25

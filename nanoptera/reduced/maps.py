@@ -32,7 +32,7 @@ from .integrals import MapConstants, map_constants
 
 __all__ = [
     "MapResult", "NoRootError", "solve_step", "nonlinear_map", "foundation_map",
-    "homogenized_map", "omega0_of", "EPS_SMALL", "OMEGA0_SMALL", "DECAY_SMALL",
+    "homogenized_map", "omega0_of", "resonator_loss", "EPS_SMALL", "OMEGA0_SMALL", "DECAY_SMALL",
 ]
 
 #: Thresholds above which a result is flagged as outside a reduction's assumptions.
@@ -128,25 +128,63 @@ def _foundation_assumptions(eps, nu):
 
 
 def _coefficients(c: MapConstants):
+    """``(c1, r)`` of eq. (18): ``c1 = 2 f2/f1 - mu`` and the bracket ``r = 3 pi/(16 alpha) - g1000``."""
     c1 = 2.0 * c.f2 / c.f1 - c.mu
     r = 3.0 * math.pi / (16.0 * c.alpha) - c.g1000 if c.kind in ("cos4", "paper") else 0.0
     return c1, r
 
 
+def resonator_loss(c: MapConstants, omega0: float):
+    """The resonator term of eqs. (18), (100), (103) as a function of ``A``.
+
+    Returns ``loss(A) = A^{3/4} [C(omega0 A^{-1/4}) - r]`` with ``r`` the (printed)
+    bracket ``3 pi/(16 alpha) - g1000`` of eq. (18), zero for consistent constants.
+    ``omega0 = 0`` gives ``C(0) = g1000``: the loss of eq. (21).
+    """
+    _, r = _coefficients(c)
+
+    def loss(A):
+        return A ** 0.75 * (c.C(omega0 / A ** 0.25) - r)
+
+    return loss
+
+
 def solve_step(A_prev: float, k: float, loss, c1: float = 1.0, *, contact: int | None = None,
-               power: float = 1.25) -> float:
-    """Solve ``c1 A^{5/4} + k loss(A) - A_prev^{5/4} = 0`` for the root nearest ``A_prev``.
+               power: float = 1.25, equation: str = "eq. (18)") -> float:
+    """Solve one step of a map, ``c1 A^p + k loss(A) - A_prev^p = 0``, for the root nearest ``A_prev``.
 
-    (``power`` replaces the exponent 5/4, e.g. 5/2 for the energy-flux map.)
+    With ``p = 5/4`` and ``loss(A) = A^{3/4} [C(omega0 A^{-1/4}) - r]`` this is eq. (18)
+    (eq. 20); with ``loss(A) = g1000 A^{3/4}`` it is eq. (21); ``p = 5/2`` is the
+    energy-flux map of :mod:`nanoptera.reduced.energy`.
 
-    ``loss(A)`` is the resonator term (``A^{3/4} [C(omega0 A^{-1/4}) - r]`` for eq. 18,
-    ``g1000 A^{3/4}`` for eq. 21). The bracket grows geometrically away from ``A_prev``
-    (down, or up where the loss is negative) and ``scipy.optimize.brentq`` refines it.
+    Parameters
+    ----------
+    A_prev : float
+        ``A_{i-1}`` (``> 0``).
+    k : float
+        Coupling factor, e.g. ``eps / (f1 sqrt(B))`` for eq. (18).
+    loss : callable
+        ``loss(A) -> float``, the resonator term.
+    c1 : float
+        Coefficient of ``A_i^p``: ``2 f2/f1 - mu`` (exactly 1 for consistent constants).
+    contact : int, optional
+        Contact index, for the error message.
+    power : float
+        The exponent ``p``.
+    equation : str
+        Name of the map, for the error message.
+
+    Returns
+    -------
+    float
+        ``A_i``. The search walks away from ``A_prev`` in geometrically growing steps
+        (downwards to ``1e-15 A_prev`` where the loss is positive, upwards to ``2 A_prev``
+        where it is negative) and ``scipy.optimize.brentq`` refines the first sign change.
 
     Raises
     ------
     NoRootError
-        If no sign change is found in ``(0, 2 A_prev]``.
+        If the residual keeps its sign over that whole interval.
     """
     from scipy.optimize import brentq
 
@@ -158,30 +196,35 @@ def solve_step(A_prev: float, k: float, loss, c1: float = 1.0, *, contact: int |
     f0 = F(A_prev)
     if f0 == 0.0:
         return A_prev
-    where = "" if contact is None else f" at contact {contact}"
-    direction = -1.0 if f0 > 0 else 1.0
-    lo = A_prev
-    flo = f0
-    step = 1e-3
-    while step <= 1.0 + 1e-12:
-        hi = A_prev * (1.0 + direction * min(step, 1.0 - 1e-12 if direction < 0 else step))
+    if f0 > 0:   # the pulse loses amplitude: walk down towards 0
+        trial = [A_prev * (1.0 - d) for d in (1e-3, 4e-3, 1.6e-2, 6.4e-2, 0.25, 0.5)]
+        trial += [A_prev * 0.5 ** m for m in range(2, 51)]
+        where = "(1e-15 A_prev, A_prev)"
+    else:        # negative loss (C(W) < 0): walk up to 2 A_prev
+        trial = [A_prev * (1.0 + d) for d in (1e-3, 4e-3, 1.6e-2, 6.4e-2, 0.25, 0.5, 1.0)]
+        where = "(A_prev, 2 A_prev)"
+    lo, flo = A_prev, f0
+    for hi in trial:
         fhi = F(hi)
-        if math.copysign(1.0, fhi) != math.copysign(1.0, flo) or fhi == 0.0:
+        if fhi == 0.0:
+            return hi
+        if (fhi > 0) != (flo > 0):
             a, b = (hi, lo) if hi < lo else (lo, hi)
             return brentq(F, a, b, xtol=1e-15 * A_prev, rtol=4 * np.finfo(float).eps, maxiter=200)
         lo, flo = hi, fhi
-        step *= 4.0
-    raise NoRootError(f"eq. (18) has no root A_i in (0, 2 A_prev]{where} "
+    at = "" if contact is None else f" at contact {contact}"
+    raise NoRootError(f"{equation} has no root A_i in {where}{at} "
                       f"(A_prev = {A_prev:.6g}, k = {k:.3g}, c1 = {c1:.6g}): "
-                      f"F(A_prev) = {f0:.3g} and F keeps its sign")
+                      f"the residual at A_prev is {f0:.3g} and keeps its sign")
 
 
-def _iterate(A0, n, k, loss, c1, power=1.25):
+def _iterate(A0, n, k, loss, c1, power=1.25, equation="eq. (18)"):
+    """Iterate :func:`solve_step` from ``A0`` over ``n`` contacts -> ``(A, status, message)``."""
     A = np.full(n + 1, np.nan)
     A[0] = A0
     for i in range(1, n + 1):
         try:
-            A[i] = solve_step(A[i - 1], k, loss, c1, contact=i, power=power)
+            A[i] = solve_step(A[i - 1], k, loss, c1, contact=i, power=power, equation=equation)
         except NoRootError as exc:
             return A, -1, str(exc)
     return A, 0, "ok"
@@ -219,16 +262,10 @@ def nonlinear_map(A0: float, eps: float, nu: float, n_contacts: int, *, ansatz="
     A0, eps, n = _check_common(A0, eps, n_contacts)
     nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
     c = map_constants(ansatz)
-    c1, r = _coefficients(c)
+    c1, _ = _coefficients(c)
     om = omega0_of(eps, nu)
     k = eps / (c.f1 * math.sqrt(c.B))
-    if om == 0.0:
-        def loss(A):
-            return A ** 0.75 * (c.g1000 - r)
-    else:
-        def loss(A):
-            return A ** 0.75 * (c.C(om / A ** 0.25) - r)
-    A, status, msg = _iterate(A0, n, k, loss, c1)
+    A, status, msg = _iterate(A0, n, k, resonator_loss(c, om), c1)
     return MapResult("eq18", A, eps, nu, om, c, status, msg, _eps_flags(eps))
 
 
@@ -250,7 +287,7 @@ def foundation_map(A0: float, eps: float, n_contacts: int, *, nu: float | None =
     def loss(A):
         return g * A ** 0.75
 
-    A, status, msg = _iterate(A0, n, k, loss, c1)
+    A, status, msg = _iterate(A0, n, k, loss, c1, equation="eq. (21)")
     return MapResult("eq21", A, eps, nu, om, c, status, msg, tuple(flags))
 
 
@@ -273,14 +310,12 @@ def homogenized_map(A0: float, eps: float, nu: float, n_contacts: int, *, ansatz
     if n == 0 or not first.success:
         return MapResult("eq100", first.A, eps, nu, first.omega0, c, first.status, first.message,
                          first.flags)
-    _, r = _coefficients(c)
     om = first.omega0
     kB = eps / math.sqrt(c.B)
+    loss = resonator_loss(c, om)
 
     def q(D):
-        A = D ** 0.8
-        Cv = c.g1000 if om == 0.0 else c.C(om / A ** 0.25)
-        return A ** 0.75 * (Cv - r)
+        return loss(D ** 0.8)
 
     D0 = A0 ** 1.25
     D = first.D[1:].copy()

@@ -40,17 +40,22 @@ def oracle_profile() -> ExactProfile:
     return ExactProfile.from_samples(x, R, source="test oracle (Petviashvili)")
 
 
-def _solver_profile():
-    try:
-        return _ansatz.exact_profile()
-    except Exception:  # waves capability missing or not converged
-        return None
+_EXACT_PROFILE = _ansatz.exact_profile     # the real one (solve_wave(0, 1)), before any patching
+
+
+@pytest.fixture(scope="session")
+def solver_profile() -> ExactProfile:
+    """The profile from ``solve_wave(0, 1)``, no fallback: a broken solver fails the tests that use it."""
+    return _EXACT_PROFILE()
 
 
 @pytest.fixture(scope="session")
 def unit_profile(oracle_profile) -> ExactProfile:
-    p = _solver_profile()
-    return p if p is not None else oracle_profile
+    """The solver's profile where it works, else the oracle (so the other tests still run)."""
+    try:
+        return _EXACT_PROFILE()
+    except Exception:  # waves capability broken: test_solver_profile_agrees_with_oracle reports it
+        return oracle_profile
 
 
 @pytest.fixture(autouse=True)

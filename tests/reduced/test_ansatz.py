@@ -25,10 +25,30 @@ def test_oracle_solves_the_traveling_wave_equation(oracle_profile):
     assert np.allclose(oracle_profile.s, oracle_profile.s[::-1], atol=1e-14)
 
 
-def test_unit_profile_agrees_with_oracle(unit_profile, oracle_profile):
-    # the solver's wave (or the oracle itself) -- independent constructions agree
-    assert unit_profile.B == pytest.approx(oracle_profile.B, rel=1e-7)
-    assert unit_profile.alpha == pytest.approx(oracle_profile.alpha, rel=1e-7)
+def test_solver_profile_agrees_with_oracle(solver_profile, oracle_profile):
+    # solve_wave(0, 1) against the independent Petviashvili iteration
+    assert solver_profile.source == "nanoptera.waves.solve_wave(0, 1)"
+    assert solver_profile.B == pytest.approx(oracle_profile.B, rel=1e-7)
+    assert solver_profile.alpha == pytest.approx(oracle_profile.alpha, rel=1e-7)
+    assert _hertz_residual(solver_profile) < 1e-8
+
+
+def test_B_and_alpha_from_an_impact_on_the_lattice(unit_profile):
+    """Third method: a unit impulse on a plain chain forms the solitary wave; its peak p and
+    speed c give B = p / c^4 (peak ~ c^4, eq. 10) and its strain sum alpha = 3 pi p / (8 sum)."""
+    lat = pytest.importorskip("nanoptera.lattice")
+    from nanoptera.lattice.diagnostics import pulse_speed_amplitude
+
+    chain = lat.Chain(n_beads=70, n_plain=70, eps=0.0, nu=1.0)
+    res = lat.simulate(chain, 80.0, record=(lat.PrimaryPeaks(), lat.Snapshots((60.0,))))
+    contacts = np.arange(20, 60)
+    c, p = pulse_speed_amplitude(res.records["primary_time"], res.records["primary_amplitude"], contacts)
+    strain = np.asarray(res.records["snapshot_strain"])[0]
+    j = int(np.argmax(strain))
+    area = strain[j - 10:j + 11].sum()      # the pulse only (beads behind it separate: strain < 0)
+    a = cos4_ansatz(unit_profile)
+    assert p / c ** 4 == pytest.approx(a.B, rel=1e-5)
+    assert 3 * math.pi * p / (8 * area) == pytest.approx(a.alpha, rel=1e-5)   # sum is phase-independent
 
 
 def test_from_samples_recentres_an_off_grid_peak(oracle_profile):

@@ -3,6 +3,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.integrate import quad
 
 from nanoptera.reduced import (cos4_ansatz, cos4_closed_form, cosine_transform, eq18_resonator_term,
                                map_constants, paper_constants, resonator_integral,
@@ -29,12 +30,38 @@ def test_paper_constants_follow_from_its_alpha():
         assert getattr(c, k) == pytest.approx(ref[k], abs=6e-5)
 
 
+def _quad_f(shape, L):
+    """f1, f2, f3 of eq. (13) by adaptive quadrature of shape(u)^{3/2} (independent of the package)."""
+    s32 = lambda u: float(shape(u)) ** 1.5   # noqa: E731
+    return [quad(s32, -L, b, limit=400, epsabs=1e-13, points=[0.0])[0] for b in (1.0, 0.0, -1.0)]
+
+
 @pytest.mark.parametrize("kind", ["cos4", "exact"])
 def test_neighbour_integrals_cancel(shapes, kind):
     # f1 + f3 = 2 f2 for an even shape => -2 f2/f1 + mu = -1 exactly in eqs. (16)-(18)
-    c = map_constants(shapes[kind])
-    assert c.f1 + c.f3 == pytest.approx(2 * c.f2, rel=1e-12)
+    p = shapes[kind]
+    c = map_constants(p)
+    f1, f2, f3 = _quad_f(p.shape, p.half_width)
+    assert (c.f1, c.f2, c.f3) == pytest.approx((f1, f2, f3), rel=1e-7)   # package vs quad
+    assert f1 + f3 == pytest.approx(2 * f2, rel=1e-9)
     assert -2 * c.f2 / c.f1 + c.mu == pytest.approx(-1.0, abs=1e-12)
+
+
+def test_neighbour_identity_needs_an_even_shape():
+    # control: for a skewed pulse f1 + f3 - 2 f2 = int_1^inf - int_{-inf}^{-1} of s^{3/2} != 0
+    f1, f2, f3 = _quad_f(lambda u: math.exp(-u * u) * (1 + 0.3 * math.tanh(u)), 12.0)
+    assert abs(f1 + f3 - 2 * f2) > 0.1
+
+
+def test_cos4_kernel_scalar_vector_and_quadrature_agree(shapes):
+    a = shapes["cos4"]
+    c = map_constants(a)
+    T = a.half_width
+    W = np.concatenate((np.linspace(0.0, 12.0, 97), [2 * a.alpha, 4 * a.alpha, 6 * a.alpha * (1 + 1e-9), 30.0]))
+    ref = np.array([quad(lambda u: math.cos(a.alpha * u) ** 4 * math.cos(w * u), -T, 0.0, limit=400,
+                         epsabs=1e-14)[0] for w in W])
+    assert np.max(np.abs(np.array([c.C(w) for w in W]) - ref)) < 1e-13     # scalar path (root finder)
+    assert np.max(np.abs(cosine_transform(W, a) - ref)) < 1e-13             # vectorized path
 
 
 def test_g1000_bracket_of_eq18_vanishes_for_cos4(shapes):
@@ -88,9 +115,23 @@ def test_exact_transform_table_vs_direct_sum(shapes):
     assert c.C(0.0) == pytest.approx(c.g1000, rel=1e-12)
 
 
-@pytest.mark.parametrize("om, A, name", [(0.0, 1.0, "omega0"), (1.0, 0.0, "A"), (1.0, -2.0, "A")])
+@pytest.mark.parametrize("om, A, name", [(0.0, 1.0, "omega0"), (1.0, 0.0, "A"), (1.0, -2.0, "A"),
+                                         (math.nan, 1.0, "omega0"), (1.0, math.inf, "A")])
 def test_bad_input(om, A, name):
     with pytest.raises(ValueError, match=name):
         resonator_integral(om, A, "paper")
     with pytest.raises(ValueError, match=name):
         resonator_integral_numeric(om, A, "paper")
+    with pytest.raises(ValueError, match=name):
+        eq18_resonator_term(om, A, 0.6446)
+
+
+def test_bad_input_kernel_and_constants():
+    with pytest.raises(ValueError, match="W"):
+        cosine_transform([0.5, math.nan], "paper")
+    with pytest.raises(ValueError, match="alpha"):
+        cos4_closed_form(2.0)
+    with pytest.raises(ValueError, match="alpha"):
+        eq18_resonator_term(1.0, 1.0, 0.0)
+    with pytest.raises(ValueError, match="ansatz"):
+        map_constants("sech2")

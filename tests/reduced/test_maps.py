@@ -4,8 +4,10 @@ import math
 
 import numpy as np
 import pytest
+from scipy.integrate import quad
+from scipy.optimize import brentq
 
-from nanoptera.reduced import (NoRootError, closed_form, cos4_ansatz, foundation_map,
+from nanoptera.reduced import (NoRootError, closed_form, cos4_ansatz, cosine_transform, foundation_map,
                                homogenized_map, long_wave, map_constants, nonlinear_map,
                                paper_constants, solve_step)
 
@@ -17,6 +19,11 @@ def shapes(unit_profile):
 
 def _order(x, y):
     return np.polyfit(np.log(x), np.log(y), 1)[0]
+
+
+def _quad_C(p, W):
+    """C(W) = int_{-inf}^0 s(u) cos(W u) du by adaptive quadrature of the shape (independent of the package)."""
+    return quad(lambda u: float(p.shape(u)) * math.cos(W * u), -p.half_width, 0.0, limit=400, epsabs=1e-13)[0]
 
 
 @pytest.mark.parametrize("kind", ["cos4", "exact"])
@@ -51,8 +58,9 @@ def test_each_step_solves_eq18(shapes, kind):
         res = (A[1:] ** 1.25 * (-2 * c.f2 / c.f1 + c.mu)
                + k * (A[1:] ** 0.75 * (3 * math.pi / (16 * c.alpha) - c.g1000) - rat) + A[:-1] ** 1.25)
     else:
-        res = A[:-1] ** 1.25 - A[1:] ** 1.25 - k * np.array([c.loss(a, om) for a in A[1:]])
-    assert np.max(np.abs(res)) < 1e-13
+        res = A[:-1] ** 1.25 - A[1:] ** 1.25 - k * np.array([a ** 0.75 * _quad_C(shapes[kind], om * a ** -0.25)
+                                                            for a in A[1:]])
+    assert np.max(np.abs(res)) < (1e-13 if kind == "cos4" else 1e-10)   # exact: C(W) spline table
     assert np.all(np.diff(A) < 0)          # a positive loss: monotone decay
     assert np.all(-np.diff(A) / A[:-1] < 0.05)  # the root nearest A_{i-1} was taken
 
@@ -66,6 +74,25 @@ def test_no_root_is_reported(shapes):
     assert np.isnan(r.A[1:]).all()
     with pytest.raises(NoRootError, match="no root"):
         solve_step(1.0, 0.01, lambda A: A ** 0.75, c1=-0.5)
+
+
+@pytest.mark.parametrize("eps, nu", [(1.0, 1.0), (3.0, 3.0), (0.6, 0.01)])
+def test_large_drops_per_contact_are_found(shapes, eps, nu):
+    # regression: the bracket search once stopped at a 25.6% drop and reported "no root";
+    # for c1 = 1 and a positive loss F(0+) < 0 < F(A_prev), so a root always exists below A_prev
+    a = shapes["cos4"]
+    c = map_constants(a)
+    k = eps / (c.f1 * math.sqrt(c.B))
+    r21 = foundation_map(0.5, eps, 6, ansatz=a)
+    assert r21.success, r21.message
+    for A_prev, A in zip(r21.A[:-1], r21.A[1:]):
+        ref = brentq(lambda x: x ** 1.25 + k * c.g1000 * x ** 0.75 - A_prev ** 1.25, 1e-20 * A_prev, A_prev,
+                     xtol=1e-30, rtol=1e-15)
+        assert A == pytest.approx(ref, rel=1e-12)
+    assert r21.A[1] / r21.A[0] < 0.75
+    r18 = nonlinear_map(0.5, eps, nu, 6, ansatz=a)
+    assert r18.success, r18.message
+    assert np.all(np.isfinite(r18.A))
 
 
 @pytest.mark.parametrize("call, name", [
@@ -138,7 +165,7 @@ def test_homogenized_map(shapes):
     D = h.D
     Dp = np.append(D[2:], D[-1])
     om = math.sqrt(0.02 / 0.05)
-    q = np.array([c.loss(x, om) for x in h.A[1:]])
+    q = h.A[1:] ** 0.75 * cosine_transform(om * h.A[1:] ** -0.25, a)
     res = c.f1 * D[:-1] - 2 * c.f2 * D[1:] + c.f3 * Dp - 0.02 / math.sqrt(c.B) * q
     assert np.max(np.abs(res)) < 1e-12
     # keeping D_{i+1} speeds the decay by about f3/(f1 - f3) ~ 4.7% relative to eq. (18)
