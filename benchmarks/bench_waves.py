@@ -69,46 +69,55 @@ def bench_solvers(sizes, repeat, lines):
     lines += ["## Solvers: time to residual 1e-12 (nu = 0.05, c = 1, "
               f"L = {L:.3f} = {m}.5 tail wavelengths)", "",
               "Residual: ||G||_inf/||R||_inf of the spectral system (scipy: the same, on its full grid). "
-              "Times in seconds, minimum over repeats.", "",
-              "| N | NK cold (seed + Newton) | Newton its / GMRES its | NK warm | warm its | Pego-English | PE its "
-              "| scipy newton_krylov | scipy residual | scipy / NK cold | scipy / NK warm |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
+              "`NK` and `scipy` start from the same seed (the nu = 0 solitary wave, Pego-English to 1e-8); "
+              "`NK cold` adds the seed's own cost; `NK warm` starts from the nu = 0.049 wave. "
+              "Methods are run round-robin and each time is the minimum over the repeats.", "",
+              "| N | NK from seed | Newton / GMRES its | NK cold (seed + NK) | NK warm | warm its | Pego-English "
+              "| PE its | scipy newton_krylov | scipy residual | scipy / NK | scipy / NK cold |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for N in sizes:
         prob = WaveProblem(N, L=L)
         prob.residual(np.zeros(prob.n), p)  # plan
-
-        def cold():
-            seed = _solitary_seed(N, L, C, "pyfftw")
-            return newton_krylov(prob, seed, p)
-
-        t_cold, r_cold = _best(cold, repeat)
-        near = newton_krylov(prob, _solitary_seed(N, L, C, "pyfftw"), {"nu": 0.049, "c": C}).u
-        t_warm, r_warm = _best(lambda: newton_krylov(prob, near, p), repeat)
         seed = _solitary_seed(N, L, C, "pyfftw")
-        t_pe, r_pe = _best(lambda: pego_english(prob, seed, p, tol=1e-12, max_iter=20000), repeat)
+        near = newton_krylov(prob, seed, {"nu": 0.049, "c": C}).u
         F = numpy_user_residual(N, L, NU, C)
-        full0 = np.concatenate([seed[:0:-1], seed[:-1]])
-        full0 = np.roll(full0, -(N // 2))  # core at index 0 as numpy users do
-        amp = float(r_cold.u[0])
+        full0 = np.roll(np.concatenate([seed[:0:-1], seed[:-1]]), -(N // 2))  # core at index 0
+        amp = float(newton_krylov(prob, seed, p).u[0])
 
         def sc():
             try:
-                x = scipy_nk(F, full0, f_tol=1e-12 * amp, maxiter=60)
+                return scipy_nk(F, full0, f_tol=1e-12 * amp, maxiter=60)
             except Exception as exc:  # NoConvergence carries the last iterate
-                x = exc.args[0] if exc.args and isinstance(exc.args[0], np.ndarray) else full0
-            return x
+                return exc.args[0] if exc.args and isinstance(exc.args[0], np.ndarray) else full0
 
-        t_sc, x_sc = _best(sc, 1)
+        runs = {
+            "nk": lambda: newton_krylov(prob, seed, p),
+            "cold": lambda: newton_krylov(prob, _solitary_seed(N, L, C, "pyfftw"), p),
+            "warm": lambda: newton_krylov(prob, near, p),
+            "pe": lambda: pego_english(prob, seed, p, tol=1e-12, max_iter=20000),
+            "scipy": sc,
+        }
+        best = {k: math.inf for k in runs}
+        out = {}
+        for _ in range(repeat):
+            for k, f in runs.items():
+                t0 = time.perf_counter()
+                out[k] = f()
+                best[k] = min(best[k], time.perf_counter() - t0)
+        x_sc = out["scipy"]
         res_sc = float(np.max(np.abs(F(x_sc)))) / float(np.max(np.abs(x_sc)))
-        lines.append(f"| {N} | {t_cold:.3f} | {r_cold.n_newton} / {r_cold.n_krylov} | {t_warm:.3f} | "
-                     f"{r_warm.n_newton} / {r_warm.n_krylov} | {t_pe:.3f} | {r_pe.n_iter} | {t_sc:.2f} | "
-                     f"{res_sc:.1e} | {t_sc / t_cold:.0f}x | {t_sc / t_warm:.0f}x |")
+        r_nk, r_w, r_pe = out["nk"], out["warm"], out["pe"]
+        lines.append(f"| {N} | {best['nk']:.4f} | {r_nk.n_newton} / {r_nk.n_krylov} | {best['cold']:.4f} | "
+                     f"{best['warm']:.4f} | {r_w.n_newton} / {r_w.n_krylov} | {best['pe']:.4f} | {r_pe.n_iter} | "
+                     f"{best['scipy']:.3f} | {res_sc:.1e} | {best['scipy'] / best['nk']:.0f}x | "
+                     f"{best['scipy'] / best['cold']:.0f}x |")
         print(lines[-1], flush=True)
     lines.append("")
 
 
 def bench_fft(sizes, repeat, lines):
-    lines += ["## FFT backends (seconds per residual's transforms; minimum over repeats)", "",
+    lines += ["## FFT backends (time per residual's transforms; minimum over repeats)", "",
+              "pyfftw DCT-I pair = `cosine_filter` (both transforms on one plan, multiplier in place).", "",
               "| N | pyfftw DCT-I pair | scipy DCT-I pair | numpy (rfft of even ext.) pair | pyfftw rfft+irfft | "
               "scipy rfft+irfft | numpy rfft+irfft |", "|---|---|---|---|---|---|---|"]
     for N in sizes:
@@ -119,8 +128,9 @@ def bench_fft(sizes, repeat, lines):
             for name in ("pyfftw", "scipy", "numpy"):
                 b = get_backend(name)
                 if kind == "dct":
-                    b.dct1(x)
-                    t, _ = _best(lambda: [b.dct1(b.dct1(x)) for _ in range(20)], repeat)
+                    sym = np.ones_like(x) / N
+                    b.cosine_filter(x, sym)
+                    t, _ = _best(lambda: [b.cosine_filter(x, sym) for _ in range(20)], repeat)
                 else:
                     b.irfft(b.rfft(y), N)
                     t, _ = _best(lambda: [b.irfft(b.rfft(y), N) for _ in range(20)], repeat)

@@ -128,58 +128,59 @@ def gmres(A, b, *, M=None, rtol=1e-6, restart=80, maxiter=400, x0=None):
 
     Solves ``A x = b`` for a callable ``A``; ``M`` approximates ``A^{-1}``.
     Returns ``(x, n_iter, rel_residual)`` where ``rel_residual`` = ||b - A x||/||b||.
+    Krylov vectors are kept in a list (no m x n block is allocated up front).
     """
-    n = b.shape[0]
-    bnorm = np.linalg.norm(b)
-    x = np.zeros(n) if x0 is None else x0.copy()
+    bnorm = float(np.linalg.norm(b))
+    x = np.zeros_like(b) if x0 is None else x0.copy()
     if bnorm == 0:
         return x, 0, 0.0
-    prec = (lambda v: v) if M is None else M
     total = 0
     r = b - A(x) if x0 is not None else b.copy()
-    beta = np.linalg.norm(r)
+    beta = float(np.linalg.norm(r))
     while total < maxiter:
         m = min(restart, maxiter - total)
-        V = np.empty((m + 1, n))
-        Z = np.empty((m, n)) if M is not None else None
+        V = [r / beta]
+        Z = []
         H = np.zeros((m + 1, m))
         cs = np.zeros(m)
         sn = np.zeros(m)
         g = np.zeros(m + 1)
         g[0] = beta
-        V[0] = r / beta
         k_used = 0
         for j in range(m):
-            z = prec(V[j])
-            if Z is not None:
-                Z[j] = z
+            z = V[j] if M is None else M(V[j])
+            Z.append(z)
             w = A(z)
             for i in range(j + 1):
-                H[i, j] = np.dot(w, V[i])
-                w -= H[i, j] * V[i]
-            H[j + 1, j] = np.linalg.norm(w)
-            if H[j + 1, j] > 0:
-                V[j + 1] = w / H[j + 1, j]
+                hij = float(np.dot(w, V[i]))
+                H[i, j] = hij
+                w -= hij * V[i]
+            hn = float(np.linalg.norm(w))
+            H[j + 1, j] = hn
             for i in range(j):
                 t = cs[i] * H[i, j] + sn[i] * H[i + 1, j]
                 H[i + 1, j] = -sn[i] * H[i, j] + cs[i] * H[i + 1, j]
                 H[i, j] = t
-            denom = math.hypot(H[j, j], H[j + 1, j])
-            cs[j], sn[j] = (1.0, 0.0) if denom == 0 else (H[j, j] / denom, H[j + 1, j] / denom)
-            H[j, j] = cs[j] * H[j, j] + sn[j] * H[j + 1, j]
+            denom = math.hypot(H[j, j], hn)
+            cs[j], sn[j] = (1.0, 0.0) if denom == 0 else (H[j, j] / denom, hn / denom)
+            H[j, j] = cs[j] * H[j, j] + sn[j] * hn
             H[j + 1, j] = 0.0
             g[j + 1] = -sn[j] * g[j]
             g[j] = cs[j] * g[j]
             k_used = j + 1
             total += 1
-            if abs(g[j + 1]) <= rtol * bnorm or H[j, j] == 0:
+            if abs(g[j + 1]) <= rtol * bnorm or hn == 0 or H[j, j] == 0:
                 break
-        y = np.linalg.solve(np.triu(H[:k_used, :k_used]) + np.diag(np.where(np.diag(H[:k_used, :k_used]) == 0, 1e-300, 0)), g[:k_used])
-        basis = Z if Z is not None else V
-        x += y @ basis[:k_used]
+            V.append(w / hn)
+        R = np.triu(H[:k_used, :k_used])
+        d = np.diag(R).copy()
+        R[np.diag_indices(k_used)] = np.where(d == 0, 1e-300, d)
+        y = np.linalg.solve(R, g[:k_used])
+        for i in range(k_used):
+            x += y[i] * Z[i]
         r = b - A(x)
-        beta = np.linalg.norm(r)
-        if beta <= rtol * bnorm:
+        beta = float(np.linalg.norm(r))
+        if beta <= rtol * bnorm or beta == 0:
             break
     return x, total, beta / bnorm
 
