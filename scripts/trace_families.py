@@ -53,7 +53,7 @@ def _decimated(make, dst: Path, every: int = 10, stride: int = 2) -> None:
 
 def nu_branch(path: Path) -> None:
     t = time.perf_counter()
-    r = trace("nu", 0.005, 0.3, c=1.0, box=BOX, options=default_options(max_steps=600), max_tail=0.8,
+    r = trace("nu", 0.005, 0.3, c=1.0, box=BOX, options=default_options(max_steps=600, ds_max=0.01), max_tail=0.8,
               out=path, name="nu_c=1", command=COMMAND)
     print("nu-branch:", {k: v for k, v in r.summary().items() if k != "events"}, f"{time.perf_counter() - t:.1f} s")
     print("  events:", [(e["type"], round(e["value"], 12)) for e in r.summary()["events"]], flush=True)
@@ -61,7 +61,7 @@ def nu_branch(path: Path) -> None:
 
 def c_branch(path: Path) -> None:
     t = time.perf_counter()
-    r = trace("c", 0.6, 1.6, nu=0.05, box=BOX, options=default_options(max_steps=600), max_tail=0.8,
+    r = trace("c", 0.6, 1.6, nu=0.05, box=BOX, options=default_options(max_steps=600, ds_max=0.01), max_tail=0.8,
               out=path, name="c_nu=0.05", command=COMMAND)
     print("c-branch:", {k: v for k, v in r.summary().items() if k != "events"}, f"{time.perf_counter() - t:.1f} s")
     print("  events:", [(e["type"], round(e["value"], 12)) for e in r.summary()["events"]], flush=True)

@@ -96,8 +96,9 @@ class BoxOptions:
         return FamilyProblem(self.n_points, m, box_phase=self.box_phase, param=param,
                              tail_start=self.tail_start, backend=self.backend)
 
-    def in_window(self, L: float) -> bool:
-        return self.L_min_ratio * self.L_target <= L <= self.L_max_ratio * self.L_target
+    def in_window(self, L: float, slack: float = 0.0) -> bool:
+        """L inside [L_min_ratio - slack, L_max_ratio + slack] * L_target."""
+        return (self.L_min_ratio - slack) * self.L_target <= L <= (self.L_max_ratio + slack) * self.L_target
 
 
 def default_options(**changes) -> ContinuationOptions:
@@ -274,7 +275,9 @@ def _next_ds(ds: float, n_newton: float, opt: ContinuationOptions) -> float:
 
 
 def _transfer_direction(src: FamilyProblem, dst: FamilyProblem, p, tu: np.ndarray) -> np.ndarray:
-    return np.interp(dst.grid(p), src.grid(p), tu)
+    """A tangent (or secant) carried to another box like a solution: core interpolated, far
+    field continued by its fitted tail (the tail of du/ds has the tail's shape)."""
+    return src.transfer(np.asarray(tu, dtype=float), p, dst)
 
 
 def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: float | None = None,
@@ -464,7 +467,10 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                 if max_tail is not None and rec["tail_amplitude"] > max_tail:
                     state["tail"] = True
                     return True
-                if not box.in_window(rec["L"]):
+                # re-box outside the window, but not while turning at a fold (|dp/ds| small),
+                # unless L is well outside it
+                turning = abs(rec.get("fold_test", 1.0)) < 0.05
+                if not box.in_window(rec["L"]) and (not turning or not box.in_window(rec["L"], slack=0.1)):
                     state["rebox"] = True
                     return True
                 return False
