@@ -48,6 +48,8 @@ import numpy as np
 from numba import njit
 
 from ._kernels_model import _jit, energy_momentum, rhs  # noqa: F401
+
+_jit_inline = njit(cache=True, error_model="numpy", inline="always")
 from . import _dop853_stages as _st
 
 # status codes of the drivers (also used by SimulationResult)
@@ -137,7 +139,7 @@ def _root(kind, F, nrows, y_old, i1, i2, g0, g1):
 
 
 # --------------------------------------------------------------------------- observers
-@_jit
+@_jit_inline
 def _obs_need_dense(t_old, t_new, y_old, y_new, f_old, f_new, N, iobs, fobs,
                     peak_count, s_t, b_t, e_t, snap_t):
     """True if an observer needs the continuous extension in the step (t_old, t_new]."""
@@ -216,50 +218,55 @@ def _record_samples(t_old, h, y_old, F, nrows, N, M, rpos, ridx, eps, nu, p, iob
 
 
 @_jit
-def _obs_process(t_old, h, y_old, y_new, f_old, f_new, F, nrows, have_dense,
-                 N, M, rpos, ridx, eps, nu, p, iobs, fobs,
-                 peak_amp, peak_time, peak_count,
-                 s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
-                 e_t, e_val, snap_t, snap_val, tmp):
-    """Update every observer with the accepted step (t_old, t_old + h]; returns stop flag."""
+def _obs_dense(t_old, h, y_old, y_new, f_old, f_new, F, nrows,
+               N, M, rpos, ridx, eps, nu, p, iobs, fobs,
+               peak_amp, peak_time, peak_count,
+               s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
+               e_t, e_val, snap_t, snap_val, tmp):
+    """Observers that read the continuous extension F of the step (t_old, t_old + h]."""
     t_new = t_old + h
-    if have_dense:
-        # --- strain peaks: sign change + -> - of dDelta_j/dt = V_j - V_{j+1}
-        if iobs[0] == 1:
-            K = iobs[1]
-            thr = fobs[0]
-            for j in range(N - 1):
-                c = peak_count[j]
-                if c < K:
-                    s0 = y_old[N + j] - y_old[N + j + 1]
-                    s1 = y_new[N + j] - y_new[N + j + 1]
-                    if s0 > 0.0 and s1 <= 0.0:
-                        if y_new[j] - y_new[j + 1] > 0.5 * thr or y_old[j] - y_old[j + 1] > 0.5 * thr:
-                            x = _root(0, F, nrows, y_old, N + j, N + j + 1, s0, s1)
-                            d = _dense_val(F, nrows, y_old, j, x) - _dense_val(F, nrows, y_old, j + 1, x)
-                            if d > thr:
-                                peak_amp[j, c] = d
-                                peak_time[j, c] = t_old + x * h
-                                peak_count[j] = c + 1
-        # --- maximum of the last bead's velocity inside the step
-        if iobs[2] == 1:
-            i = 2 * N - 1
-            a0 = f_old[i]
-            a1 = f_new[i]
-            if a0 > 0.0 and a1 <= 0.0:
-                g0 = _dense_der(F, nrows, i, 0.0)
-                g1 = _dense_der(F, nrows, i, 1.0)
-                if g0 > 0.0 and g1 <= 0.0:
-                    x = _root(1, F, nrows, y_old, i, i, g0, g1)
-                else:
-                    x = 1.0 if g0 > 0.0 else 0.0
-                v = _dense_val(F, nrows, y_old, i, x)
-                if v > fobs[5]:
-                    fobs[5] = v
-                    fobs[6] = t_old + x * h
-        _record_samples(t_old, h, y_old, F, nrows, N, M, rpos, ridx, eps, nu, p, iobs,
-                        s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
-                        e_t, e_val, snap_t, snap_val, tmp, t_new, y_new)
+    # --- strain peaks: sign change + -> - of dDelta_j/dt = V_j - V_{j+1}
+    if iobs[0] == 1:
+        K = iobs[1]
+        thr = fobs[0]
+        for j in range(N - 1):
+            c = peak_count[j]
+            if c < K:
+                s0 = y_old[N + j] - y_old[N + j + 1]
+                s1 = y_new[N + j] - y_new[N + j + 1]
+                if s0 > 0.0 and s1 <= 0.0:
+                    if y_new[j] - y_new[j + 1] > 0.5 * thr or y_old[j] - y_old[j + 1] > 0.5 * thr:
+                        x = _root(0, F, nrows, y_old, N + j, N + j + 1, s0, s1)
+                        d = _dense_val(F, nrows, y_old, j, x) - _dense_val(F, nrows, y_old, j + 1, x)
+                        if d > thr:
+                            peak_amp[j, c] = d
+                            peak_time[j, c] = t_old + x * h
+                            peak_count[j] = c + 1
+    # --- maximum of the last bead's velocity inside the step
+    if iobs[2] == 1:
+        i = 2 * N - 1
+        a0 = f_old[i]
+        a1 = f_new[i]
+        if a0 > 0.0 and a1 <= 0.0:
+            g0 = _dense_der(F, nrows, i, 0.0)
+            g1 = _dense_der(F, nrows, i, 1.0)
+            if g0 > 0.0 and g1 <= 0.0:
+                x = _root(1, F, nrows, y_old, i, i, g0, g1)
+            else:
+                x = 1.0 if g0 > 0.0 else 0.0
+            v = _dense_val(F, nrows, y_old, i, x)
+            if v > fobs[5]:
+                fobs[5] = v
+                fobs[6] = t_old + x * h
+    _record_samples(t_old, h, y_old, F, nrows, N, M, rpos, ridx, eps, nu, p, iobs,
+                    s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
+                    e_t, e_val, snap_t, snap_val, tmp, t_new, y_new)
+
+
+@_jit_inline
+def _obs_step(t_new, y_new, N, M, rpos, nu, iobs, fobs):
+    """Per-step observers (step-end values): V_N at the step end and the stop event.
+    Returns True when the stop event fires.  Inlined into the drivers (no call overhead)."""
     if iobs[2] == 1:
         v = y_new[2 * N - 1]
         if v > fobs[5]:
@@ -452,11 +459,12 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
         if have_dense:
             _st.dense(y_old, y, K, ytmp, F, h, fw, N, M, ridx, eps, inv_nu, p, hertz)
             n_rhs += 3
-        stop = _obs_process(t_old, h, y_old, y, K[0], K[12], F, 7, have_dense,
-                            N, M, rpos, ridx, eps, nu, p, iobs, fobs,
-                            peak_amp, peak_time, peak_count,
-                            s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
-                            e_t, e_val, snap_t, snap_val, tmp)
+            _obs_dense(t_old, h, y_old, y, K[0], K[12], F, 7,
+                       N, M, rpos, ridx, eps, nu, p, iobs, fobs,
+                       peak_amp, peak_time, peak_count,
+                       s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
+                       e_t, e_val, snap_t, snap_val, tmp)
+        stop = _obs_step(t, y, N, M, rpos, nu, iobs, fobs)
         # FSAL
         for i in range(n):
             K[0, i] = K[12, i]
@@ -556,11 +564,12 @@ def symplectic_run(y, t0, t_end, h_req, weights, max_steps,
                 F[0, i] = dy
                 F[1, i] = hs * f_old[i] - dy
                 F[2, i] = 2.0 * dy - hs * (f_new[i] + f_old[i])
-        stop = _obs_process(t_old, hs, y_old, y, f_old, f_new, F, 3, have_dense,
-                            N, M, rpos, ridx, eps, nu, p, iobs, fobs,
-                            peak_amp, peak_time, peak_count,
-                            s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
-                            e_t, e_val, snap_t, snap_val, tmp)
+            _obs_dense(t_old, hs, y_old, y, f_old, f_new, F, 3,
+                       N, M, rpos, ridx, eps, nu, p, iobs, fobs,
+                       peak_amp, peak_time, peak_count,
+                       s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
+                       e_t, e_val, snap_t, snap_val, tmp)
+        stop = _obs_step(t, y, N, M, rpos, nu, iobs, fobs)
         if stop:
             status = STOPPED
         elif n_steps >= n_total:
