@@ -450,32 +450,39 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                                           ds=math.copysign(min(max(ds_next, opt.ds_min), opt.ds_max), opt.ds))
             state = {"rebox": False, "tail": False}
 
+            done = [0]  # segment points already handled
+
             def on_point(seg: Branch) -> bool:
                 nonlocal n_sp_seen
-                j = len(seg) - 1
                 for sp in seg.special_points[n_sp_seen:]:
-                    _add_special(sp, seg, j)
+                    _add_special(sp, seg)
                 n_sp_seen = len(seg.special_points)
-                if skip_first and j == 0:
-                    return False
-                rec = {k: v[j] for k, v in seg.records.items()}
-                rec["s"] = s_base + rec["s"]
-                u = seg.solutions.get(j)
-                merged.append(rec, u)
-                if writer is not None:
-                    writer.append(rec, u=u, profiles=fam.profiles(u, seg.point_params(j), profile_stride))
-                if max_tail is not None and rec["tail_amplitude"] > max_tail:
-                    state["tail"] = True
-                    return True
-                # re-box outside the window, but not while turning at a fold (|dp/ds| small),
-                # unless L is well outside it
-                turning = abs(rec.get("fold_test", 1.0)) < 0.05
-                if not box.in_window(rec["L"]) and (not turning or not box.in_window(rec["L"], slack=0.1)):
-                    state["rebox"] = True
-                    return True
-                return False
+                stop = False
+                while done[0] < len(seg):
+                    j = done[0]
+                    done[0] += 1
+                    if skip_first and j == 0:
+                        continue
+                    rec = {k: v[j] for k, v in seg.records.items()}
+                    rec["s"] = s_base + rec["s"]
+                    u = seg.solutions.get(j)
+                    merged.append(rec, u)
+                    if writer is not None:
+                        writer.append(rec, u=u, profiles=fam.profiles(u, seg.point_params(j), profile_stride))
+                    if j < len(seg) - 1:
+                        continue
+                    if max_tail is not None and rec["tail_amplitude"] > max_tail:
+                        state["tail"] = True
+                        stop = True
+                    # re-box outside the window, but not while turning at a fold (|dp/ds| small),
+                    # unless L is well outside it
+                    turning = abs(rec.get("fold_test", 1.0)) < 0.05
+                    if not box.in_window(rec["L"]) and (not turning or not box.in_window(rec["L"], slack=0.1)):
+                        state["rebox"] = True
+                        stop = True
+                return stop
 
-            def _add_special(sp: SpecialPoint, seg: Branch, j: int):
+            def _add_special(sp: SpecialPoint, seg: Branch):
                 index = base + sp.index - (1 if skip_first else 0)
                 m = fam.monitors(sp.u, sp.params) if sp.u is not None else {}
                 data = {**sp.data, "monitors": m}
@@ -507,6 +514,11 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
             seg = continuation(fam, u_cur, p_cur, param, algorithm=PseudoArclength(tangent="tangent"),
                                options=seg_opt, monitors=monitors, events=evs, callback=on_point,
                                initial_tangent=row)
+            # the driver ends on a bound, an event stop or a failure without calling back for
+            # its last point: store it (and its special points) now
+            on_point(seg)
+            if seg.status in (Status.P_BOUND, Status.EVENT_STOP):
+                state["rebox"] = state["tail"] = False
             status, message = seg.status, seg.message
             last_i = len(merged) - 1
             if status == Status.MAX_STEPS:

@@ -170,3 +170,22 @@ def test_bad_options_rejected():
         BoxOptions(L_target=30.0, tail_start=20.0)
     with pytest.raises(ValueError, match="resume needs out"):
         trace("nu", 0.02, 0.03, c=1.0, resume=True)
+
+
+def test_bound_point_is_stored(tmp_path, small_box):
+    res = trace("c", 1.0, 0.95, nu=0.05, box=small_box, options=default_options(max_steps=40),
+                out=tmp_path / "c.h5")
+    b = res.branch
+    assert b.status == 1 and b["c"][-1] == 0.95          # landed exactly on the bound
+    assert b.special_points[-1].kind == "bound"
+    assert load_branch(tmp_path / "c.h5") == b
+
+
+def test_failing_steps_end_with_status_and_complete_file(tmp_path, small_box):
+    # steps far too long for the corrector: halved down to ds_min, then the branch ends
+    res = trace("nu", 0.02, 0.3, c=1.0, box=small_box, out=tmp_path / "f.h5",
+                options=default_options(ds=2.0, ds_min=1.0, ds_max=2.0, max_steps=5))
+    assert res.status == -1
+    assert "ds_min" in res.message and "point 0" in res.message
+    st = read_branch(tmp_path / "f.h5")
+    assert st.complete and st.status == -1 and st.message == res.message and st.n_points == 1
