@@ -38,36 +38,67 @@ def jacobian_operator(problem, u, p) -> Operator:
     return Operator(u.size, lambda v: np.asarray(problem.jvp(u, p, v), dtype=float), psolve)
 
 
-def bordered(K: Operator, b: np.ndarray, c: Callable, d: float) -> Operator:
-    """The operator ``[[K, b], [c^T, d]]`` (see the module docstring) with bordering preconditioner."""
+def bordered(K: Operator, b: np.ndarray, c: Callable, d) -> Operator:
+    """The operator ``[[K, b], [c^T, d]]`` (see the module docstring) with bordering preconditioner.
+
+    Parameters
+    ----------
+    K : Operator
+        Size ``m``, with its approximate inverse ``K.psolve``.
+    b : ndarray, shape (m,) or (m, k)
+        The border column(s).
+    c : callable
+        ``c(x)`` for ``x`` of size ``m``: a float (one border) or an array of ``k`` values.
+    d : float or ndarray, shape (k, k)
+        The corner.
+
+    Returns
+    -------
+    Operator
+        Of size ``m + k``; its ``psolve`` is the block elimination with ``K.psolve`` (block
+        diagonal where the ``k x k`` Schur complement of the preconditioner is singular).
+    """
     m = K.n
-    b = np.asarray(b, dtype=float)
-    z2 = None
+    B = np.asarray(b, dtype=float).reshape(m, -1)
+    k = B.shape[1]
+    D = np.asarray(d, dtype=float).reshape(k, k)
+
+    def C(x):
+        return np.asarray(c(x), dtype=float).reshape(k)
+
+    cache = {}
 
     def matvec(x):
-        y = np.empty(m + 1)
-        y[:m] = K.matvec(x[:m]) + b * x[m]
-        y[m] = c(x[:m]) + d * x[m]
+        y = np.empty(m + k)
+        y[:m] = K.matvec(x[:m]) + B @ x[m:]
+        y[m:] = C(x[:m]) + D @ x[m:]
         return y
 
+    def schur():
+        if not cache:
+            Z = np.column_stack([np.asarray(K.psolve(B[:, j]), dtype=float) for j in range(k)])
+            S = D - np.column_stack([C(Z[:, j]) for j in range(k)])
+            scale = np.abs(D).max() + np.abs(S - D).max() + 1e-300
+            ok = bool(np.all(np.isfinite(S))) and (
+                np.linalg.svd(S, compute_uv=False).min() > 1e-13 * scale)
+            cache.update(Z=Z, S=S, ok=ok)
+        return cache["Z"], cache["S"], cache["ok"]
+
     def psolve(r):
-        nonlocal z2
-        if z2 is None:
-            z2 = np.asarray(K.psolve(b), dtype=float)
+        Z, S, ok = schur()
         z1 = np.asarray(K.psolve(r[:m]), dtype=float)
-        den = d - c(z2)
-        scale = abs(d) + abs(c(z2)) + 1e-300
-        out = np.empty(m + 1)
-        if abs(den) <= 1e-13 * scale:      # bordering breaks down: fall back to block-diagonal
+        out = np.empty(m + k)
+        if not ok:                         # bordering breaks down: fall back to block-diagonal
             out[:m] = z1
-            out[m] = r[m] / (d if d != 0 else 1.0)
+            diag = np.where(np.diag(D) != 0, np.diag(D), 1.0)
+            out[m:] = r[m:] / diag
         else:
-            t = (r[m] - c(z1)) / den
-            out[:m] = z1 - t * z2
-            out[m] = t
+            t = np.linalg.solve(S, r[m:] - C(z1))
+            out[:m] = z1 - Z @ t
+            out[m:] = t
         return out
 
-    return Operator(m + 1, matvec, psolve)
+    return Operator(m + k, matvec, psolve)
 
 
 def gmres(A: Operator, rhs: np.ndarray, rtol: float, maxiter: int, restart: int,

@@ -2,19 +2,13 @@
 bounds and milestones, test functions and location of special points.
 
 Test functions (evaluated at every accepted point, sign changes located by Illinois
-secant/bisection on the arclength of the step, see ``_locate``):
+secant/bisection on the arclength of the step, see ``_Run.locate``):
 
 * fold: ``dp/ds``, the parameter component of the unit tangent ``tau`` (solved from the bordered
   system ``[[J, F_p], [<d, .>_theta]] tau = [0, 1]``);
-* simple branch point: ``det [[J, F_p], [<tau, .>_theta]]``, which changes sign at a simple branch
-  point but not at a fold. ``bp_method="dense"`` takes its sign from an LU of the dense matrix
-  (``n+1`` jvps) and reports ``det`` divided by its value at the first point; ``"bordered"`` is
-  matrix-free: with
-  ``A`` that augmented Jacobian and a vector ``b`` it solves ``[[A, b], [b^T, 0]] [v, s] = [0, 1]``,
-  so that ``s = -1 / (b^T A^{-1} b)`` vanishes and changes sign where ``A`` is singular (Govaerts,
-  *Numerical methods for bifurcations of dynamical equilibria*, SIAM 2000, ch. 3); ``b`` is updated
-  to ``v/|v|`` after each point (one inverse-iteration step), which keeps the bordered matrix
-  regular and makes ``v`` the kernel vector of ``A`` at the branch point (used for switching).
+* simple branch point: a function with the sign of ``det [[J, F_p], [<tau, .>_theta]]``, which
+  changes sign at a simple branch point but not at a fold: ``bp_method="dense"`` the scaled
+  determinant, ``"bordered"`` the matrix-free block-bordered test (see :mod:`continuation._bp`);
 * events: ``fn(u, p) - level`` (crossing) or ``d fn / ds`` (minimum / maximum).
 """
 from __future__ import annotations
@@ -26,7 +20,7 @@ from typing import Callable, Dict, Mapping, Optional, Sequence
 
 import numpy as np
 
-from . import _linalg
+from . import _bp, _linalg
 from .algorithms import Natural, PseudoArclength
 from .branch import Branch, SpecialPoint, Status
 from .events import Event
@@ -93,10 +87,9 @@ class _Run:
         self.alg, self.opt, self.nopt = algorithm, options, options.newton
         self.theta = algorithm.theta if isinstance(algorithm, PseudoArclength) else 0.5
         self.monitors, self.events = monitors, events
-        self.bp_b: Optional[np.ndarray] = None
+        self.bp = None                     # branch-point test object (continuation._bp)
         self.locate_work = [0, 0]          # Newton, Krylov iterations spent locating
         self.bp_mode = None
-        self.det_ref: Optional[float] = None
 
     # -- helpers ---------------------------------------------------------------------------
     def p_at(self, lam):
@@ -129,25 +122,10 @@ class _Run:
         opt = self.opt
         p = self.p_at(pt.lam)
         t = {"fold_test": pt.tl if opt.detect_folds else math.nan}
-        if opt.detect_branch_points:
+        if self.bp is not None:
             A = bordered_jacobian(self.pb, pt.u, p, self.param, pt.tu, pt.tl, self.theta)
-            if self.bp_mode == "dense":
-                M = _linalg.dense_matrix(A)
-                sign, logdet = np.linalg.slogdet(M)
-                if self.det_ref is None and np.isfinite(logdet):
-                    self.det_ref = float(logdet)          # det scaled by its value at the start
-                scaled = min(max(logdet - (self.det_ref or 0.0), -700.0), 700.0)
-                t["bp_test"] = float(sign * math.exp(scaled)) if sign != 0 else 0.0
-                pt.extra["bp_matrix"] = M
-            else:
-                b = self.bp_b
-                Mop = _linalg.bordered(A, b, lambda x: float(np.dot(b, x)), 0.0)
-                rhs = np.zeros(A.n + 1)
-                rhs[-1] = 1.0
-                x, kit, *_ = _linalg.solve(Mop, rhs, self.nopt)
-                pt.n_krylov += kit
-                t["bp_test"] = float(x[-1])
-                pt.extra["bp_v"] = x[:-1]
+            t["bp_test"], kit = self.bp.value(A, self.nopt, pt.extra)
+            pt.n_krylov += kit
         if opt.stability:
             t["n_unstable"] = math.nan
             n = pt.u.size
@@ -167,27 +145,31 @@ class _Run:
         pt.tests = t
 
     def init_bp(self, pt: _Pt):
+        """Choose the branch-point test (``bp_method``, ``dense_max``) and start it at ``pt``."""
         opt = self.opt
         if not opt.detect_branch_points:
             return
         n = pt.u.size
         mode = opt.bp_method
         self.bp_mode = ("dense" if n <= opt.dense_max else "bordered") if mode == "auto" else mode
-        if self.bp_mode == "bordered":
+        if self.bp_mode == "dense":
+            self.bp = _bp.DenseBPTest()
+        else:
+            self.bp = _bp.BorderedBPTest(n + 1, opt.bp_vectors)
             A = bordered_jacobian(self.pb, pt.u, self.p_at(pt.lam), self.param, pt.tu, pt.tl,
                                   self.theta)
-            b = np.random.default_rng(12345).standard_normal(n + 1)
-            for _ in range(2):               # inverse iteration towards A's smallest mode
-                b = b / np.linalg.norm(b)
-                x, kit, *_ = _linalg.solve(A, b, self.nopt)
-                pt.n_krylov += kit
-                b = x if np.all(np.isfinite(x)) and np.any(x) else b
-            self.bp_b = b / np.linalg.norm(b)
+            pt.n_krylov += self.bp.start(A, self.nopt)
 
     def accept_bp_state(self, pt: _Pt):
-        v = pt.extra.get("bp_v")
-        if v is not None and np.all(np.isfinite(v)) and np.linalg.norm(v) > 0:
-            self.bp_b = v / np.linalg.norm(v)
+        """After ``pt`` is accepted: let the test update its state and re-evaluate ``pt``."""
+        if self.bp is None:
+            return
+        A = bordered_jacobian(self.pb, pt.u, self.p_at(pt.lam), self.param, pt.tu, pt.tl,
+                              self.theta)
+        res = self.bp.accept(A, self.nopt, pt.extra)
+        if res is not None:
+            pt.tests["bp_test"], kit = res
+            pt.n_krylov += kit
 
     # -- corrector -------------------------------------------------------------------------
     def correct(self, prev: _Pt, d_u, d_l, h, min_iter: int = 0) -> tuple[NewtonResult, float]:
@@ -235,12 +217,15 @@ class _Run:
         trial is corrected from the nearer bracket end along that end's tangent (so it stays
         on this branch near a branch point), and a trial whose tangent turns by more than
         ``max_turn`` from that end's (it jumped to another branch) is retried by bisection.
+        A trial with ``|key|`` a hundred times the bracket ends' ends the search (a sign change
+        through a pole); the result is then the best point with ``tolerance_reached`` False.
         """
         natural = isinstance(self.alg, Natural)
         cos_max = math.cos(self.opt.max_turn)
         a, ga, pa = 0.0, key(prev), prev
         b, gb, pb = new.ds, key(new), new
         g_small = 1e-14 * max(abs(ga), abs(gb))      # |g| this small counts as a zero
+        g_pole = 1e2 * max(abs(ga), abs(gb))         # |g| this large: a pole, not a zero
         best, best_g = (prev, abs(ga)) if abs(ga) < abs(gb) else (new, abs(gb))
         side, reached, h_old = 0, False, None
 
@@ -268,6 +253,8 @@ class _Run:
             g = key(pt)
             if abs(g) <= best_g:
                 best, best_g = pt, abs(g)
+            if abs(g) > g_pole:          # the sign change goes through a pole: give up
+                break
             if g == 0.0 or (h_old is not None and abs(h - h_old) <= self.opt.locate_tol):
                 reached = True
                 break
@@ -312,7 +299,7 @@ class _Run:
                 pt, ok = self.locate(prev, new, d_u, d_l, lambda q, c=col: q.tests[c])
             else:
                 pt, ok = new, False
-            if kind == "bp" and self.bp_mode == "bordered":
+            if kind == "bp" and self.bp.has_poles:
                 g = abs(pt.tests[col])
                 if g > 1e-2 * min(abs(tp[col]), abs(tn[col])):  # s = -1/(b'A^-1 b) went through a pole
                     continue
@@ -342,11 +329,7 @@ class _Run:
         located point; both lie in the two-dimensional kernel there. The one with the larger
         part orthogonal to the branch tangent ``(tu, tl)`` gives the direction.
         """
-        if self.bp_mode == "dense":
-            M = pt.extra.get("bp_matrix")
-            v = None if M is None else np.linalg.svd(M)[2][-1]
-        else:
-            v = pt.extra.get("bp_v")
+        v = self.bp.kernel(pt.extra)
         cands = [(pt.tu, pt.tl)] + ([] if v is None else [(v[:-1], float(v[-1]))])
         best, best_n = None, 0.0
         for cu, cl in cands:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 
-__all__ = ["Circle", "Pitchfork", "Cusp", "Bratu", "BRATU_FOLD"]
+__all__ = ["Circle", "Pitchfork", "Cusp", "Bratu", "BRATU_FOLD", "AllenCahn"]
 
 #: Fold of the continuum 1-D Bratu problem ``u'' + lam e^u = 0``, ``u(0) = u(1) = 0``.
 BRATU_FOLD = 3.513830719125162
@@ -75,7 +75,40 @@ class Cusp(_Euclid):
         return -u.copy() if name == "mu" else -np.ones_like(u)
 
 
-class Bratu:
+class _SecondDifference:
+    """``D2 u`` on (0, 1) with ``u(0) = u(1) = 0``: ``n`` interior points, ``h = 1/(n+1)``,
+    ``inner(a, b) = h a.b``, and the banded solve of ``D2 + diag(shift)``."""
+
+    def __init__(self, n: int, exact_preconditioner: bool = True):
+        self.n = int(n)
+        self.h = 1.0 / (self.n + 1)
+        self.exact = bool(exact_preconditioner)
+
+    def d2(self, v):
+        r = -2 * v
+        r[1:] += v[:-1]
+        r[:-1] += v[1:]
+        return r / self.h**2
+
+    def inner(self, a, b):
+        return self.h * float(np.dot(a, b))
+
+    def bands(self, shift):
+        """``(3, n)`` banded storage of ``D2 + diag(shift)`` (scipy ``solve_banded`` layout)."""
+        ab = np.empty((3, self.n))
+        ab[0, :] = ab[2, :] = 1 / self.h**2
+        ab[1, :] = -2 / self.h**2 + shift
+        return ab
+
+    def jacobian_bands(self, u, p):
+        """Banded matrix of the preconditioner: the Jacobian (``exact``) or ``D2`` alone."""
+        return self.bands(self.jacobian_diagonal(u, p) if self.exact else 0.0)
+
+    def precondition(self, u, p, r):
+        return sla.solve_banded((1, 1), self.jacobian_bands(u, p), r, check_finite=False)
+
+
+class Bratu(_SecondDifference):
     """1-D Bratu ``u'' + lam e^u = 0`` on (0, 1), ``u(0) = u(1) = 0``, second-order differences.
 
     Unknowns: ``u_i = u(i h)``, ``i = 1..n``, ``h = 1/(n+1)``; parameter ``"lam"``.
@@ -84,39 +117,40 @@ class Bratu:
     solves with ``-D2`` only (the Laplacian, frozen part of the Jacobian).
     """
 
-    def __init__(self, n: int, exact_preconditioner: bool = True):
-        self.n = int(n)
-        self.h = 1.0 / (self.n + 1)
-        self.exact = bool(exact_preconditioner)
-
     def residual(self, u, p):
-        h2 = self.h**2
-        r = -2 * u + p["lam"] * h2 * np.exp(u)
-        r[1:] += u[:-1]
-        r[:-1] += u[1:]
-        return r / h2
+        return self.d2(u) + p["lam"] * np.exp(u)
 
     def jvp(self, u, p, v):
-        h2 = self.h**2
-        r = (-2 + p["lam"] * h2 * np.exp(u)) * v
-        r[1:] += v[:-1]
-        r[:-1] += v[1:]
-        return r / h2
+        return self.d2(v) + p["lam"] * np.exp(u) * v
 
     def dres_dp(self, u, p, name):
         return np.exp(u)
 
-    def inner(self, a, b):
-        return self.h * float(np.dot(a, b))
+    def jacobian_diagonal(self, u, p):
+        """Diagonal part of the Jacobian beyond ``D2``: ``lam e^u``."""
+        return p["lam"] * np.exp(u)
 
-    def jacobian_bands(self, u, p):
-        """``(3, n)`` banded storage of the Jacobian (scipy ``solve_banded`` layout)."""
-        h2 = self.h**2
-        ab = np.empty((3, self.n))
-        ab[0, :] = 1 / h2
-        ab[2, :] = 1 / h2
-        ab[1, :] = (-2 + (p["lam"] * h2 * np.exp(u) if self.exact else 0.0)) / h2
-        return ab
 
-    def precondition(self, u, p, r):
-        return sla.solve_banded((1, 1), self.jacobian_bands(u, p), r, check_finite=False)
+class AllenCahn(_SecondDifference):
+    """1-D Allen–Cahn (Chafee–Infante) ``u'' + lam (u - u^3) = 0`` on (0, 1), ``u(0) = u(1) = 0``,
+    second-order differences (``n`` unknowns, parameter ``"lam"``, ``inner(a, b) = h a.b``).
+
+    The trivial branch ``u = 0`` has simple branch points (pitchforks) where ``D2 + lam`` is
+    singular: ``lam_k = (4 / h^2) sin^2(k pi h / 2)``, ``k = 1, 2, ...``, with kernel
+    ``sin(k pi x)``; near ``lam_k`` the bifurcating branch is ``u ~ a sin(k pi x)`` with
+    ``a^2 = (4/3) (lam - lam_k) / lam`` to leading order. ``precondition``: banded LU of the
+    exact Jacobian (``exact_preconditioner``) or of ``D2`` alone.
+    """
+
+    def residual(self, u, p):
+        return self.d2(u) + p["lam"] * (u - u**3)
+
+    def jvp(self, u, p, v):
+        return self.d2(v) + p["lam"] * (1 - 3 * u**2) * v
+
+    def dres_dp(self, u, p, name):
+        return u - u**3
+
+    def jacobian_diagonal(self, u, p):
+        """Diagonal part of the Jacobian beyond ``D2``: ``lam (1 - 3 u^2)``."""
+        return p["lam"] * (1 - 3 * u**2)

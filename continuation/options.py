@@ -90,10 +90,15 @@ class ContinuationOptions:
         estimate, see ``bp_method``), and locate their sign changes.
     bp_method : {"auto", "dense", "bordered"}
         ``"dense"``: determinant of the (n+1)x(n+1) bordered Jacobian from ``n+1`` jvps and LU;
-        ``"bordered"``: matrix-free bordered test function (one extra GMRES solve per step);
-        ``"auto"``: dense for ``n <= dense_max``.
+        ``"bordered"``: matrix-free block-bordered test function (``2 bp_vectors`` extra GMRES
+        solves per point, see ``bp_vectors``); ``"auto"``: dense for ``n <= dense_max``.
     dense_max : int
         Largest problem size handled densely by ``bp_method="auto"`` and by ``stability``.
+    bp_vectors : int
+        Bordering vectors ``k`` of the matrix-free branch-point test (``>= 2``; ``2 k`` GMRES
+        solves per point): ``k - 1`` track the eigenvalues of the augmented Jacobian nearest
+        zero, one is drawn afresh at every point. Take ``k - 1`` at least the number of
+        eigenvalues that are close to zero at once.
     stability : bool
         Record ``n_unstable``, the number of eigenvalues of ``dF/du`` with positive real part
         (stability of ``u`` as an equilibrium of ``du/dt = F``), from a dense eigen-decomposition
@@ -136,6 +141,7 @@ class ContinuationOptions:
     detect_branch_points: bool = True
     bp_method: str = "auto"
     dense_max: int = 100
+    bp_vectors: int = 3
     stability: bool = False
     events: tuple = ()
     locate: bool = True
@@ -170,6 +176,7 @@ class ContinuationOptions:
                                  f"{self.p_max:g}]; got {m!r}")
         _checks.choice("bp_method", self.bp_method, ("auto", "dense", "bordered"))
         _checks.integer("dense_max", self.dense_max, 0)
+        _checks.integer("bp_vectors", self.bp_vectors, 2)
         object.__setattr__(self, "events", tuple(self.events))
         _checks.real("locate_tol", self.locate_tol, 0.0, math.inf, lo_open=True, hi_open=True)
         _checks.integer("locate_max_iter", self.locate_max_iter, 1)

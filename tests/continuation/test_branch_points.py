@@ -7,7 +7,7 @@ import pytest
 
 from continuation import (ContinuationOptions, NewtonOptions, PseudoArclength, Status,
                           continuation, switch_branch)
-from continuation.examples import Pitchfork
+from continuation.examples import AllenCahn, Pitchfork
 
 P_C = 0.3
 OPTS = ContinuationOptions(ds=0.07, ds_max=0.1, max_steps=60, p_min=-1.0, p_max=1.5,
@@ -121,3 +121,64 @@ def test_stability_changes_at_the_pitchfork():
     p = br["p"]
     # F_i = u_i - a_i u_0^2 (i >= 1) contributes two eigenvalues +1; u_0's is p - p_c
     assert np.all(n_unst[p < P_C] == 2) and np.all(n_unst[p > P_C] == 3)
+
+
+def allen_cahn_lam(n, k):
+    """Exact branch points of the discretized Allen–Cahn trivial branch: D2 + lam singular."""
+    h = 1.0 / (n + 1)
+    return 4 / h**2 * np.sin(k * np.pi * h / 2) ** 2
+
+
+AC_OPTS = ContinuationOptions(ds=1.0, ds_max=3.0, ds_min=1e-6, max_steps=60, p_min=0.0,
+                              p_max=100.0, bp_method="bordered", save_solutions=False,
+                              newton=NewtonOptions(tol=1e-10, krylov_rtol=1e-12))
+
+
+@pytest.mark.parametrize("exact", [True, False], ids=["jacobian-LU", "laplacian-LU"])
+def test_matrix_free_branch_points_on_allen_cahn(exact):
+    """The trivial branch u = 0 of u'' + lam (u - u^3) = 0 (n = 200, matrix-free test) has exactly
+    three branch points below lam = 100, at the zeros of the eigenvalues of D2 + lam. The
+    third comes from far away (|lam_3 - lam| ~ 90 at the start) and is crossed after two
+    others: a test that only follows the mode nearest singular at the start misses it."""
+    n = 200
+    br = continuation(AllenCahn(n, exact), np.zeros(n), {"lam": 1.0}, "lam", options=AC_OPTS)
+    assert br.status == Status.P_BOUND, br.message
+    assert br.info["n"] == n and not br.folds
+    found = [sp.param("lam") for sp in br.branch_points]
+    assert len(found) == 3, found
+    np.testing.assert_allclose(found, [allen_cahn_lam(n, k) for k in (1, 2, 3)], rtol=0,
+                               atol=1e-10)
+    assert all(sp.tolerance_reached for sp in br.branch_points)
+
+
+def test_allen_cahn_switching_follows_the_normal_form():
+    """From lam_k the second branch is u ~ a sin(k pi x) with a^2 = (4/3)(lam - lam_k)/lam to
+    leading order: the ratio tends to 1 linearly in lam - lam_k, u lines up with sin(k pi x),
+    and the two signs of ds give the two halves (a > 0, a < 0)."""
+    n = 200
+    pb = AllenCahn(n)
+    x = pb.h * np.arange(1, n + 1)
+    br = continuation(pb, np.zeros(n), {"lam": 1.0}, "lam",
+                      options=dataclasses.replace(AC_OPTS, p_max=45.0))
+    assert len(br.branch_points) == 2
+    o = dataclasses.replace(AC_OPTS, ds=0.02, ds_max=0.5, max_steps=12, save_solutions=True,
+                            detect_branch_points=False)
+    for k, bp in enumerate(br.branch_points, start=1):
+        lam_k = allen_cahn_lam(n, k)
+        mode = np.sin(k * np.pi * x)
+        signs = set()
+        for side in (+1, -1):                 # the sign of ds picks the half-branch
+            second = switch_branch(pb, bp, "lam", ds=side * 0.02, options=o)
+            assert second.success and len(second) == 13, second.message
+            amps = []
+            for i in range(len(second)):
+                u, lam = second.solution(i), second["lam"][i]
+                a = (u @ mode) / (mode @ mode)
+                amps.append(a)
+                assert 0 < lam - lam_k < 1.0
+                ratio = a * a * lam / (lam - lam_k) / (4 / 3)
+                assert abs(ratio - 1) < 6e-3 * (lam - lam_k), (k, lam - lam_k, ratio)
+                assert (u @ mode) ** 2 / ((u @ u) * (mode @ mode)) > 1 - 1e-5
+            assert len(set(np.sign(amps))) == 1
+            signs.add(np.sign(amps[0]))
+        assert signs == {-1.0, 1.0}

@@ -72,12 +72,18 @@ def test_bratu_fold_converges_at_second_order():
     assert np.all(np.diff(errs) < 0)
 
 
-def test_bratu_branch_points_absent_matrix_free():
-    """No spurious branch point from the matrix-free bordered test through the fold."""
-    o = dataclasses.replace(OPTS, detect_branch_points=True, bp_method="bordered", max_steps=40)
-    br = continuation(Bratu(300), np.zeros(300), {"lam": 0.0}, "lam", options=o)
+@pytest.mark.parametrize("n, method", [(50, "dense"), (300, "bordered")])
+def test_bratu_has_no_branch_point_round_its_fold(n, method):
+    """Bratu's branch is a single curve (no branch point): neither the dense determinant nor the
+    matrix-free bordered test may report one, all the way round the fold up the upper branch."""
+    o = dataclasses.replace(OPTS, detect_branch_points=True, bp_method=method, max_steps=40)
+    br = continuation(Bratu(n), np.zeros(n), {"lam": 0.0}, "lam", options=o)
+    assert br.success, br.message
     assert len(br.folds) == 1 and not br.branch_points
-    assert abs(br.folds[0].param("lam") - dense_fold(300)) < 1e-10
+    assert abs(br.folds[0].param("lam") - dense_fold(n)) < 1e-10
+    assert br["lam"][-1] < 0.01 and br["norm"][-1] > 5      # far up the upper branch
+    if method == "dense":      # det A keeps its sign at the fold (A is regular there)
+        assert np.all(br["bp_test"] > 0)
 
 
 def test_bratu_fold_order_on_finer_grids_and_large_n():

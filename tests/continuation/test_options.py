@@ -21,6 +21,7 @@ from continuation.examples import Circle
     (dict(p_min=1.0, p_max=0.0), "p_max"),
     (dict(p_min=0.0, p_max=1.0, milestones=(2.0,)), "milestones"),
     (dict(bp_method="svd"), "bp_method"),
+    (dict(bp_vectors=1), "bp_vectors"),
     (dict(locate_tol=0.0), "locate_tol"),
     (dict(ds_grow=0.5), "ds_grow"),
     (dict(ds_shrink=1.5), "ds_shrink"),
