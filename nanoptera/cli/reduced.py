@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 
 def register(subparsers) -> None:
@@ -12,13 +13,14 @@ def register(subparsers) -> None:
                     "the lattice impact experiment (eq. 29) and report per-contact errors.")
     p.add_argument("--eps", type=float, default=0.05, help="rescaled coupling eps~ (>= 0)")
     p.add_argument("--nu", type=float, default=0.05, help="mass ratio nu (> 0)")
-    p.add_argument("--contacts", type=int, default=60, help="resonator contacts to predict")
+    p.add_argument("--contacts", type=int, default=60,
+                   help="resonator contacts to predict (>= 1; with --compare at most n_beads - n_plain - 1)")
     p.add_argument("--a0", type=float, default=None,
                    help="interface peak strain to start from (default: measured with --compare, "
                         "else the peak of the unit-impulse solitary wave, 0.7423)")
     p.add_argument("--compare", action="store_true", help="run the lattice and compare")
-    p.add_argument("--n-beads", type=int, default=125)
-    p.add_argument("--n-plain", type=int, default=40)
+    p.add_argument("--n-beads", type=int, default=125, help="lattice length for --compare (eq. 29)")
+    p.add_argument("--n-plain", type=int, default=40, help="plain beads before the interface (--compare)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.set_defaults(func=run)
 
@@ -27,20 +29,37 @@ def register(subparsers) -> None:
 UNIT_IMPULSE_PEAK = 0.7423
 
 
+def _check_args(args: argparse.Namespace) -> None:
+    """Bad input -> ValueError naming the option and its range (main() prints it, exit code 2)."""
+    from nanoptera._validation import check_int, check_real
+
+    check_real("--eps", args.eps, 0.0, math.inf, hi_open=True)
+    check_real("--nu", args.nu, 0.0, math.inf, lo_open=True, hi_open=True)
+    check_int("--contacts", args.contacts, 1)
+    if args.a0 is not None:
+        if args.compare:
+            raise ValueError("--a0 cannot be combined with --compare (the lattice gives the interface peak)")
+        check_real("--a0", args.a0, 0.0, math.inf, lo_open=True, hi_open=True)
+    if args.compare:
+        n_beads = check_int("--n-beads", args.n_beads, 8)
+        n_plain = check_int("--n-plain", args.n_plain, 2, n_beads - 5)
+        check_int("--contacts", args.contacts, 1, n_beads - n_plain - 1)
+
+
 def run(args: argparse.Namespace) -> int:
     from nanoptera.reduced import REDUCTIONS, compare_to_lattice, map_constants, predict
 
     from ._common import emit_json
 
+    _check_args(args)
     c = map_constants("cos4")
     out = {"eps": args.eps, "nu": args.nu, "contacts": args.contacts,
            "ansatz": {k: c.as_dict()[k] for k in ("B", "alpha", "f1", "f2", "f3", "g1000")},
            "ansatz_exact": {k: v for k, v in map_constants("exact").as_dict().items() if k != "kind"},
            "ansatz_paper": {k: v for k, v in map_constants("paper").as_dict().items() if k != "kind"}}
     if args.compare:
-        n = min(args.contacts, args.n_beads - args.n_plain - 1)
         cmp = compare_to_lattice(args.eps, args.nu, n_beads=args.n_beads, n_plain=args.n_plain,
-                                 n_contacts=n)
+                                 n_contacts=args.contacts)
         peak0 = float(cmp.lattice_peak[0])
         preds = cmp.predictions
         out.update({"lattice": {"peak": cmp.lattice_peak, "region2_length": cmp.region2_length,

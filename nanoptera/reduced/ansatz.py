@@ -64,6 +64,7 @@ class Cos4Ansatz:
 
     @property
     def half_width(self) -> float:
+        """Half support ``pi / (2 alpha)``."""
         return math.pi / (2.0 * self.alpha)
 
     def shape(self, u):
@@ -115,6 +116,7 @@ class ExactProfile:
 
     @property
     def dx(self) -> float:
+        """Grid step."""
         return float(self.xi[1] - self.xi[0])
 
     @property
@@ -130,12 +132,14 @@ class ExactProfile:
         return CubicSpline(self.xi, self.s, extrapolate=False)
 
     def shape(self, u):
+        """Normalized shape ``s(u)`` (cubic spline of the samples; 0 outside the grid)."""
         u = np.asarray(u, dtype=float)
         out = self._spline(u)
         return np.where(np.isfinite(out), np.clip(out, 0.0, None), 0.0)
 
     @property
     def area(self) -> float:
+        """``int s du`` (trapezoid sum: spectrally accurate for the decaying pulse)."""
         return float(np.sum(self.s) * self.dx)
 
     @property
@@ -180,21 +184,37 @@ class ExactProfile:
 
 
 def unit_wave():
-    """Our exact solitary wave at ``nu = 0``, ``c = 1`` (``nanoptera.waves.solve_wave``)."""
+    """Our exact solitary wave at ``nu = 0``, ``c = 1`` (``nanoptera.waves.solve_wave``).
+
+    Returns
+    -------
+    nanoptera.waves.Wave
+        The unit-speed ("unit phase shift", eq. 9) solitary wave of the plain chain.
+
+    Raises
+    ------
+    RuntimeError
+        If the solver does not return a converged solitary wave.
+    """
     from ..waves import solve_wave  # imported lazily: waves is a sibling capability
 
     wave = solve_wave(0.0, 1.0)
-    ok = getattr(wave, "converged", getattr(wave, "status", None) in (0, "converged"))
-    if not ok or getattr(wave, "kind", "solitary") != "solitary":
+    if not wave.converged or wave.kind != "solitary":
         raise RuntimeError(f"solve_wave(0, 1) did not give a converged solitary wave: "
-                           f"status={getattr(wave, 'status', '?')!r}, kind={getattr(wave, 'kind', '?')!r}, "
-                           f"{getattr(wave, 'message', '')}")
+                           f"status={wave.status!r}, kind={wave.kind!r}, {wave.message}")
     return wave
 
 
 @functools.lru_cache(maxsize=1)
 def exact_profile() -> ExactProfile:
-    """The exact unit-speed solitary profile from ``solve_wave(0, 1)`` (cached)."""
+    """The exact unit-speed solitary profile from ``solve_wave(0, 1)`` (cached).
+
+    Returns
+    -------
+    ExactProfile
+        Normalized to peak 1 with ``B`` its peak strain: the shape of the
+        exact-profile map and the source of our ``B``, ``alpha`` (eq. 202).
+    """
     wave = unit_wave()
     return ExactProfile.from_samples(np.asarray(wave.xi), np.asarray(wave.R),
                                      source="nanoptera.waves.solve_wave(0, 1)")
@@ -202,6 +222,15 @@ def exact_profile() -> ExactProfile:
 
 def cos4_ansatz(profile: ExactProfile | None = None) -> Cos4Ansatz:
     """The cos^4 ansatz fitted to our exact wave: ``B`` = its peak, ``alpha`` by equal areas (eq. 202).
+
+    Parameters
+    ----------
+    profile : ExactProfile, optional
+        The exact profile to fit (default :func:`exact_profile`).
+
+    Returns
+    -------
+    Cos4Ansatz
 
     Examples
     --------
@@ -214,12 +243,31 @@ def cos4_ansatz(profile: ExactProfile | None = None) -> Cos4Ansatz:
 
 
 def paper_ansatz() -> Cos4Ansatz:
-    """The cos^4 ansatz with the paper's printed constants (B = 1.4954, alpha = 0.6446)."""
+    """The cos^4 ansatz with the paper's printed constants (B = 1.4954, alpha = 0.6446, eqs. 202-203).
+
+    Returns
+    -------
+    Cos4Ansatz
+    """
     return Cos4Ansatz(B=PAPER_B, alpha=PAPER_ALPHA, source="paper")
 
 
 def get_profile(ansatz):
-    """Resolve ``"cos4"`` | ``"exact"`` | ``"paper"`` | a shape object into a shape object."""
+    """Resolve an ``ansatz`` argument into a shape object.
+
+    Parameters
+    ----------
+    ansatz : {"cos4", "exact", "paper"}, Cos4Ansatz or ExactProfile
+
+    Returns
+    -------
+    Cos4Ansatz or ExactProfile
+
+    Raises
+    ------
+    ValueError
+        For any other value (the message names ``ansatz``).
+    """
     if isinstance(ansatz, (Cos4Ansatz, ExactProfile)):
         return ansatz
     if ansatz == "cos4":

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from .._validation import check_real
+from .._validation import check_array, check_real, check_tolerance
 from .ansatz import Cos4Ansatz, get_profile
 from .maps import omega0_of
 
@@ -32,7 +32,21 @@ def _params(A, eps, nu):
 
 
 def attachment_coefficients(A: float, eps: float, nu: float, *, ansatz="cos4") -> dict:
-    """``C1, C2, C3, U, K`` of eq. (108) (cos^4 shapes only)."""
+    """``C1, C2, C3, U, K`` of eq. (108) (cos^4 shapes only).
+
+    Parameters
+    ----------
+    A : float
+        Normalized amplitude at the contact (``> 0``).
+    eps, nu : float
+        eps~ and mass ratio (both ``> 0``).
+    ansatz : {"cos4", "paper"} or Cos4Ansatz
+
+    Returns
+    -------
+    dict
+        The coefficients as printed below eq. (108); ``U = 2 C2``.
+    """
     A, w = _params(A, eps, nu)
     prof = get_profile(ansatz)
     if not isinstance(prof, Cos4Ansatz):
@@ -46,7 +60,20 @@ def attachment_coefficients(A: float, eps: float, nu: float, *, ansatz="cos4") -
 
 
 def attachment_response(t, A: float, eps: float, nu: float, *, ansatz="cos4") -> np.ndarray:
-    """Eq. (108): ``d_i(t_i)`` for the local time ``t_i`` (0 at the pulse peak), cos^4 pulse.
+    """Eq. (108): the attachment strain ``d_i(t_i)`` driven by a cos^4 pulse of amplitude ``A``.
+
+    Parameters
+    ----------
+    t : array
+        Local time ``t_i`` (0 at the pulse peak).
+    A, eps, nu, ansatz
+        As in :func:`attachment_coefficients`.
+
+    Returns
+    -------
+    ndarray
+        0 before the pulse, the forced response during it, ``U sin(omega0 t) sin(omega0 T)``
+        after it (a rigid pulse: the ringing frequency is ``omega0``).
 
     Examples
     --------
@@ -60,7 +87,7 @@ def attachment_response(t, A: float, eps: float, nu: float, *, ansatz="cos4") ->
     w = omega0_of(eps, nu)
     a = prof.alpha * A ** 0.25
     T = math.pi / (2 * a)
-    t = np.asarray(t, dtype=float)
+    t = check_array("t", t)
     c2 = np.cos(a * t) ** 2
     inside = coef["C1"] * c2 * c2 + coef["C2"] * (1 - np.cos(w * t + w * T)) + coef["C3"] * c2
     after = coef["U"] * np.sin(w * t) * math.sin(w * T)
@@ -69,12 +96,30 @@ def attachment_response(t, A: float, eps: float, nu: float, *, ansatz="cos4") ->
 
 def attachment_response_numeric(t, A: float, eps: float, nu: float, *, ansatz="cos4",
                                 rtol: float = 1e-10) -> np.ndarray:
-    """``d = w0 int sin(w0 (t - tau)) Delta(tau) dtau`` by integrating the oscillator (any shape)."""
+    """Eq. (7) for any pulse shape: ``d'' + omega0^2 d = omega0^2 Delta`` integrated numerically (DOP853).
+
+    Parameters
+    ----------
+    t : array
+        Local times (any order).
+    A, eps, nu : float
+        As in :func:`attachment_coefficients`.
+    ansatz : {"cos4", "exact", "paper"} or shape object
+        ``"exact"``: the response to the exact solitary profile.
+    rtol : float
+        DOP853 relative tolerance, in ``(0, 1)``.
+
+    Returns
+    -------
+    ndarray
+        ``d(t)`` (``= omega0 int sin(omega0 (t - tau)) Delta(tau) dtau``).
+    """
     from scipy.integrate import solve_ivp
 
     A, w = _params(A, eps, nu)
+    rtol = check_tolerance("rtol", rtol)
     prof = get_profile(ansatz)
-    t = np.asarray(t, dtype=float)
+    t = check_array("t", t)
     scale = A ** 0.25
     T = prof.half_width / scale
     amp = prof.B * A

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validation import check_int, check_real
+from .._validation import check_int, check_real, check_tolerance
 from .ansatz import get_profile
 from .energy import energy_map
 from .longwave import closed_form, long_wave
@@ -24,7 +24,7 @@ from .maps import MapResult, foundation_map, homogenized_map, nonlinear_map
 
 __all__ = ["REDUCTIONS", "DEFAULT_REDUCTIONS", "predict", "Comparison", "compare_to_lattice"]
 
-#: name -> (description, equation)
+#: reduction name -> what it is (the names of :func:`predict` and :func:`compare_to_lattice`)
 REDUCTIONS = {
     "eq18_cos4": "nonlinear map eq. (18), cos^4 ansatz with our B, alpha",
     "eq18_exact": "nonlinear map eq. (18) with the exact solitary profile (exact-profile map)",
@@ -38,14 +38,44 @@ REDUCTIONS = {
 DEFAULT_REDUCTIONS = tuple(REDUCTIONS)
 
 
-def predict(peak0: float, eps: float, nu: float, n_contacts: int,
-            reductions=DEFAULT_REDUCTIONS) -> dict[str, MapResult]:
-    """Run the chosen reductions from the interface peak strain ``peak0`` (A0 = peak0 / B)."""
-    peak0 = check_real("peak0", peak0, 0.0, math.inf, lo_open=True)
-    out = {}
-    for name in reductions:
+def _check_reductions(reductions) -> tuple:
+    names = (reductions,) if isinstance(reductions, str) else tuple(reductions)
+    for name in names:
         if name not in REDUCTIONS:
             raise ValueError(f"reductions must be a subset of {sorted(REDUCTIONS)}; got {name!r}")
+    return names
+
+
+def predict(peak0: float, eps: float, nu: float, n_contacts: int,
+            reductions=DEFAULT_REDUCTIONS) -> dict[str, MapResult]:
+    """Run the chosen reductions from the interface peak strain ``peak0``.
+
+    Parameters
+    ----------
+    peak0 : float
+        Peak strain at the interface contact (``> 0``); each reduction starts from
+        ``A0 = peak0 / B`` with the ``B`` of its own ansatz (eq. 10).
+    eps, nu : float
+        eps~ (``>= 0``) and the mass ratio (``> 0``).
+    n_contacts : int
+        Resonator contacts to predict (``>= 0``).
+    reductions : sequence of str
+        Names from :data:`REDUCTIONS` (default: all).
+
+    Returns
+    -------
+    dict
+        name -> :class:`~nanoptera.reduced.maps.MapResult` (predicted peak strains ``.peak``).
+
+    Examples
+    --------
+    >>> r = predict(0.7423, 0.05, 0.05, 2, reductions=("eq18_paper",))
+    >>> [round(float(x), 3) for x in r["eq18_paper"].peak]
+    [0.742, 0.727, 0.712]
+    """
+    peak0 = check_real("peak0", peak0, 0.0, math.inf, lo_open=True)
+    out = {}
+    for name in _check_reductions(reductions):
         ansatz = name.split("_")[1] if name.startswith("eq18_") else ("exact" if name == "energy" else "cos4")
         A0 = peak0 / get_profile(ansatz).B
         if name.startswith("eq18_"):
@@ -131,13 +161,22 @@ def compare_to_lattice(eps: float, nu: float, *, n_beads: int = 125, n_plain: in
         Names from :data:`REDUCTIONS`.
     t_end : float, optional
         Simulation time; default ``1.6 n_beads + 20`` (the pulse slows as it decays).
+    rtol, atol : float
+        Lattice DOP853 tolerances, in ``(0, 1)``.
+    max_peaks : int
+        Strain maxima kept per contact (``2..64``); the Region-2 end is the first contact
+        where a later one exceeds the primary peak (``nanoptera.lattice.diagnostics.region2_end``).
     strain_every : float, optional
         Also record the strain histories (and with ``inner`` the attachment strains)
         at the compared contacts every ``strain_every`` (for the figures).
+    inner : bool
+        Record the attachment strains d_j (eq. 5) too (needs ``strain_every``).
 
     Returns
     -------
     Comparison
+        ``status = -1`` with a message if the lattice run failed or gave no
+        interface peak; the predictions' own failures are in their ``status``.
 
     Examples
     --------
@@ -150,6 +189,13 @@ def compare_to_lattice(eps: float, nu: float, *, n_beads: int = 125, n_plain: in
 
     eps = check_real("eps", eps, 0.0, math.inf)
     nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
+    reductions = _check_reductions(reductions)
+    rtol, atol = check_tolerance("rtol", rtol), check_tolerance("atol", atol)
+    max_peaks = check_int("max_peaks", max_peaks, 2, 64)   # >= 2: Region 2 ends on a later hump
+    if strain_every is not None:
+        strain_every = check_real("strain_every", strain_every, 0.0, math.inf, lo_open=True)
+    elif inner:
+        raise ValueError("inner=True needs strain_every (the attachment strains are sampled with the strains)")
     n_beads = check_int("n_beads", n_beads, 8)
     n_plain = check_int("n_plain", n_plain, 2, n_beads - 5)
     max_contacts = n_beads - n_plain - 1

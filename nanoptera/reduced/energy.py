@@ -30,11 +30,21 @@ __all__ = ["energy_map"]
 
 
 def energy_map(A0: float, eps: float, nu: float, n_contacts: int, *, ansatz="exact") -> MapResult:
-    """Iterate the energy-flux map (docstring of :mod:`nanoptera.reduced.energy`).
+    """Iterate the energy-flux map (docstring of :mod:`nanoptera.reduced.energy`; ours, not the paper's).
 
-    Flags ``"near_lattice_resonance"`` where ``W = omega0 A^{-1/4}`` comes within 0.3
-    of ``2 pi`` (``sin(W/2) -> 0``: the pulse's bead velocity is resonant there and
-    the first-order law breaks down).
+    Parameters
+    ----------
+    A0, eps, nu, n_contacts
+        As in :func:`nanoptera.reduced.maps.nonlinear_map`.
+    ansatz : {"exact", "cos4", "paper"}, shape object or MapConstants
+        Shape for ``C(W)`` and the pulse energy ``E1`` (default: the exact profile).
+
+    Returns
+    -------
+    MapResult
+        ``reduction = "energy"``. Flags ``"eps_not_small"`` and ``"near_lattice_resonance"``
+        where ``W = omega0 A^{-1/4}`` comes within 0.3 of ``2 pi m`` (``sin(W/2) -> 0``:
+        the pulse's bead velocity is resonant there and the first-order law breaks down).
 
     Examples
     --------

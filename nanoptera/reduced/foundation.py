@@ -13,15 +13,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_int, check_real
+from .._validation import check_int, check_real, check_tolerance
 
 __all__ = ["FoundationResult", "foundation_rhs", "simulate_foundation", "low_amplitude_scales"]
 
 
 def foundation_rhs(X: np.ndarray, eps: np.ndarray | float) -> np.ndarray:
-    """Accelerations of eq. (25) for displacements ``X`` (free ends), foundation stiffness ``eps``.
+    """Accelerations of eq. (25) (free ends, as eq. 29).
 
-    ``eps`` may be an array (per bead: 0 in the plain part, eps in the perturbed part).
+    Parameters
+    ----------
+    X : ndarray
+        Bead displacements.
+    eps : float or ndarray
+        Foundation stiffness; an array gives it per bead (0 in the plain part).
+
+    Returns
+    -------
+    ndarray
+        ``(X_{i-1} - X_i)_+^{3/2} - (X_i - X_{i+1})_+^{3/2} - eps X_i``.
     """
     d = np.clip(X[:-1] - X[1:], 0.0, None)
     f = d * np.sqrt(d)
@@ -32,7 +42,18 @@ def foundation_rhs(X: np.ndarray, eps: np.ndarray | float) -> np.ndarray:
 
 
 def low_amplitude_scales(eps: float) -> tuple[float, float]:
-    """Eq. (26): ``(displacement scale, time scale) = (eps^2, eps^{-1/2})``: ``X = eps^2 xbar``, ``tau = tbar/sqrt(eps)``."""
+    """The rescaling of eq. (26) that removes ``eps`` from eq. (25) for weak excitation.
+
+    Parameters
+    ----------
+    eps : float
+        Foundation stiffness (``> 0``).
+
+    Returns
+    -------
+    (float, float)
+        ``(eps^2, eps^{-1/2})``: ``X = eps^2 xbar`` and ``tau = tbar / sqrt(eps)``.
+    """
     eps = check_real("eps", eps, 0.0, math.inf, lo_open=True)
     return eps ** 2, eps ** -0.5
 
@@ -50,10 +71,28 @@ class FoundationResult:
 
 def simulate_foundation(n_beads: int, n_plain: int, eps: float, t_end: float, *, v0: float = 1.0,
                         rtol: float = 1e-10, atol: float = 1e-12, dt_sample: float = 0.02) -> FoundationResult:
-    """Impact (eq. 291) on a chain whose beads ``n_plain..`` sit on a foundation of stiffness ``eps``.
+    """Impact (eq. 291) on a chain whose beads ``n_plain..`` sit on a foundation (eq. 25).
 
-    The primary peak of each contact is the first local maximum of its strain
-    above 1% of the running maximum, refined by a parabola through the samples.
+    Parameters
+    ----------
+    n_beads, n_plain : int
+        Chain length (``>= 3``) and beads without foundation (``1..n_beads-1``).
+    eps : float
+        Foundation stiffness (``>= 0``).
+    t_end : float
+        Duration (``> 0``).
+    v0 : float
+        Initial velocity of bead 1.
+    rtol, atol : float
+        DOP853 tolerances, in ``(0, 1)``.
+    dt_sample : float
+        Sampling step of the strains, in ``(0, t_end]``.
+
+    Returns
+    -------
+    FoundationResult
+        The primary peak of each contact: the first local maximum of its strain above
+        1% of that contact's maximum, refined by a parabola through the samples.
     """
     import time
 
@@ -64,6 +103,8 @@ def simulate_foundation(n_beads: int, n_plain: int, eps: float, t_end: float, *,
     eps = check_real("eps", eps, 0.0, math.inf)
     t_end = check_real("t_end", t_end, 0.0, math.inf, lo_open=True)
     v0 = check_real("v0", v0, 0.0, math.inf, lo_open=True)
+    rtol, atol = check_tolerance("rtol", rtol), check_tolerance("atol", atol)
+    dt_sample = check_real("dt_sample", dt_sample, 0.0, t_end, lo_open=True)
     k = np.zeros(n)
     k[npl:] = eps
 

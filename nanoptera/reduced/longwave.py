@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from .._validation import check_choice, check_real
+from .._validation import check_array, check_choice, check_real, check_tolerance
 from .integrals import map_constants
 from .maps import (DECAY_SMALL, MapResult, _check_common, _eps_flags, _foundation_assumptions,
                    omega0_of, resonator_loss)
@@ -41,9 +41,13 @@ def long_wave(A0: float, eps: float, nu: float, n_contacts: int, *, ansatz="cos4
 
     Parameters
     ----------
+    A0, eps, nu, n_contacts, ansatz
+        As in :func:`nanoptera.reduced.maps.nonlinear_map`.
     denominator : {"f1-f3", "f1"}
         ``"f1-f3"`` is eq. (103) as printed (long-wave limit of eq. 100);
         ``"f1"`` is the long-wave limit of the map eq. (18).
+    rtol : float
+        DOP853 relative tolerance, in ``(0, 1)``.
 
     Returns
     -------
@@ -56,6 +60,7 @@ def long_wave(A0: float, eps: float, nu: float, n_contacts: int, *, ansatz="cos4
     A0, eps, n = _check_common(A0, eps, n_contacts)
     nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
     check_choice("denominator", denominator, ("f1-f3", "f1"))
+    rtol = check_tolerance("rtol", rtol)
     c = map_constants(ansatz)
     om = omega0_of(eps, nu)
     den = c.f1 - c.f3 if denominator == "f1-f3" else c.f1
@@ -93,15 +98,34 @@ def closed_form(A0: float, eps: float, n_contacts: int, *, nu: float | None = No
                 ansatz="cos4", xi=None) -> MapResult:
     """Eq. (22): ``A(xi) = (A0^{1/2} - (2/5) eps B^{-1/2} g1000 xi / f1)^2``, clamped at zero.
 
-    Evaluated at ``xi = 0..n_contacts`` (or at the given ``xi``). Flags:
-    ``"extinct"`` where the bracket changes sign (the formula would grow again;
-    we clamp to 0), ``"omega0_not_small"`` when ``nu`` is given and
-    ``sqrt(eps/nu)`` is not small, ``"decay_per_contact_not_small"``.
+    The exact solution of the long-wave limit of eq. (21), ``D' = -eps B^{-1/2} g1000 D^{3/5} / f1``.
+
+    Parameters
+    ----------
+    A0, eps, n_contacts, nu, ansatz
+        As in :func:`nanoptera.reduced.maps.foundation_map`.
+    xi : array, optional
+        Where to evaluate (finite, ``>= 0``); default the contacts ``0..n_contacts``.
+
+    Returns
+    -------
+    MapResult
+        ``reduction = "eq22"``. Flags: ``"extinct"`` where the bracket changes sign
+        (the formula would grow again; clamped to 0), ``"omega0_not_small"`` when
+        ``nu`` is given and ``sqrt(eps/nu) > 0.3``, ``"decay_per_contact_not_small"``.
+
+    Examples
+    --------
+    >>> r = closed_form(1.0, 0.25, 80, ansatz="paper")
+    >>> "extinct" in r.flags, float(r.A[-1])
+    (True, 0.0)
     """
     A0, eps, n = _check_common(A0, eps, n_contacts)
     nu, om, flags = _foundation_assumptions(eps, nu)
     c = map_constants(ansatz)
-    x = np.arange(n + 1, dtype=float) if xi is None else np.asarray(xi, dtype=float)
+    x = np.arange(n + 1, dtype=float) if xi is None else check_array("xi", xi)
+    if np.any(x < 0):
+        raise ValueError("xi must be in [0, inf) (contacts from the interface)")
     root = math.sqrt(A0) - 0.4 * eps / math.sqrt(c.B) * c.g1000 * x / c.f1
     if np.any(root < 0):
         flags.append("extinct")

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validation import check_int, check_real
+from .._validation import check_int, check_real, check_tolerance
 from .integrals import MapConstants, map_constants
 
 __all__ = [
@@ -100,7 +100,7 @@ class MapResult:
 
 
 def omega0_of(eps: float, nu: float) -> float:
-    """``omega0 = sqrt(eps/nu)`` (eq. 7)."""
+    """``omega0 = sqrt(eps/nu)``, the resonator frequency of eq. (7) (inputs already checked)."""
     return math.sqrt(eps / nu)
 
 
@@ -255,9 +255,12 @@ def nonlinear_map(A0: float, eps: float, nu: float, n_contacts: int, *, ansatz="
 
     Examples
     --------
+    Without coupling the map is the identity for consistent constants; the printed
+    (rounded) constants have ``2 f2/f1 - mu = 0.99993`` and drift by 5.5e-5 per contact:
+
     >>> r = nonlinear_map(1.0, 0.0, 0.05, 3, ansatz="paper")
-    >>> r.A.tolist()
-    [1.0, 1.0, 1.0, 1.0]
+    >>> [round(a, 6) for a in r.A.tolist()]
+    [1.0, 1.000055, 1.00011, 1.000165]
     """
     A0, eps, n = _check_common(A0, eps, n_contacts)
     nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
@@ -273,9 +276,33 @@ def foundation_map(A0: float, eps: float, n_contacts: int, *, nu: float | None =
                    ansatz="cos4") -> MapResult:
     """The nu = O(1) map of eq. (21) (chain on an elastic foundation, eq. 25).
 
-    ``A_{i-1}^{5/4} - (2 f2/f1 - mu) A_i^{5/4} = (eps/(f1 sqrt B)) g1000 A_i^{3/4}``.
-    It does not depend on ``nu``; pass ``nu`` only to have ``omega0 = sqrt(eps/nu)``
-    checked against its assumption (flag ``"omega0_not_small"``).
+    ``A_{i-1}^{5/4} - (2 f2/f1 - mu) A_i^{5/4} = (eps/(f1 sqrt B)) g1000 A_i^{3/4}``:
+    the ``omega0 -> 0`` limit of eq. (18) (``C(0) = g1000``), equal to it to ``O(eps^2)``
+    at fixed ``nu``.
+
+    Parameters
+    ----------
+    A0 : float
+        Normalized interface amplitude (``> 0``).
+    eps : float
+        eps~ (``>= 0``).
+    n_contacts : int
+        Contacts to predict (``>= 0``).
+    nu : float, optional
+        Not used by eq. (21); when given (``> 0``), ``omega0 = sqrt(eps/nu) > 0.3`` is
+        flagged ``"omega0_not_small"``.
+    ansatz : {"cos4", "exact", "paper"}, shape object or MapConstants
+
+    Returns
+    -------
+    MapResult
+        ``reduction = "eq21"``.
+
+    Examples
+    --------
+    >>> r = foundation_map(1.0, 0.0, 2, ansatz="paper")
+    >>> r.flags, r.success
+    ((), True)
     """
     A0, eps, n = _check_common(A0, eps, n_contacts)
     nu, om, flags = _foundation_assumptions(eps, nu)
@@ -299,12 +326,29 @@ def homogenized_map(A0: float, eps: float, nu: float, n_contacts: int, *, ansatz
     for ``i = 1..n`` with ``D_0 = A0^{5/4}`` and the closure ``D_{n+1} = D_n``.
     Unlike eq. (18) it keeps ``D_{i+1}`` (eq. 18 sets ``D_{i+1} = D_i``, an
     ``O(eps mu)`` change). As a forward recurrence it is violently unstable (its
-    parasitic root is ``f1/f3 ~ 22``), hence the global Newton solve (tridiagonal).
+    parasitic root is ``f1/f3 ~ 22``), hence the global Newton solve (tridiagonal),
+    started from eq. (18).
+
+    Parameters
+    ----------
+    A0, eps, nu, n_contacts, ansatz
+        As in :func:`nonlinear_map`.
+    tol : float
+        Newton stops when ``max |delta D| <= tol max(1, D_0)`` (in ``(0, 1)``).
+    max_iter : int
+        Newton iterations (``>= 1``).
+
+    Returns
+    -------
+    MapResult
+        ``reduction = "eq100"``; ``status = -1`` (NaN amplitudes) if Newton fails.
     """
     from scipy.linalg import solve_banded
 
     A0, eps, n = _check_common(A0, eps, n_contacts)
     nu = check_real("nu", nu, 0.0, math.inf, lo_open=True)
+    tol = check_tolerance("tol", tol)
+    max_iter = check_int("max_iter", max_iter, 1)
     first = nonlinear_map(A0, eps, nu, n, ansatz=ansatz)
     c = first.constants
     if n == 0 or not first.success:

@@ -1,6 +1,8 @@
 """``nanoptera map``."""
 import json
+import math
 
+import numpy as np
 import pytest
 
 from nanoptera.cli import main
@@ -34,9 +36,37 @@ def test_map_compare_json(capsys):
     assert d["summary"]["eq18_cos4"]["max"] < 0.05
 
 
-def test_map_text_and_bad_input(capsys):
+def test_map_json_matches_the_printed_form_of_eq18(capsys):
+    # the CLI's eq18_cos4 column against eq. (18) written out from its own printed ansatz constants
+    rc, out = _run(capsys, "--eps", "0.05", "--nu", "0.05", "--contacts", "5", "--json")
+    d = json.loads(out)
+    a = d["ansatz"]
+    A = np.asarray(d["predictions"]["eq18_cos4"]["peak"]) / a["B"]
+    om, al, k = 1.0, a["alpha"], 0.05 / (a["f1"] * math.sqrt(a["B"]))
+    K = om ** 4 - 20 * om ** 2 * al ** 2 * np.sqrt(A[1:]) + 64 * al ** 4 * A[1:]
+    rat = 24 * al ** 4 * A[1:] ** 2 * np.sin(om * math.pi / (2 * al * A[1:] ** 0.25)) / (om * K)
+    assert np.max(np.abs(A[:-1] ** 1.25 - A[1:] ** 1.25 - k * rat)) < 1e-12
+
+
+def test_map_text(capsys):
     rc, out = _run(capsys, "--eps", "0.05", "--nu", "0.05", "--contacts", "3")
     assert rc == 0 and "alpha" in out
-    rc = main(["map", "--nu", "0", "--contacts", "3"])
+    assert len([ln for ln in out.splitlines() if ln.strip()[:1].isdigit()]) == 4   # contacts 0..3
+
+
+@pytest.mark.parametrize("argv, name", [
+    (["--nu", "0"], "--nu must be in (0, inf)"),
+    (["--nu", "-1"], "--nu must be in (0, inf)"),
+    (["--eps", "-0.1"], "--eps must be in [0, inf)"),
+    (["--eps", "nan"], "--eps must be a finite"),
+    (["--contacts", "0"], "--contacts must be an integer in [1, inf]"),
+    (["--a0", "0"], "--a0 must be in (0, inf)"),
+    (["--a0", "0.7", "--compare"], "--a0 cannot be combined with --compare"),
+    (["--compare", "--n-beads", "50", "--n-plain", "20", "--contacts", "40"], "--contacts must be an integer in [1, 29]"),
+    (["--compare", "--n-beads", "50", "--n-plain", "48"], "--n-plain must be"),
+])
+def test_map_bad_input(capsys, argv, name):
+    rc = main(["map", "--contacts", "3", *argv])
     assert rc == 2
-    assert "nu must be" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert name in err and err.startswith("nanoptera map: error:")

@@ -35,11 +35,29 @@ def test_region2_ends_for_comparable_masses():
     assert "omega0_not_small" in c.summary["eq21"]["flags"]
 
 
-def test_bad_input():
-    with pytest.raises(ValueError, match="nu"):
-        compare_to_lattice(0.05, 0.0)
-    with pytest.raises(ValueError, match="n_contacts"):
-        compare_to_lattice(0.05, 0.05, n_beads=30, n_plain=20, n_contacts=50)
+@pytest.mark.parametrize("kw, name", [
+    (dict(nu=0.0), "nu"), (dict(eps=-0.1), "eps"),
+    (dict(n_beads=30, n_plain=20, n_contacts=50), "n_contacts"),
+    (dict(n_beads=30, n_plain=28), "n_plain"),
+    (dict(reductions=("eq18_cos4", "eq19")), "reductions"),
+    (dict(rtol=0.0), "rtol"), (dict(atol=1.5), "atol"),
+    (dict(max_peaks=1), "max_peaks"),
+    (dict(strain_every=-1.0), "strain_every"), (dict(inner=True), "strain_every"),
+    (dict(t_end=0.0), "t_end"),
+])
+def test_bad_input(kw, name):
+    args = {"eps": 0.05, "nu": 0.05, **kw}
+    with pytest.raises(ValueError, match=name):
+        compare_to_lattice(args.pop("eps"), args.pop("nu"), **args)
+
+
+def test_predict_bad_input():
+    from nanoptera.reduced import predict
+
+    with pytest.raises(ValueError, match="peak0"):
+        predict(0.0, 0.05, 0.05, 3)
+    with pytest.raises(ValueError, match="reductions"):
+        predict(0.7, 0.05, 0.05, 3, reductions="eq18")
 
 
 @pytest.mark.parametrize("omega0, map_ratio", [(0.5, 0.86), (2.0, 2.09)])
@@ -56,3 +74,29 @@ def test_decay_rate_as_eps_goes_to_zero(omega0, map_ratio):
 
     assert ratio("eq18_cos4") == pytest.approx(map_ratio, rel=0.03)
     assert ratio("energy") == pytest.approx(1.0, abs=0.05)
+
+
+def test_fig20_attachment_response_against_the_lattice(unit_profile):
+    """Fig. 20 in numbers: eq. (108) catches the passage but overestimates the ringing, which the
+    lattice does at sqrt(eps (1 + 1/nu)) (bead and resonator about their centre of mass), not omega0."""
+    import math
+
+    from nanoptera.reduced import attachment_response, cos4_ansatz
+
+    eps = nu = 0.05
+    c = compare_to_lattice(eps, nu, n_beads=60, n_plain=30, n_contacts=12, strain_every=0.05, inner=True,
+                           reductions=("eq18_cos4",))
+    t = np.asarray(c.simulation.records["strain_t"])
+    d = np.asarray(c.simulation.records["inner_strain"])
+    B = cos4_ansatz(unit_profile).B
+    for j in (1, 4, 7, 10):
+        tj = t - c.lattice_time[j]
+        model = attachment_response(tj, c.lattice_peak[j] / B, eps, nu, ansatz=cos4_ansatz(unit_profile))
+        first, late = (tj > -5) & (tj < 4), (tj > 5) & (tj < 45)
+        assert np.max(model[first]) / np.max(d[first, j]) == pytest.approx(1.0, abs=0.03)
+        assert np.max(np.abs(model[late])) / np.max(np.abs(d[late, j])) > 1.07
+        y, tl = d[late, j], tj[late]
+        up = np.flatnonzero(np.diff(np.sign(y)) > 0)
+        tz = tl[up] - y[up] * (tl[up + 1] - tl[up]) / (y[up + 1] - y[up])
+        freq = 2 * math.pi * (tz.size - 1) / (tz[-1] - tz[0])
+        assert freq == pytest.approx(math.sqrt(eps * (1 + 1 / nu)), rel=2e-3)

@@ -5,16 +5,30 @@ import pytest
 from nanoptera.reduced import foundation_rhs, low_amplitude_scales, simulate_foundation
 
 
+def _eq26_rhs(xb):
+    """xbar_i'' = -xbar_i + (xbar_{i-1} - xbar_i)_+^{3/2} - (xbar_i - xbar_{i+1})_+^{3/2}, written out (free ends)."""
+    n = xb.size
+    out = -xb.copy()
+    for i in range(n):
+        if i > 0:
+            out[i] += max(xb[i - 1] - xb[i], 0.0) ** 1.5
+        if i < n - 1:
+            out[i] -= max(xb[i] - xb[i + 1], 0.0) ** 1.5
+    return out
+
+
 def test_low_amplitude_rescaling_removes_eps():
-    # eq. (26): X = eps^2 xbar, tau = tbar / sqrt(eps)  =>  xbar'' + xbar = Hertz(xbar)
+    # eq. (26): X = eps^2 xbar, tau = tbar / sqrt(eps) turns eq. (25) into xbar'' + xbar = Hertz(xbar)
     rng = np.random.default_rng(1)
-    xbar = np.cumsum(-np.abs(rng.normal(size=12)))  # compressed chain
+    xbar = rng.normal(size=12)                          # mixed compressed / open contacts
     for eps in (0.01, 0.3, 2.0):
         L, T = low_amplitude_scales(eps)
-        acc_X = foundation_rhs(L * xbar, eps)            # d^2X/dtau^2
+        acc_X = foundation_rhs(L * xbar, eps)            # d^2X/dtau^2 of eq. (25)
         acc_bar = acc_X * T ** 2 / L                      # d^2 xbar / dtbar^2
-        ref = foundation_rhs(xbar, 1.0)
-        assert np.allclose(acc_bar, ref, rtol=1e-12, atol=1e-13)
+        assert np.allclose(acc_bar, _eq26_rhs(xbar), rtol=1e-12, atol=1e-13)
+    # without the eps^2 displacement scale eps stays in the equation (the test can fail)
+    acc = foundation_rhs(0.1 * xbar, 0.01) * 100.0 / 0.1
+    assert not np.allclose(acc, _eq26_rhs(xbar), rtol=1e-3)
 
 
 def test_plain_chain_conserves_the_pulse():
@@ -37,8 +51,16 @@ def test_heavy_resonators_are_the_foundation():
     assert np.max(np.abs(f.peaks[sl] / pk[sl] - 1)) < 2e-4
 
 
-def test_bad_input():
-    with pytest.raises(ValueError, match="n_plain"):
-        simulate_foundation(10, 12, 0.1, 5.0)
-    with pytest.raises(ValueError, match="eps"):
-        low_amplitude_scales(0.0)
+@pytest.mark.parametrize("call, name", [
+    (lambda: simulate_foundation(10, 12, 0.1, 5.0), "n_plain"),
+    (lambda: simulate_foundation(2, 1, 0.1, 5.0), "n_beads"),
+    (lambda: simulate_foundation(10, 5, -0.1, 5.0), "eps"),
+    (lambda: simulate_foundation(10, 5, 0.1, 0.0), "t_end"),
+    (lambda: simulate_foundation(10, 5, 0.1, 5.0, v0=0.0), "v0"),
+    (lambda: simulate_foundation(10, 5, 0.1, 5.0, rtol=2.0), "rtol"),
+    (lambda: simulate_foundation(10, 5, 0.1, 5.0, dt_sample=0.0), "dt_sample"),
+    (lambda: low_amplitude_scales(0.0), "eps"),
+])
+def test_bad_input(call, name):
+    with pytest.raises(ValueError, match=name):
+        call()
