@@ -198,6 +198,9 @@ class _Run:
         return pt
 
     def trial(self, prev, d_u, d_l, h, min_iter: int = 0):
+        """Corrected and tested point at step ``h`` -> ``(point or None, NewtonResult)``.
+
+        (A converged corrector's solution is finite: Newton only takes finite steps.)"""
         r, lam = self.correct(prev, d_u, d_l, h, min_iter)
         if not r.converged:
             return None, r
@@ -345,12 +348,16 @@ class _Run:
 
     # -- milestones and bounds -------------------------------------------------------------
     def crossing_target(self, prev: _Pt, new: _Pt):
+        """The milestone or bound the step ``prev -> new`` reaches first -> ``(value, is_bound)``
+        or None. A step that leaves ``[p_min, p_max]`` from a point on a bound returns that bound
+        (``value == prev.lam``)."""
         targets = list(self.opt.milestones)
         bounds = [b for b in (self.opt.p_min, self.opt.p_max) if math.isfinite(b)]
         best = None
         for m in targets + bounds:
             a, b = prev.lam - m, new.lam - m
-            if (a * b < 0) or (b == 0 and a != 0):
+            leaves = m in bounds and a == 0 and not self.opt.p_min <= new.lam <= self.opt.p_max
+            if (a * b < 0) or (b == 0 and a != 0) or leaves:
                 if best is None or abs(m - prev.lam) < abs(best - prev.lam):
                     best = m
         if best is None:
@@ -536,6 +543,11 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
             # -- milestones and bounds
             hit_bound = False
             tgt = run.crossing_target(cur, new)
+            if tgt is not None and tgt[0] == cur.lam:       # on a bound, stepping out of it
+                status = Status.P_BOUND
+                message = (f"at the bound {param}={cur.lam:.12g} at point {len(branch) - 1}, "
+                           f"the branch leaves [p_min, p_max]")
+                break
             if tgt is not None:
                 m, hit_bound = tgt
                 landed, exact = run.land(cur, new, m, d_u, d_l)
@@ -564,9 +576,6 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
             if hit_bound:
                 status = Status.P_BOUND
                 message = f"reached the bound {param}={cur.lam:.12g} at point {len(branch) - 1}"
-                break
-            if not (np.all(np.isfinite(cur.u)) and math.isfinite(cur.lam)):
-                status, message = Status.NONFINITE, f"non-finite solution at point {len(branch) - 1}"
                 break
             if callback is not None and callback(branch):
                 status, message = Status.CALLBACK_STOP, f"stopped by the callback at point {len(branch) - 1}"

@@ -109,9 +109,8 @@ def test_events_crossing_minimum_and_stop():
     assert stop.status == Status.EVENT_STOP and abs(stop.events[0].param("p") - math.sqrt(0.75)) < 1e-10
 
 
-def test_save_rules_callback_progress_and_round_trip():
-    o = dataclasses.replace(OPTS, max_steps=12, save_solutions=5, progress=True,
-                            milestones=(0.5,))
+def test_save_rules_and_round_trip():
+    o = dataclasses.replace(OPTS, max_steps=12, save_solutions=5, milestones=(0.5,))
     br = continuation(Circle(), [1.0], {"p": 0.0}, "p", options=o,
                       events=[Event("u_half", lambda u, p: u[0], level=0.9)],
                       monitors={"u": lambda u, p: u[0]})
@@ -120,14 +119,15 @@ def test_save_rules_callback_progress_and_round_trip():
     assert isinstance(d["records"]["p"], np.ndarray) and d["solutions"].shape == (4, 1)
     again = Branch.from_dict(d)
     assert again == br and again.special_points == br.special_points
-    assert again.special_points[0].to_dict()["kind"] in ("milestone", "event")
-    again.records  # noqa: B018
+    kinds = {sp.kind: sp.param("p") for sp in again.special_points}
+    assert kinds["milestone"] == 0.5 and abs(kinds["event"] - math.sqrt(1 - 0.81)) < 1e-10
+    for i in br.solutions:
+        np.testing.assert_array_equal(again.solution(i), br.solution(i))
     again.append({"p": 9.0})
     assert again != br
     picked = continuation(Circle(), [1.0], {"p": 0.0}, "p",
-                          options=dataclasses.replace(o, save_solutions=lambda i, u, p: u[0] < 0.9,
-                                                      progress=False))
-    assert all(picked.solutions[i][0] < 0.9 for i in picked.solutions)
+                          options=dataclasses.replace(o, save_solutions=lambda i, u, p: u[0] < 0.9))
+    assert picked.solutions and all(picked.solutions[i][0] < 0.9 for i in picked.solutions)
 
 
 def test_resume_with_initial_tangent():
@@ -151,3 +151,20 @@ def test_natural_milestones_events_and_no_saved_solutions():
     assert np.any(br["p"] == -0.5) and np.all(np.diff(br["p"]) < 0)
     assert abs(br.events[0].param("p") + math.sqrt(1 - 0.81)) < 1e-10
     assert br.solutions == {} and br.events[0].u is not None
+
+
+def test_start_on_a_bound_stepping_out_ends_at_once():
+    o = dataclasses.replace(OPTS, p_min=0.0, max_steps=10)
+    out = continuation(Circle(), [1.0], {"p": 0.0}, "p", options=dataclasses.replace(o, ds=-0.05))
+    assert out.status == Status.P_BOUND and len(out) == 1 and "leaves" in out.message
+    inward = continuation(Circle(), [1.0], {"p": 0.0}, "p", options=o)
+    assert inward.status == Status.MAX_STEPS and len(inward) == 11 and np.all(inward["p"] >= 0)
+
+
+def test_progress_bar_on_and_off(capsys):
+    o = dataclasses.replace(OPTS, max_steps=5)
+    continuation(Circle(), [1.0], {"p": 0.0}, "p", options=o)
+    assert capsys.readouterr().err == ""
+    continuation(Circle(), [1.0], {"p": 0.0}, "p", options=dataclasses.replace(o, progress=True))
+    err = capsys.readouterr().err
+    assert "continuation in p" in err and "5/5" in err
