@@ -70,9 +70,7 @@ def run(args: argparse.Namespace) -> int:
         peak0 = UNIT_IMPULSE_PEAK if args.a0 is None else args.a0
         preds = predict(peak0, args.eps, args.nu, args.contacts)
     out["peak0"] = peak0
-    out["predictions"] = {k: {"description": REDUCTIONS[k], "peak": v.peak, "A": v.A,
-                              "status": v.status, "message": v.message, "flags": list(v.flags)}
-                          for k, v in preds.items()}
+    out["predictions"] = {k: {"description": REDUCTIONS[k], **v.as_dict()} for k, v in preds.items()}
     if args.json:
         emit_json(out)
         return 0

@@ -136,8 +136,7 @@ class Comparison:
             "lattice_peak": self.lattice_peak, "region2_length": self.region2_length,
             "region2_ended": self.region2_ended, "lattice_wall_s": self.lattice_wall_s,
             "status": self.status, "message": self.message,
-            "predictions": {k: {"peak": v.peak, "status": v.status, "flags": list(v.flags)}
-                            for k, v in self.predictions.items()},
+            "predictions": {k: v.as_dict() for k, v in self.predictions.items()},
             "errors": self.errors, "summary": self.summary,
         }
 

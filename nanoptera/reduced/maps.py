@@ -52,7 +52,7 @@ class MapResult:
     Attributes
     ----------
     reduction : str
-        ``"eq18"``, ``"eq100"``, ``"eq103"``, ``"eq21"`` or ``"eq22"``.
+        ``"eq18"``, ``"eq100"``, ``"eq103"``, ``"eq21"``, ``"eq22"`` or ``"energy"`` (energy-flux map).
     A : ndarray
         Normalized amplitudes, ``A[0]`` at the interface (NaN after a failure).
     eps, nu, omega0 : float
@@ -87,13 +87,16 @@ class MapResult:
 
     @property
     def D(self) -> np.ndarray:
+        """``D = A^{5/4}`` (the variable of eqs. 100-103)."""
         return self.A ** 1.25
 
     @property
     def contacts(self) -> np.ndarray:
+        """Contact indices ``0..n`` (0 = interface)."""
         return np.arange(self.A.size)
 
     def as_dict(self) -> dict:
+        """JSON-ready summary (arrays stay numpy; ``nanoptera.cli._common.emit_json`` converts them)."""
         return {"reduction": self.reduction, "ansatz": self.constants.kind, "A": self.A,
                 "peak": self.peak, "status": self.status, "message": self.message,
                 "flags": list(self.flags)}
