@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from .._validation import check_choice, check_int, check_real, check_tolerance
+from .._validation import check_choice, check_int, check_tolerance
 
 __all__ = ["NewtonOptions", "NewtonResult", "newton_krylov", "gmres"]
 
@@ -90,8 +90,16 @@ class NewtonOptions:
         check_tolerance("collapse_ratio", self.collapse_ratio)
 
 
+class IterationRecord:
+    """Mixin of the solver results: ``residual`` is the last entry of ``residual_norms``."""
+
+    @property
+    def residual(self) -> float:
+        return self.residual_norms[-1] if self.residual_norms else math.nan
+
+
 @dataclasses.dataclass(frozen=True)
-class NewtonResult:
+class NewtonResult(IterationRecord):
     """Outcome of :func:`newton_krylov`.
 
     Attributes
@@ -118,71 +126,18 @@ class NewtonResult:
     message: str
     wall_s: float = 0.0
 
-    @property
-    def residual(self) -> float:
-        return self.residual_norms[-1] if self.residual_norms else math.nan
-
 
 def gmres(A, b, *, M=None, rtol=1e-6, restart=80, maxiter=400, x0=None):
-    """Restarted right-preconditioned GMRES (modified Gram-Schmidt, Givens rotations).
+    """Restarted right-preconditioned GMRES: the continuation package's solver
+    (``continuation._linalg.gmres``, modified Gram-Schmidt, Givens rotations) for callables.
 
-    Solves ``A x = b`` for a callable ``A``; ``M`` approximates ``A^{-1}``.
-    Returns ``(x, n_iter, rel_residual)`` where ``rel_residual`` = ||b - A x||/||b||.
-    Krylov vectors are kept in a list (no m x n block is allocated up front).
+    Solves ``A x = b``; ``M`` approximates ``A^{-1}``. Returns ``(x, n_iter, rel_residual)``.
     """
-    bnorm = float(np.linalg.norm(b))
-    x = np.zeros_like(b) if x0 is None else x0.copy()
-    if bnorm == 0:
-        return x, 0, 0.0
-    total = 0
-    r = b - A(x) if x0 is not None else b.copy()
-    beta = float(np.linalg.norm(r))
-    while total < maxiter:
-        m = min(restart, maxiter - total)
-        V = [r / beta]
-        Z = []
-        H = np.zeros((m + 1, m))
-        cs = np.zeros(m)
-        sn = np.zeros(m)
-        g = np.zeros(m + 1)
-        g[0] = beta
-        k_used = 0
-        for j in range(m):
-            z = V[j] if M is None else M(V[j])
-            Z.append(z)
-            w = A(z)
-            for i in range(j + 1):
-                hij = float(np.dot(w, V[i]))
-                H[i, j] = hij
-                w -= hij * V[i]
-            hn = float(np.linalg.norm(w))
-            H[j + 1, j] = hn
-            for i in range(j):
-                t = cs[i] * H[i, j] + sn[i] * H[i + 1, j]
-                H[i + 1, j] = -sn[i] * H[i, j] + cs[i] * H[i + 1, j]
-                H[i, j] = t
-            denom = math.hypot(H[j, j], hn)
-            cs[j], sn[j] = (1.0, 0.0) if denom == 0 else (H[j, j] / denom, hn / denom)
-            H[j, j] = cs[j] * H[j, j] + sn[j] * hn
-            H[j + 1, j] = 0.0
-            g[j + 1] = -sn[j] * g[j]
-            g[j] = cs[j] * g[j]
-            k_used = j + 1
-            total += 1
-            if abs(g[j + 1]) <= rtol * bnorm or hn == 0 or H[j, j] == 0:
-                break
-            V.append(w / hn)
-        R = np.triu(H[:k_used, :k_used])
-        d = np.diag(R).copy()
-        R[np.diag_indices(k_used)] = np.where(d == 0, 1e-300, d)
-        y = np.linalg.solve(R, g[:k_used])
-        for i in range(k_used):
-            x += y[i] * Z[i]
-        r = b - A(x)
-        beta = float(np.linalg.norm(r))
-        if beta <= rtol * bnorm or beta == 0:
-            break
-    return x, total, beta / bnorm
+    from continuation._linalg import Operator
+    from continuation._linalg import gmres as _gmres
+
+    x, it, _, rel = _gmres(Operator(b.shape[0], A, M), b, rtol, maxiter, restart, x0=x0)
+    return x, it, rel
 
 
 def _relnorm(r, u) -> float:

@@ -28,6 +28,7 @@ import time
 import numpy as np
 
 from .._validation import check_int, check_real, check_tolerance
+from .newton import IterationRecord
 
 __all__ = ["pego_english", "PegoEnglishResult", "GAMMA"]
 
@@ -43,7 +44,7 @@ MESSAGES = {
 
 
 @dataclasses.dataclass(frozen=True)
-class PegoEnglishResult:
+class PegoEnglishResult(IterationRecord):
     """Outcome of :func:`pego_english` (u, residual_norms, converged, n_iter, status, message, factor)."""
 
     u: np.ndarray
@@ -54,10 +55,6 @@ class PegoEnglishResult:
     message: str
     factor: float
     wall_s: float = 0.0
-
-    @property
-    def residual(self) -> float:
-        return self.residual_norms[-1] if self.residual_norms else math.nan
 
 
 def pego_english(problem, u0, p, *, tol: float = 1e-10, max_iter: int = 5000, gamma: float = GAMMA,

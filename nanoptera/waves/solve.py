@@ -26,7 +26,7 @@ import warnings
 
 import numpy as np
 
-from .._validation import check_array, check_choice, check_real, check_tolerance
+from .._validation import check_array, check_choice, check_tolerance
 from . import interp, symbol
 from .box import Box, NearResonanceWarning
 from .newton import NewtonOptions, NewtonResult, newton_krylov

@@ -1,6 +1,4 @@
 """solve_wave: exact cases, agreement of solvers, reach, classification, grid convergence, bad input."""
-import math
-import warnings
 
 import numpy as np
 import pytest

@@ -1,6 +1,4 @@
 """Tails: the fit, box independence, canonical tail vs the residue prediction, anti-resonance."""
-import math
-import warnings
 
 import numpy as np
 import pytest
