@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from continuation import (ContinuationOptions, Event, FoldProblem, NewtonOptions, Status,
-                          check_jvp, continuation, continue_event, continue_fold)
+                          continuation, continue_event, continue_fold)
 from continuation.examples import Bratu, Cusp
 
 NOPT = NewtonOptions(tol=1e-12, krylov_rtol=1e-12)
@@ -43,16 +43,33 @@ def test_cusp_fold_curve_closed_form(direction):
         assert lam.min() < -0.1 and lam.max() > 0.1
 
 
-def test_fold_problem_jvp_is_consistent():
-    pb = Bratu(30)
-    br = continuation(pb, np.zeros(30), {"lam": 0.0}, "lam",
-                      options=dataclasses.replace(OPTS, p_min=0.0, p_max=4.0, ds=0.2, ds_max=0.5,
-                                                  detect_branch_points=False, max_steps=40))
-    fold = br.folds[0]
-    ext = FoldProblem(pb, "lam", fold.tangent_u)
-    U = np.concatenate([fold.u, fold.tangent_u, [fold.param("lam")]])
-    chk = check_jvp(ext, U, {"dummy": 1.0})
-    assert chk.jvp_error < 1e-6
+def test_fold_problem_derivatives_against_exact_jacobian():
+    """FoldProblem's matrix-free jvp (second derivative by a central difference of jvp) against
+    the exact extended Jacobian of Bratu, [[J, 0, e^u], [lam diag(e^u phi), J, e^u phi],
+    [0, h l^T, 0]], and its dres_dp in the free parameter against the exact one for the cusp."""
+    n = 30
+    pb = Bratu(n)
+    h = pb.h
+    x = h * np.arange(1, n + 1)
+    u, phi, lam = 1.2 * np.sin(np.pi * x), np.sin(np.pi * x) + 0.1 * x, 3.3
+    ext = FoldProblem(pb, "lam", np.sin(np.pi * x))
+    U = ext.join(u, phi, lam)
+    D2 = (np.diag(-2 * np.ones(n)) + np.diag(np.ones(n - 1), 1) + np.diag(np.ones(n - 1), -1)) / h**2
+    e = np.exp(u)
+    J = D2 + lam * np.diag(e)
+    K = np.zeros((2 * n + 1, 2 * n + 1))
+    K[:n, :n], K[:n, 2 * n] = J, e
+    K[n:2 * n, :n], K[n:2 * n, n:2 * n], K[n:2 * n, 2 * n] = lam * np.diag(e * phi), J, e * phi
+    K[2 * n, n:2 * n] = h * ext.ell
+    for V in np.random.default_rng(0).standard_normal((3, 2 * n + 1)):
+        exact = K @ V
+        assert np.linalg.norm(ext.jvp(U, {}, V) - exact) < 1e-9 * np.linalg.norm(exact)
+    R = ext.residual(U, {})
+    np.testing.assert_allclose(R[:n], D2 @ u + lam * e, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(R[n:2 * n], J @ phi, rtol=1e-12, atol=1e-9)
+    cusp = FoldProblem(Cusp(), "lam", np.array([1.0]))
+    Uc = cusp.join(np.array([0.7]), np.array([1.3]), 0.2)
+    np.testing.assert_allclose(cusp.dres_dp(Uc, {"mu": 1.1}, "mu"), [-0.7, -1.3, 0.0], atol=1e-9)
 
 
 def test_event_curve_crossing_is_a_line():
