@@ -38,6 +38,12 @@ def _plt():
     return plt
 
 
+def _save(plt, fig, path: Path) -> Path:
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def run_set(eps: float, nu: float, quick: bool, n_contacts: int = 60, inner: bool = False):
     """One comparison with strain histories at the compared contacts (for the figures)."""
     from nanoptera.reduced import compare_to_lattice
@@ -75,9 +81,7 @@ def plot_histories(comparisons, path: Path, title: str,
         ax.set_ylim(0, 1.05 * np.nanmax(c.lattice_peak))
     axes.flat[0].legend(fontsize=8, loc="upper right")
     fig.suptitle(title)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_attachment(c, path: Path, contacts=FIG20_CONTACTS) -> Path:
@@ -104,9 +108,7 @@ def plot_attachment(c, path: Path, contacts=FIG20_CONTACTS) -> Path:
         ax.set_xlabel(r"local time $t_j$ (0 at the lattice's primary peak)")
     axes.flat[0].legend(fontsize=8)
     fig.suptitle(r"Fig. 20: attachment response, $\nu=\tilde\varepsilon=0.05$")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_amplitudes(comparisons, path: Path, n_show: int = 10,
@@ -127,9 +129,7 @@ def plot_amplitudes(comparisons, path: Path, n_show: int = 10,
         ax.set_ylabel("primary peak strain")
     axes.flat[0].legend(fontsize=8)
     fig.suptitle(r"Fig. 21: primary amplitude decay, $\tilde\varepsilon=0.1$")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def _labelled(sets, quick, **kw):

@@ -303,7 +303,6 @@ def cosine_transform(W, ansatz="cos4"):
     W = check_array("W", W)
     c = map_constants(ansatz)
     if isinstance(c.profile, ExactProfile):
-        W = np.asarray(W, dtype=float)
         return np.vectorize(c.C, otypes=[float])(W) if W.ndim else c.C(float(W))
     return _cos4_C(W, c.alpha)
 

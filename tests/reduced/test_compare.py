@@ -100,3 +100,15 @@ def test_fig20_attachment_response_against_the_lattice(unit_profile):
         tz = tl[up] - y[up] * (tl[up + 1] - tl[up]) / (y[up + 1] - y[up])
         freq = 2 * math.pi * (tz.size - 1) / (tz[-1] - tz[0])
         assert freq == pytest.approx(math.sqrt(eps * (1 + 1 / nu)), rel=2e-3)
+
+
+def test_figure_functions_write_pngs(tmp_path):
+    pytest.importorskip("matplotlib")
+    from nanoptera.figures import fig_reduced as F
+
+    c = compare_to_lattice(0.1, 1.0, n_beads=50, n_plain=30, n_contacts=12, strain_every=0.25, inner=True)
+    paths = [F.plot_amplitudes([("(a)", c)] * 4, tmp_path / "a.png"),
+             F.plot_histories([("(a)", c)] * 4, tmp_path / "h.png", "t"),
+             F.plot_attachment(c, tmp_path / "d.png")]
+    assert all(p.stat().st_size > 10_000 for p in paths)
+    assert set(F.FIGURES) == set(F.CAPTIONS) == {"fig8", "fig9", "fig20", "fig21"}
