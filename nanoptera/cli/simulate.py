@@ -36,7 +36,9 @@ def register(subparsers) -> None:
                    help="stop once the last bead's maximal velocity can no longer change")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FILE.png", default=None,
-                   help="draw the space-time plot of the strains (as Figs. 3/16a)")
+                   help="draw the space-time plot of the strains (Fig. 3) or velocities (Fig. 16a)")
+    p.add_argument("--plot-field", choices=["strain", "velocity"], default="strain",
+                   help="field of the space-time plot (default strain)")
     p.add_argument("--plot-every", type=float, default=0.25, help="sampling interval of the plot")
     p.set_defaults(func=run)
 
@@ -44,15 +46,16 @@ def register(subparsers) -> None:
 def run(args) -> int:
     from nanoptera._validation import check_real
     from nanoptera.cli._common import emit_json
-    from nanoptera.lattice import (Chain, EnergyCheckpoints, InitialState, LastBeadMaxVelocity,
+    from nanoptera.lattice import (BeadVelocities, Chain, InitialState, LastBeadMaxVelocity,
                                    LastBeadSettled, PrimaryPeaks, StrainSamples, simulate)
 
     chain = Chain(n_beads=args.beads, n_plain=args.plain, eps=args.eps, nu=args.nu, p=args.p)
     v0 = check_real("v0", args.v0, 0.0, float("inf"), lo_open=True, hi_open=True)
     record = [PrimaryPeaks(), LastBeadMaxVelocity()]
     if args.plot:
-        record.append(StrainSamples(None, every=check_real("plot_every", args.plot_every, 0.0,
-                                                           float("inf"), lo_open=True, hi_open=True)))
+        every = check_real("plot_every", args.plot_every, 0.0, float("inf"), lo_open=True, hi_open=True)
+        sampler = StrainSamples if args.plot_field == "strain" else BeadVelocities
+        record.append(sampler(None, every=every))
     res = simulate(chain, args.t_end, initial=InitialState.impulse(chain, v0), record=record,
                    method=args.method, rtol=args.rtol, atol=args.atol, dt=args.dt,
                    stop=LastBeadSettled() if args.stop_settled else None)
@@ -79,7 +82,7 @@ def run(args) -> int:
                   "nu": chain.nu, "p": chain.p, "v0": v0},
     }
     if args.plot:
-        _plot(args.plot, rec, chain, v0)
+        _plot(args.plot, rec, chain, v0, args.plot_field)
         out["plot"] = args.plot
     if args.json:
         emit_json(out)
@@ -91,24 +94,28 @@ def run(args) -> int:
     return 0 if res.success else 1
 
 
-def _plot(path, rec, chain, v0):
+def _plot(path, rec, chain, v0, field="strain"):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
 
-    t = rec["strain_t"]
-    s = np.maximum(rec["strain"], 0.0)
+    if field == "strain":
+        t, z, n = rec["strain_t"], np.maximum(rec["strain"], 0.0), chain.n_contacts
+        ylabel, label = "contact $i$ (between beads $i$, $i+1$)", r"strain $\Delta_i$"
+    else:
+        t, z, n = rec["velocity_t"], rec["velocity"], chain.n_beads
+        ylabel, label = "bead $i$", r"velocity $X_{i,\tau}$"
     fig, ax = plt.subplots(figsize=(8, 5))
-    im = ax.imshow(s.T, origin="lower", aspect="auto", cmap="viridis",
-                   extent=(t[0], t[-1], 0.5, chain.n_contacts + 0.5))
+    im = ax.imshow(z.T, origin="lower", aspect="auto", cmap="viridis",
+                   extent=(t[0], t[-1], 0.5, n + 0.5))
     if chain.n_plain < chain.n_beads:
         ax.axhline(chain.n_plain + 0.5, color="w", lw=0.8, ls="--")
     ax.set_xlabel(r"time $\tau$")
-    ax.set_ylabel("contact $i$ (between beads $i$, $i+1$)")
-    ax.set_title(rf"strain $\Delta_i$; $N={chain.n_beads}$, $K={chain.n_plain}$, "
+    ax.set_ylabel(ylabel)
+    ax.set_title(rf"{label}; $N={chain.n_beads}$, $K={chain.n_plain}$, "
                  rf"$\varepsilon={chain.eps:g}$, $\nu={chain.nu:g}$, $V_0={v0:g}$")
-    fig.colorbar(im, ax=ax, label=r"$\Delta_i$")
+    fig.colorbar(im, ax=ax, label=label)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -22,6 +22,10 @@ def test_simulate_methods_and_plot(tmp_path, capsys):
                "--dt", "0.02", "--json", "--plot", str(png)])
     out = json.loads(capsys.readouterr().out)
     assert rc == 0 and out["method"] == "yoshida4" and png.stat().st_size > 1000
+    png2 = tmp_path / "v.png"
+    assert main(["simulate", "--beads", "20", "--t-end", "20", "--plain", "5", "--stop-settled",
+                 "--plot", str(png2), "--plot-field", "velocity"]) == 0
+    assert png2.stat().st_size > 1000
 
 
 def test_simulate_bad_input_exit_code(capsys):
