@@ -22,6 +22,7 @@ Eq. (21) is its ``omega0 -> 0`` limit, ``C -> g1000`` (the chain on an elastic f
 """
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -39,6 +40,10 @@ __all__ = [
 EPS_SMALL = 0.1        # eps~ "small" (all reductions)
 OMEGA0_SMALL = 0.3     # omega0 = sqrt(eps/nu) "small" (eqs. 21, 22: nu = O(1) or larger)
 DECAY_SMALL = 0.05     # relative decay of D per contact "small" (long-wave laws, eqs. 101-103, 22)
+
+
+#: relative steps of the bracket search of :func:`solve_step` (then halvings, downwards)
+_STEPS = (1e-3, 4e-3, 1.6e-2, 6.4e-2, 0.25, 0.5, 1.0)
 
 
 class NoRootError(RuntimeError):
@@ -181,7 +186,7 @@ def solve_step(A_prev: float, k: float, loss, c1: float = 1.0, *, contact: int |
     -------
     float
         ``A_i``. The search walks away from ``A_prev`` in geometrically growing steps
-        (downwards to ``1e-15 A_prev`` where the loss is positive, upwards to ``2 A_prev``
+        (downwards to the smallest positive float where the loss is positive, upwards to ``2 A_prev``
         where it is negative) and ``scipy.optimize.brentq`` refines the first sign change.
 
     Raises
@@ -200,11 +205,11 @@ def solve_step(A_prev: float, k: float, loss, c1: float = 1.0, *, contact: int |
     if f0 == 0.0:
         return A_prev
     if f0 > 0:   # the pulse loses amplitude: walk down towards 0
-        trial = [A_prev * (1.0 - d) for d in (1e-3, 4e-3, 1.6e-2, 6.4e-2, 0.25, 0.5)]
-        trial += [A_prev * 0.5 ** m for m in range(2, 51)]
-        where = "(1e-15 A_prev, A_prev)"
+        trial = itertools.chain((A_prev * (1.0 - d) for d in _STEPS[:-1]),
+                                (h for h in (A_prev * 0.5 ** m for m in range(2, 1100)) if h > 0.0))
+        where = "(0, A_prev)"
     else:        # negative loss (C(W) < 0): walk up to 2 A_prev
-        trial = [A_prev * (1.0 + d) for d in (1e-3, 4e-3, 1.6e-2, 6.4e-2, 0.25, 0.5, 1.0)]
+        trial = (A_prev * (1.0 + d) for d in _STEPS)
         where = "(A_prev, 2 A_prev)"
     lo, flo = A_prev, f0
     for hi in trial:
