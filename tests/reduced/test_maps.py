@@ -220,3 +220,14 @@ def test_energy_map_identities(unit_profile):
     assert lhs == pytest.approx(2 * 0.01 * c.g1000 ** 2 * c.B ** 2 * r.A[1] ** 2, rel=1e-6)
     with pytest.raises(ValueError, match="nu"):
         energy_map(1.0, 0.01, 0.0, 3)
+
+
+def test_energy_map_flags_the_lattice_resonance(unit_profile):
+    # W = omega0 A^{-1/4} near 2 pi: sin(W/2) -> 0, the first-order energy law breaks down
+    from nanoptera.reduced import energy_map
+
+    eps = 0.001
+    near = energy_map(1.0, eps, eps / (2 * math.pi - 0.1) ** 2, 2, ansatz=unit_profile)
+    far = energy_map(1.0, eps, eps / 1.0 ** 2, 2, ansatz=unit_profile)
+    assert "near_lattice_resonance" in near.flags and near.success
+    assert far.flags == ()
