@@ -34,6 +34,7 @@ class Natural:
 
     @property
     def name(self) -> str:
+        """Label recorded in ``Branch.info["algorithm"]``."""
         return "natural"
 
 
@@ -60,4 +61,5 @@ class PseudoArclength:
 
     @property
     def name(self) -> str:
+        """Label recorded in ``Branch.info["algorithm"]``."""
         return f"pseudo-arclength ({self.tangent})"

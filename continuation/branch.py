@@ -85,6 +85,7 @@ class SpecialPoint:
 
     @classmethod
     def from_dict(cls, d: dict) -> "SpecialPoint":
+        """Rebuild from :meth:`to_dict`'s output (missing optional keys take their defaults)."""
         d = dict(d)
         return cls(kind=str(d["kind"]), index=int(d["index"]),
                    params={str(k): float(v) for k, v in dict(d["params"]).items()},
@@ -127,14 +128,17 @@ class Branch:
         One entry per point (axis 0 = point index): the continuation parameter (column named
         ``param``), ``"s"`` (cumulative arclength), ``"ds"`` (step that produced the point; 0 at
         the start), ``"n_newton"``, ``"n_krylov"``, ``"norm"`` (``sqrt(inner(u, u))``),
-        ``"fold_test"`` (``dp/ds`` of the unit tangent), ``"bp_test"``, one ``"event:<name>"``
+        ``"fold_test"`` (``dp/ds`` of the unit tangent), ``"bp_test"`` (branch-point test; with
+        the matrix-free test each point's value in the basis of the next step, so not every sign
+        change between records is a branch point), one ``"event:<name>"``
         per event, and one column per user monitor.
     solutions : dict of int -> ndarray
         Stored solutions by point index (see ``ContinuationOptions.save_solutions``).
     special_points : list of SpecialPoint
     status : int (a :class:`Status`) and message : str
     info : dict
-        Run metadata: ``algorithm``, ``theta``, ``n``, ``n_rejected``, ``newton_total`` and
+        Run metadata: ``algorithm``, ``theta``, ``n``, ``bp_method`` (the branch-point test used:
+        ``"dense"``, ``"bordered"`` or None), ``n_rejected``, ``newton_total`` and
         ``krylov_total`` (sums of the record columns: accepted steps, tangents and test
         functions), ``locate_newton``/``locate_krylov`` (spent locating special points),
         ``wall_s``, ``last_tangent_u``/``last_tangent_p``/``last_ds`` (to resume).
@@ -177,6 +181,7 @@ class Branch:
 
     @property
     def records(self) -> Dict[str, np.ndarray]:
+        """All record columns as float arrays (a fresh dict of copies)."""
         return {k: np.asarray(v, dtype=float) for k, v in self._columns.items()}
 
     def keys(self):
@@ -194,6 +199,7 @@ class Branch:
 
     @property
     def success(self) -> bool:
+        """``status >= 0`` (a normal end, see :class:`Status`)."""
         return self.status >= 0
 
     @property
@@ -208,14 +214,17 @@ class Branch:
 
     @property
     def folds(self) -> List[SpecialPoint]:
+        """Special points of kind ``"fold"``."""
         return self.special("fold")
 
     @property
     def branch_points(self) -> List[SpecialPoint]:
+        """Special points of kind ``"bp"`` (simple branch points)."""
         return self.special("bp")
 
     @property
     def events(self) -> List[SpecialPoint]:
+        """Special points of kind ``"event"``."""
         return self.special("event")
 
     def solution(self, index: int) -> np.ndarray:
@@ -259,6 +268,7 @@ class Branch:
 
     @classmethod
     def from_dict(cls, d: dict) -> "Branch":
+        """Rebuild from :meth:`to_dict`'s output (``Branch.from_dict(b.to_dict()) == b``)."""
         b = cls(d["param"], d["params"], status=int(d["status"]), message=str(d["message"]),
                 info=dict(d.get("info", {})))
         rec = {str(k): np.asarray(v, dtype=float) for k, v in dict(d["records"]).items()}

@@ -30,6 +30,7 @@ class JvpCheck:
 
     @property
     def max_error(self) -> float:
+        """The largest of all relative errors."""
         return max([self.jvp_error, *self.dres_dp_errors.values()])
 
     def ok(self, tol: float = 1e-6) -> bool:

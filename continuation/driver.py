@@ -24,7 +24,7 @@ from . import _bp, _linalg
 from .algorithms import Natural, PseudoArclength
 from .branch import Branch, SpecialPoint, Status
 from .events import Event
-from .newton import Arclength, NewtonResult, bordered_jacobian, newton
+from .newton import Arclength, NewtonResult, _norm, bordered_jacobian, newton
 from .options import ContinuationOptions
 from .protocol import Problem
 
@@ -93,15 +93,22 @@ class _Run:
 
     # -- helpers ---------------------------------------------------------------------------
     def p_at(self, lam):
+        """All parameters with the continuation parameter at ``lam``."""
         p = dict(self.p0)
         p[self.param] = float(lam)
         return p
 
     def inner_t(self, au, al, bu, bl):
+        """``theta inner(au, bu) + (1 - theta) al bl``, the arclength inner product."""
         return self.theta * float(self.pb.inner(au, bu)) + (1 - self.theta) * al * bl
 
+    def norm_t(self, xu, xl) -> float:
+        """Norm of ``(xu, xl)`` in the arclength inner product."""
+        return math.sqrt(max(self.inner_t(xu, xl, xu, xl), 0.0))
+
     def normalize(self, xu, xl):
-        nrm = math.sqrt(max(self.inner_t(xu, xl, xu, xl), 0.0))
+        """``(xu, xl)`` scaled to unit arclength norm."""
+        nrm = self.norm_t(xu, xl)
         return xu / nrm, xl / nrm
 
     def tangent(self, u, lam, row_u, row_l):
@@ -119,6 +126,7 @@ class _Run:
 
     # -- test functions --------------------------------------------------------------------
     def eval_tests(self, pt: _Pt):
+        """Test functions at ``pt`` into ``pt.tests`` (fold, branch point, stability, events)."""
         opt = self.opt
         p = self.p_at(pt.lam)
         t = {"fold_test": pt.tl if opt.detect_folds else math.nan}
@@ -187,12 +195,13 @@ class _Run:
         return r, r.params[self.param]
 
     def make_point(self, prev: _Pt, r: NewtonResult, lam: float, d_u, d_l, h) -> Optional[_Pt]:
+        """The point of the corrected ``(r.u, lam)`` reached by step ``h`` from ``prev``: tangent
+        (oriented along the step direction), arclength, work counts, test functions."""
         row_u, row_l = (prev.tu, prev.tl) if isinstance(self.alg, Natural) else (d_u, d_l)
         tu, tl, kit = self.tangent(r.u, lam, row_u, row_l)
         if tu is None:
             return None
-        du, dl = r.u - prev.u, lam - prev.lam
-        dist = math.sqrt(max(self.inner_t(du, dl, du, dl), 0.0))
+        dist = self.norm_t(r.u - prev.u, lam - prev.lam)
         pt = _Pt(r.u, lam, tu, tl, r.n_newton, r.n_krylov + kit, prev.s + math.copysign(dist, h), h)
         self.eval_tests(pt)
         return pt
@@ -208,6 +217,7 @@ class _Run:
 
     # -- location --------------------------------------------------------------------------
     def counted_trial(self, prev, d_u, d_l, h):
+        """A location trial (always one Newton step), its work added to ``locate_work``."""
         pt, r = self.trial(prev, d_u, d_l, h, min_iter=1)
         self.locate_work[0] += r.n_newton
         self.locate_work[1] += r.n_krylov + (pt.n_krylov - r.n_krylov if pt is not None else 0)
@@ -276,6 +286,8 @@ class _Run:
 
     # -- special points --------------------------------------------------------------------
     def detect(self, prev: _Pt, new: _Pt, d_u, d_l, index: int) -> list:
+        """Special points on the step ``prev -> new`` (sign changes of the test functions),
+        located and sorted by arclength; ``index`` is the branch index of ``new``."""
         found = []
         tp, tn = prev.tests, new.tests
 
@@ -338,8 +350,7 @@ class _Run:
         for cu, cl in cands:
             c = self.inner_t(cu, cl, tu, tl)
             ru, rl = cu - c * tu, cl - c * tl
-            nrm = math.sqrt(max(self.inner_t(ru, rl, ru, rl), 0.0))
-            full = math.sqrt(max(self.inner_t(cu, cl, cu, cl), 0.0))
+            nrm, full = self.norm_t(ru, rl), self.norm_t(cu, cl)
             if full > 0 and nrm / full > best_n:
                 best, best_n = (ru, rl), nrm / full
         if best is None or best_n < 1e-8:
@@ -369,19 +380,12 @@ class _Run:
         w = (m - prev.lam) / (new.lam - prev.lam)
         guess = prev.u + w * (new.u - prev.u)
         r = newton(self.pb, guess, self.p_at(m), self.nopt)
-        if r.converged:
-            row_u, row_l = (prev.tu, prev.tl) if isinstance(self.alg, Natural) else (d_u, d_l)
-            tu, tl, kit = self.tangent(r.u, m, row_u, row_l)
-            if tu is not None:
-                du, dl = r.u - prev.u, m - prev.lam
-                dist = math.sqrt(max(self.inner_t(du, dl, du, dl), 0.0))
-                h = w * new.ds
-                pt = _Pt(r.u, float(m), tu, tl, new.n_newton + r.n_newton,
-                         new.n_krylov + r.n_krylov + kit, prev.s + dist, h)
-                self.eval_tests(pt)
-                return pt, True
-        pt, ok = self.locate(prev, new, d_u, d_l, lambda q: q.lam - m)
-        return pt, False
+        pt = self.make_point(prev, r, float(m), d_u, d_l, w * new.ds) if r.converged else None
+        if pt is not None:
+            pt.n_newton += new.n_newton              # the step's work and the landing's
+            pt.n_krylov += new.n_krylov
+            return pt, True
+        return self.locate(prev, new, d_u, d_l, lambda q: q.lam - m)[0], False
 
 
 def _save(rule, i, u, p) -> bool:
@@ -482,6 +486,7 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
         return finish(Status.START_FAILED, "tangent at the start could not be computed (singular)")
     cur = _Pt(r0.u, lam0, tu, tl, r0.n_newton, r0.n_krylov + kit)
     run.init_bp(cur)
+    branch.info["bp_method"] = run.bp_mode         # "dense", "bordered" or None (off)
     run.eval_tests(cur)
     run.accept_bp_state(cur)
 
@@ -490,7 +495,7 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
         p = run.p_at(pt.lam)
         row = {param: pt.lam, "s": pt.s, "ds": pt.ds, "n_newton": pt.n_newton,
                "n_krylov": pt.n_krylov,
-               "norm": math.sqrt(max(float(problem.inner(pt.u, pt.u)), 0.0))}
+               "norm": _norm(problem, pt.u)}
         row.update(pt.tests)
         for k, f in monitors.items():
             row[k] = float(f(pt.u, p))

@@ -55,6 +55,7 @@ class NewtonResult:
 
     @property
     def residual_norm(self) -> float:
+        """The last residual norm (NaN if none was computed)."""
         return float(self.residual_norms[-1]) if len(self.residual_norms) else math.nan
 
 
@@ -70,11 +71,13 @@ class Arclength:
     theta: float = 0.5
 
     def value(self, problem, u, lam) -> float:
+        """The constraint's residual at ``(u, lam)`` (zero on the hyperplane)."""
         return (self.theta * float(problem.inner(u - self.u0, self.d_u))
                 + (1 - self.theta) * (lam - self.lam0) * self.d_lam - self.ds)
 
 
 def _norm(problem, r) -> float:
+    """``sqrt(inner(r, r))`` (clipped at 0 against roundoff)."""
     return math.sqrt(max(float(problem.inner(r, r)), 0.0))
 
 
@@ -132,7 +135,7 @@ def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: st
         """``(F, N, sqrt(inner(F, F) + N^2))`` at ``(u, p)``."""
         F = np.asarray(problem.residual(u, p), dtype=float)
         N = constraint.value(problem, u, p[param]) if bordered else 0.0
-        return F, N, math.sqrt(max(float(problem.inner(F, F)), 0.0) + N * N)
+        return F, N, math.hypot(_norm(problem, F), N)
 
     def result(converged, it, status, message):
         return NewtonResult(u, np.array(norms), converged, it, n_krylov, status, message, p)

@@ -22,10 +22,24 @@ Params = Mapping[str, float]
 
 @runtime_checkable
 class Problem(Protocol):
-    def residual(self, u: np.ndarray, p: Params) -> np.ndarray: ...
+    """What every solver of :mod:`continuation` needs from a problem (see the module docstring).
 
-    def jvp(self, u: np.ndarray, p: Params, v: np.ndarray) -> np.ndarray: ...
+    ``isinstance(obj, Problem)`` checks that the four required methods exist; the optional
+    ``precondition(u, p, r)`` is looked up with ``getattr`` (identity when absent).
+    """
 
-    def dres_dp(self, u: np.ndarray, p: Params, name: str) -> np.ndarray: ...
+    def residual(self, u: np.ndarray, p: Params) -> np.ndarray:
+        """``F(u, p)``, an array of the shape of ``u``."""
+        ...
 
-    def inner(self, a: np.ndarray, b: np.ndarray) -> float: ...
+    def jvp(self, u: np.ndarray, p: Params, v: np.ndarray) -> np.ndarray:
+        """``dF/du (u, p) @ v``, exact (check it with :func:`continuation.check_jvp`)."""
+        ...
+
+    def dres_dp(self, u: np.ndarray, p: Params, name: str) -> np.ndarray:
+        """``dF/dp[name] (u, p)``, an array of the shape of ``u``."""
+        ...
+
+    def inner(self, a: np.ndarray, b: np.ndarray) -> float:
+        """Inner product of two arrays shaped like ``u`` (norms, arclength, convergence)."""
+        ...

@@ -4,7 +4,7 @@ At a simple branch point ``x* = (u*, p*)`` the augmented Jacobian ``[J, F_p]`` h
 two-dimensional kernel spanned by the tangent ``tau`` of the branch that was followed and a
 second direction ``phi`` (theta-orthogonal to ``tau``), stored by the driver in
 ``SpecialPoint.data["null_u"], data["null_p"]`` (dense: smallest right singular vector of the
-bordered Jacobian; matrix-free: the vector ``v`` of the bordered branch-point test system).
+bordered Jacobian; matrix-free: ``V z`` of the block-bordered test, ``S z = 0``).
 
 Switching is the *perturbation + orthogonal tangent* method: one pseudo-arclength corrector
 from the predictor ``x* + ds phi`` on the hyperplane ``<x - x*, phi>_theta = ds``. The second

@@ -27,7 +27,7 @@ from .algorithms import PseudoArclength
 from .branch import Branch, SpecialPoint, Status
 from .driver import continuation
 from .events import Event
-from .newton import newton
+from .newton import _norm, newton
 from .options import ContinuationOptions, NewtonOptions
 
 __all__ = ["FoldProblem", "EventCurveProblem", "continue_fold", "continue_event"]
@@ -41,6 +41,7 @@ class _Extended:
         self._pre = getattr(problem, "precondition", None)
 
     def full(self, lam, p):
+        """The base problem's parameters: ``p`` with ``param`` set to ``lam``."""
         q = dict(p)
         q[self.param] = float(lam)
         return q
@@ -51,8 +52,6 @@ class _Extended:
     def _pre_u(self, u, q, r):
         return r if self._pre is None else np.asarray(self._pre(u, q, r), dtype=float)
 
-    def _norm_u(self, a) -> float:
-        return math.sqrt(max(float(self.pb.inner(a, a)), 0.0))
 
 
 class FoldProblem(_Extended):
@@ -72,7 +71,7 @@ class FoldProblem(_Extended):
     def __init__(self, problem, param, phi_ref, eps: float = 1e-6):
         super().__init__(problem, param, eps)
         ell = np.asarray(phi_ref, dtype=float)
-        self.ell = ell / self._norm_u(ell)
+        self.ell = ell / _norm(problem, ell)
         self.n = ell.size
 
     def split(self, U):
@@ -81,6 +80,7 @@ class FoldProblem(_Extended):
         return U[:n], U[n:2 * n], float(U[2 * n])
 
     def join(self, u, phi, lam):
+        """``(u, phi, lam) -> U`` (inverse of :meth:`split`)."""
         return np.concatenate([u, phi, [lam]])
 
     def _dj(self, u, q, phi, v, dl, name=None):
@@ -102,12 +102,14 @@ class FoldProblem(_Extended):
                 - np.asarray(self.pb.jvp(u - h * v, qm, phi))) / (2 * h)
 
     def residual(self, U, p):
+        """``(F, J phi, <l, phi> - 1)`` at ``U = (u, phi, lam)``."""
         u, phi, lam = self.split(U)
         q = self.full(lam, p)
         return np.concatenate([self.pb.residual(u, q), self.pb.jvp(u, q, phi),
                                [float(self.pb.inner(self.ell, phi)) - 1.0]])
 
     def jvp(self, U, p, V):
+        """Extended Jacobian times ``V = (v, w, dlam)`` (second derivative by central difference)."""
         u, phi, lam = self.split(U)
         v, w, dl = self.split(V)
         q = self.full(lam, p)
@@ -116,17 +118,20 @@ class FoldProblem(_Extended):
         return np.concatenate([top, mid, [float(self.pb.inner(self.ell, w))]])
 
     def dres_dp(self, U, p, name):
+        """Derivative of the extended residual in the free parameter ``name``."""
         u, phi, lam = self.split(U)
         q = self.full(lam, p)
         return np.concatenate([self.pb.dres_dp(u, q, name), self._dj(u, q, phi, None, 0.0, name),
                                [0.0]])
 
     def inner(self, A, B):
+        """``inner(a_u, b_u) + inner(a_phi, b_phi) + a_lam b_lam``."""
         a_u, a_phi, a_l = self.split(A)
         b_u, b_phi, b_l = self.split(B)
         return float(self.pb.inner(a_u, b_u)) + float(self.pb.inner(a_phi, b_phi)) + a_l * b_l
 
     def precondition(self, U, p, R):
+        """The base problem's preconditioner on both ``u`` blocks, identity on ``lam``."""
         u, _, lam = self.split(U)
         q = self.full(lam, p)
         r_u, r_phi, r_l = self.split(R)
@@ -168,10 +173,12 @@ class EventCurveProblem(_Extended):
                 - float(ev.fn(u - h * w, self.full(lam - h, p)))) / (2 * h)
 
     def residual(self, U, p):
+        """``(F, g)`` at ``U = (u, lam)``."""
         u, lam = U[:-1], float(U[-1])
         return np.concatenate([self.pb.residual(u, self.full(lam, p)), [self.g(u, lam, p)]])
 
     def jvp(self, U, p, V):
+        """Extended Jacobian times ``V = (v, dlam)`` (the ``g`` row by central difference)."""
         u, lam = U[:-1], float(U[-1])
         v, dl = V[:-1], float(V[-1])
         q = self.full(lam, p)
@@ -185,6 +192,7 @@ class EventCurveProblem(_Extended):
         return np.concatenate([top, [dg]])
 
     def dres_dp(self, U, p, name):
+        """Derivative of ``(F, g)`` in the free parameter ``name``."""
         u, lam = U[:-1], float(U[-1])
         q = self.full(lam, p)
         h = self._step(np.array([p[name]]))
@@ -195,9 +203,11 @@ class EventCurveProblem(_Extended):
         return np.concatenate([self.pb.dres_dp(u, q, name), [dg]])
 
     def inner(self, A, B):
+        """``inner(a_u, b_u) + a_lam b_lam``."""
         return float(self.pb.inner(A[:-1], B[:-1])) + float(A[-1]) * float(B[-1])
 
     def precondition(self, U, p, R):
+        """The base problem's preconditioner on ``u``, identity on ``lam``."""
         u, lam = U[:-1], float(U[-1])
         return np.concatenate([self._pre_u(u, self.full(lam, p), R[:-1]), [R[-1]]])
 

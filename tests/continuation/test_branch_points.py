@@ -101,10 +101,10 @@ def test_branch_point_on_curved_branch(method):
     assert len(primary.branch_points) == 1
     bp = primary.branch_points[0]
     # On a generic branch the corrector's solution near the singular point is less accurate
-    # along the kernel (F = O(w^2) there), which bounds the location accuracy.
-    tol = {"dense": 1e-10, "bordered": 1e-8}[method]
-    assert abs(bp.param("p") - P_C) < tol
-    assert abs(bp.u[0] - np.sin(P_C)) < tol
+    # along the kernel (F = O(w^2) there), which bounds the location accuracy (1.5e-12 measured
+    # with both tests).
+    assert abs(bp.param("p") - P_C) < 1e-10
+    assert abs(bp.u[0] - np.sin(P_C)) < 1e-10
     second = switch_branch(CurvedPitchfork(), bp, "p", ds=0.05,
                            options=dataclasses.replace(o, max_steps=20, p_max=1.5))
     assert second.success and len(second) > 5
@@ -143,7 +143,7 @@ def test_matrix_free_branch_points_on_allen_cahn(exact):
     n = 200
     br = continuation(AllenCahn(n, exact), np.zeros(n), {"lam": 1.0}, "lam", options=AC_OPTS)
     assert br.status == Status.P_BOUND, br.message
-    assert br.info["n"] == n and not br.folds
+    assert br.info["n"] == n and br.info["bp_method"] == "bordered" and not br.folds
     found = [sp.param("lam") for sp in br.branch_points]
     assert len(found) == 3, found
     np.testing.assert_allclose(found, [allen_cahn_lam(n, k) for k in (1, 2, 3)], rtol=0,
