@@ -113,6 +113,11 @@ def test_exact_transform_table_vs_direct_sum(shapes):
     direct = c._table.direct(W)
     assert np.max(np.abs(table - direct)) < 1e-9
     assert c.C(0.0) == pytest.approx(c.g1000, rel=1e-12)
+    # the direct (trapezoid) sum against adaptive quadrature of the spline shape (spline error ~ 1e-9)
+    p = shapes["exact"]
+    for w in (0.3, 1.7, 4.2, 9.0):
+        ref = quad(lambda u: float(p.shape(u)) * math.cos(w * u), -p.half_width, 0.0, limit=400, epsabs=1e-13)[0]
+        assert c.C(w) == pytest.approx(ref, abs=1e-8)
 
 
 @pytest.mark.parametrize("om, A, name", [(0.0, 1.0, "omega0"), (1.0, 0.0, "A"), (1.0, -2.0, "A"),
