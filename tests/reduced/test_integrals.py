@@ -116,7 +116,7 @@ def test_exact_transform_table_vs_direct_sum(shapes):
     # the direct (trapezoid) sum against adaptive quadrature of the spline shape (spline error ~ 1e-9)
     p = shapes["exact"]
     for w in (0.3, 1.7, 4.2, 9.0):
-        ref = quad(lambda u: float(p.shape(u)) * math.cos(w * u), -p.half_width, 0.0, limit=400, epsabs=1e-13)[0]
+        ref = quad(lambda u: float(p.shape(u)) * math.cos(w * u), -p.half_width, 0.0, limit=400, epsabs=1e-11)[0]
         assert c.C(w) == pytest.approx(ref, abs=1e-8)
 
 
