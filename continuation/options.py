@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Tuple, Union
 
 from . import _checks
+from .events import Event
 
 __all__ = ["NewtonOptions", "ContinuationOptions"]
 
@@ -104,7 +105,8 @@ class ContinuationOptions:
         (stability of ``u`` as an equilibrium of ``du/dt = F``), from a dense eigen-decomposition
         (``n`` jvps); only for ``n <= dense_max`` (NaN otherwise).
     events : tuple of Event
-        User events (also accepted by the driver's ``events`` argument; both are used).
+        User events (also accepted by the driver's ``events`` argument; both are used; names
+        unique).
     locate : bool
         Locate special points (otherwise only the bracketing step is reported).
     locate_tol : float
@@ -178,6 +180,11 @@ class ContinuationOptions:
         _checks.integer("dense_max", self.dense_max, 0)
         _checks.integer("bp_vectors", self.bp_vectors, 2)
         object.__setattr__(self, "events", tuple(self.events))
+        names = [ev.name for ev in self.events if isinstance(ev, Event)]
+        if len(names) < len(self.events):
+            raise ValueError(f"events must be Event instances; got {list(self.events)!r}")
+        if len(set(names)) < len(names):
+            raise ValueError(f"event names must be unique; got {names}")
         _checks.real("locate_tol", self.locate_tol, 0.0, math.inf, lo_open=True, hi_open=True)
         _checks.integer("locate_max_iter", self.locate_max_iter, 1)
         _checks.integer("newton_target", self.newton_target, 1)

@@ -45,6 +45,15 @@ def dense_fold(n):
     return lam
 
 
+def test_continuum_fold_constant():
+    """lam* from the closed-form continuum branch u = -2 ln(cosh(t (x - 1/2) / 2) / cosh(t / 4)),
+    lam(t) = t^2 / (2 cosh^2(t / 4)): its maximum, where (t / 4) tanh(t / 4) = 1."""
+    from scipy.optimize import brentq
+    t = brentq(lambda t: (t / 4) * np.tanh(t / 4) - 1, 1.0, 10.0, xtol=1e-15)
+    assert abs(t ** 2 / (2 * np.cosh(t / 4) ** 2) - BRATU_FOLD) < 1e-14
+    assert abs(t - 4.798714560) < 1e-8          # the profile parameter dense_fold starts from
+
+
 def located_fold(n, opts=OPTS):
     br = continuation(Bratu(n), np.zeros(n), {"lam": 0.0}, "lam", options=opts,
                       callback=lambda b: len(b.folds) > 0)

@@ -168,3 +168,22 @@ def test_progress_bar_on_and_off(capsys):
     continuation(Circle(), [1.0], {"p": 0.0}, "p", options=dataclasses.replace(o, progress=True))
     err = capsys.readouterr().err
     assert "continuation in p" in err and "5/5" in err
+
+
+def test_step_adapts_to_the_corrector_work():
+    """ds_{k+1} = clip(ds_k clip(newton_target / n_k, ds_shrink, ds_grow), ds_min, ds_max), with
+    n_k the Newton iterations of step k, times ds_shrink for each rejected try (Bratu: quick
+    steps grow to ds_max on the lower branch, the corrector fails near the fold and retries)."""
+    from continuation.examples import Bratu
+    o = ContinuationOptions(ds=0.05, ds_max=0.2, max_steps=30, newton_target=3, ds_grow=1.4,
+                            ds_shrink=0.6, detect_branch_points=False,
+                            newton=NewtonOptions(tol=1e-10))
+    br = continuation(Bratu(40), np.zeros(40), {"lam": 0.0}, "lam", options=o)
+    assert br.status == Status.MAX_STEPS and len(br) == 31 and len(br.folds) == 1
+    ds, nit = br["ds"], br["n_newton"]
+    pred = np.clip(ds[1:-1] * np.clip(3 / nit[1:-1], 0.6, 1.4), o.ds_min, o.ds_max)
+    retries = np.log(ds[2:] / pred) / np.log(0.6)          # rejected tries before each step
+    np.testing.assert_allclose(retries, np.round(retries), atol=1e-9)
+    assert np.all(np.round(retries) >= 0)
+    assert np.round(retries).sum() == br.info["n_rejected"] > 0
+    assert np.any(ds[2:] > ds[1:-1]) and ds.max() == o.ds_max

@@ -29,6 +29,8 @@ from continuation.examples import Circle
     (dict(save_solutions=-2), "save_solutions"),
     (dict(newton="fast"), "newton"),
     (dict(ds=math.nan), "ds"),
+    (dict(events=(lambda u, p: 0.0,)), "Event"),
+    (dict(events=(Event("a", lambda u, p: 0.0), Event("a", lambda u, p: 1.0))), "unique"),
 ])
 def test_bad_continuation_options(kwargs, match):
     with pytest.raises(ValueError, match=match):
