@@ -28,8 +28,8 @@ def test_oracle_solves_the_traveling_wave_equation(oracle_profile):
 def test_solver_profile_agrees_with_oracle(solver_profile, oracle_profile):
     # solve_wave(0, 1) against the independent Petviashvili iteration
     assert solver_profile.source == "nanoptera.waves.solve_wave(0, 1)"
-    assert solver_profile.B == pytest.approx(oracle_profile.B, rel=1e-7)
-    assert solver_profile.alpha == pytest.approx(oracle_profile.alpha, rel=1e-7)
+    assert solver_profile.B == pytest.approx(oracle_profile.B, rel=1e-10)     # measured: 4e-14
+    assert solver_profile.alpha == pytest.approx(oracle_profile.alpha, rel=1e-10)
     assert _hertz_residual(solver_profile) < 1e-8
 
 
