@@ -14,7 +14,9 @@ __all__ = ["check_finite", "check_real", "check_int", "check_array", "check_tole
 
 
 def _fmt_interval(lo: float, hi: float, lo_open: bool, hi_open: bool) -> str:
-    return f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+    left = "(" if lo_open or math.isinf(lo) else "["
+    right = ")" if hi_open or math.isinf(hi) else "]"
+    return f"{left}{lo:g}, {hi:g}{right}"
 
 
 def check_finite(name: str, value: Any) -> float:
