@@ -128,7 +128,10 @@ def default_accuracy(quick):
         ref = simulate(chain, 600.0, record=rec, rtol=3e-14, atol=3e-16, stop=LastBeadSettled())
         d, c = cpu(lambda: simulate(chain, 600.0, record=rec, stop=LastBeadSettled()))
         ok = np.isfinite(ref["primary_amplitude"])
-        out.append((eps, nu, abs(d["v_last_max"] / ref["v_last_max"] - 1),
+        loose = [abs(simulate(chain, 600.0, record=rec, rtol=rt, atol=rt * 1e-2,
+                              stop=LastBeadSettled())["v_last_max"] / ref["v_last_max"] - 1)
+                 for rt in (1e-8, 1e-10)]
+        out.append((eps, nu, *loose, abs(d["v_last_max"] / ref["v_last_max"] - 1),
                     np.max(np.abs(d["primary_amplitude"][ok] / ref["primary_amplitude"][ok] - 1)),
                     np.max(np.abs(d["primary_time"][ok] - ref["primary_time"][ok])), c))
     return out
@@ -262,9 +265,10 @@ def main(argv=None):
     L += ["", "## Accuracy of the defaults", "",
           "DOP853 rtol 1e-12, atol 1e-14 (with `LastBeadSettled`) against rtol 3e-14, atol 3e-16; "
           "N = 125, K = 40, unit kick:", "",
-          "| eps~ | nu | rel. error V_N | max rel. error primary amplitudes | max abs. error primary times | CPU [ms] |",
-          "|---:|---:|---:|---:|---:|---:|"]
-    L += [f"| {e} | {n} | {a:.1e} | {b:.1e} | {c:.1e} | {w * 1e3:.0f} |" for e, n, a, b, c, w in acc]
+          "| eps~ | nu | V_N error at rtol 1e-8 | at rtol 1e-10 | **defaults: rel. error V_N** | max rel. error primary amplitudes | max abs. error primary times | CPU [ms] |",
+          "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    L += [f"| {e} | {n} | {l8:.1e} | {l10:.1e} | {a:.1e} | {b:.1e} | {c:.1e} | {w * 1e3:.0f} |"
+          for e, n, l8, l10, a, b, c, w in acc]
     L += ["", "## Work-precision for V_N", "",
           "| integrator | setting | rel. error of V_N | CPU [ms] | rhs evals | us / rhs |",
           "|---|---|---:|---:|---:|---:|"]
@@ -290,7 +294,7 @@ def main(argv=None):
           "(goal for the integrator: <= 5 ns).", ""]
     if comp:
         L += ["## Compile cost", "",
-              f"First call (import + both drivers) in a fresh process with an empty numba cache: "
+              f"First call (wall time, import + both drivers) in a fresh process with an empty numba cache: "
               f"{comp[0]:.1f} s; with the cache filled (`cache=True`): {comp[1]:.2f} s.", ""]
     L += ["## Scaling with N (t_end = 100, rtol 1e-8)", "",
           "| N | CPU [ms] | steps | ns per bead per step |", "|---:|---:|---:|---:|"]
