@@ -58,7 +58,9 @@ def check_int(name: str, value: Any, lo: int | None = None, hi: int | None = Non
     if (lo is not None and v < lo) or (hi is not None and v > hi):
         lo_s = "-inf" if lo is None else str(lo)
         hi_s = "inf" if hi is None else str(hi)
-        raise ValueError(f"{name} must be an integer in [{lo_s}, {hi_s}]; got {value!r}")
+        left = "(" if lo is None else "["
+        right = ")" if hi is None else "]"
+        raise ValueError(f"{name} must be an integer in {left}{lo_s}, {hi_s}{right}; got {value!r}")
     return v
 
 

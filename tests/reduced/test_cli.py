@@ -59,7 +59,7 @@ def test_map_text(capsys):
     (["--nu", "-1"], "--nu must be in (0, inf)"),
     (["--eps", "-0.1"], "--eps must be in [0, inf)"),
     (["--eps", "nan"], "--eps must be a finite"),
-    (["--contacts", "0"], "--contacts must be an integer in [1, inf]"),
+    (["--contacts", "0"], "--contacts must be an integer in [1, inf)"),
     (["--a0", "0"], "--a0 must be in (0, inf)"),
     (["--a0", "0.7", "--compare"], "--a0 cannot be combined with --compare"),
     (["--compare", "--n-beads", "50", "--n-plain", "20", "--contacts", "40"], "--contacts must be an integer in [1, 29]"),
