@@ -10,8 +10,13 @@ Pipeline (cold start):
    homotopy: solve in the box with the same number m of tail wavelengths and box
    phase 1/2 (k0 midway between box modes, the principal-value tail, the best
    conditioned box), then continue in the box phase to the requested one on the
-   fixed index grid; if even the phase-1/2 box fails, continue in nu at box phase 1/2
-   (box following the tail) from nu/4, nu/16, ... first.
+   fixed index grid;
+4. if that fails too (large tails: the tail's wavenumber k_tail exceeds k0 by up to a few
+   per cent, the requested box drifts towards a resonance and the (m, phi)-family folds),
+   continue in nu from nu/4, nu/16, ... in boxes holding m_eff + 1/2 *measured* tail
+   wavelengths (L = 2 pi (m_eff + 1/2)/k_tail, k_tail from the tail fit of the previous
+   step), m_eff chosen so that the requested box holds between m_eff and m_eff + 1 of them,
+   then continue in L to the requested box.
 
 Every result is classified ("solitary", "nanopteron", "zero", "periodic") and carries
 the real-space residual of eqn5/eqn6 at off-grid points; only a wave of kind
@@ -318,7 +323,8 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
 
 
 def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path, work):
-    """Box phase 1/2 first (then continuation in the phase); nu-continuation if needed."""
+    """Stage 1: box phase 1/2, then continuation in the phase. Stage 2 (if stage 1 fails):
+    continuation in nu in boxes referred to the measured tail wavenumber, then in L."""
     nu, c, N = box.nu, box.c, box.N
     m, phi_t = box.wavelengths, box.box_phase
     k0 = box.k0
@@ -332,33 +338,81 @@ def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path, work):
     res = work(prob_half, seed_half, p, opts)
     u = res.u if res.converged and _kind_of(prob_half, res.u, p) in ("solitary", "nanopteron") else None
     path.append(f"homotopy: box phase 1/2 newton {res.status}")
-    if u is None and m >= 1:
-        # continuation in nu at box phase 1/2, box following the tail (fixed index grid)
-        follow = WaveProblem(N, wavelengths=m, box_phase=0.5, backend=backend)
-        nu_s = nu
-        start = None
-        for _ in range(6):
-            nu_s /= 4.0
-            if follow.L({"nu": nu_s, "c": c}) < 16.0:
-                break
-            ps = {"nu": nu_s, "c": c}
-            seed_s = _solitary_seed(N, follow.L(ps), c, backend)
-            r = work(follow, seed_s, ps, opts)
-            if r.converged and _kind_of(follow, r.u, ps) in ("solitary", "nanopteron"):
-                start = r.u
-                break
-        if start is None:
-            path.append("homotopy: no starting point for nu-continuation")
+    if u is not None:
+        if abs(phi_t - 0.5) < 1e-14:
+            return u
+        u = _continue(lambda s: WaveProblem(N, L=L_of(s), backend=backend), u, 0.5, phi_t,
+                      lambda s: p, opts, path, "homotopy box phase", work)
+        if u is not None:
+            return u
+    # stage 2: the tail's wavenumber k_tail exceeds k0 as the tail grows, so a box fixed by k0
+    # drifts towards a box resonance (the (m, phi) family folds). Continue in nu with the box
+    # holding m_eff + 1/2 *measured* tail wavelengths, then move L to the requested box.
+    m_eff = m
+    for attempt in range(2):
+        got = _tail_adapted_path(N, c, nu, m_eff, opts, backend, path, work)
+        if got is None:
             return None
-        path.append(f"homotopy: nu-continuation start at nu={nu_s:.6g}")
-        u = _continue(lambda s: follow, start, nu_s, nu, lambda s: {"nu": s, "c": c}, opts, path,
-                      "homotopy nu", work)
-        if u is None:
-            return None
-    if abs(phi_t - 0.5) < 1e-14:
-        return u
-    return _continue(lambda s: WaveProblem(N, L=L_of(s), backend=backend), u, 0.5, phi_t,
-                     lambda s: p, opts, path, "homotopy box phase", work)
+        u, L_end, ratio = got
+        eff = box.L * k0 * ratio / (2 * math.pi)  # measured tail wavelengths in the requested box
+        if int(math.floor(eff)) == m_eff or attempt == 1:
+            break
+        m_eff = max(1, int(math.floor(eff)))
+        path.append(f"homotopy: requested box holds {eff:.3f} measured tail wavelengths; redo with m={m_eff}")
+    return _continue(lambda s: WaveProblem(N, L=s, backend=backend), u, L_end, box.L, lambda s: p, opts,
+                     path, "homotopy box length", work)
+
+
+def _tail_adapted_path(N, c, nu_t, m_eff, opts, backend, path, work):
+    """Continuation in nu from a small nu to nu_t in boxes L = 2 pi (m_eff + 1/2)/k_tail.
+
+    Returns ``(u, L, k_tail/k0)`` at nu_t, or None.
+    """
+    step_opts = dataclasses.replace(opts, max_iter=15)
+
+    def L_for(nu_, ratio):
+        return 2 * math.pi * (m_eff + 0.5) / (symbol.k0(nu_, c) * ratio)
+
+    u = None
+    nu = nu_t
+    for _ in range(4):
+        nu /= 4.0
+        L = L_for(nu, 1.0)
+        if L < 2 * (10.0 + 2 * math.pi / symbol.k0(nu, c)):
+            break
+        ps = {"nu": nu, "c": c}
+        prob = WaveProblem(N, L=L, backend=backend)
+        r = work(prob, _solitary_seed(N, L, c, backend), ps, step_opts)
+        if r.converged and _kind_of(prob, r.u, ps) in ("solitary", "nanopteron"):
+            u = r.u
+            break
+    if u is None:
+        path.append(f"homotopy: no start for the tail-adapted nu-continuation (m={m_eff})")
+        return None
+    ratio, dnu, steps = 1.0, nu, 0
+    while nu < nu_t and steps < 200:
+        steps += 1
+        nn = min(nu + dnu, nu_t)
+        ps = {"nu": nn, "c": c}
+        Lg = L_for(nn, ratio)
+        prob = WaveProblem(N, L=Lg, backend=backend)
+        r = work(prob, u, ps, step_opts)
+        if r.converged and _kind_of(prob, r.u, ps) in ("solitary", "nanopteron"):
+            tf = fit_tail(prob.grid(ps), r.u, symbol.k0(nn, c))
+            if math.isfinite(tf.wavenumber) and tf.amplitude > 1e-12 * r.u[0]:
+                ratio = tf.wavenumber / symbol.k0(nn, c)
+            nu, u, L = nn, r.u, Lg
+            if r.n_newton <= 5:
+                dnu *= 1.3
+        else:
+            dnu /= 2
+            if dnu < 1e-6 * nu_t:
+                break
+    if nu < nu_t:
+        path.append(f"homotopy: tail-adapted nu-continuation (m={m_eff}) stopped at nu={nu:.6g}")
+        return None
+    path.append(f"homotopy: tail-adapted nu-continuation (m={m_eff}) in {steps} steps, k_tail/k0={ratio:.5f}")
+    return u, L, ratio
 
 
 def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0, work) -> Wave:

@@ -150,3 +150,12 @@ def test_bad_input_names_parameter(kw, name):
 def test_near_resonant_box_warns():
     with pytest.warns(NearResonanceWarning):
         solve_wave(0.1, 1.0, wavelengths=30, box_phase=0.005, homotopy=False)
+
+
+def test_large_tail_reached_by_tail_adapted_homotopy():
+    """nu = 0.3, c = 3 (tail 22% of the core, k_tail/k0 ~ 1.05): Newton and the phase-1/2 stage
+    fail; the continuation in boxes referred to the measured tail wavenumber gets there."""
+    w = solve_wave(0.3, 3.0)
+    assert w.converged and w.kind == "nanopteron"
+    assert any("tail-adapted" in s for s in w.path)
+    assert w.tail_amplitude / w.amplitude > 0.1

@@ -29,7 +29,7 @@ def test_box_independence_fixed_phase():
     phi = 0.5; 2.0e-3 at nu = 0.05, phi = 0.3; 1.2e-2 at nu = 0.1, phi = 0.3. The tail's
     wavenumber exceeds k0 (by 1.4e-4 at nu = 0.05, 3.8e-3 at nu = 0.1: the nonlinear shift,
     R_+ > 0 half the time), so the effective phase at the box end drifts with L; the
-    canonical tail (minimum over phi) is box independent to 1e-5 (slow test)."""
+    canonical tail (minimum over phi) is box independent to 1e-5 (next test)."""
     for nu, m, phi, tol in ((0.05, 58, 0.5, 2.5e-4), (0.05, 58, 0.3, 4e-3), (0.1, 40, 0.3, 2e-2)):
         a = solve_wave(nu, 1.0, wavelengths=m, box_phase=phi)
         b = solve_wave(nu, 1.0, wavelengths=3 * m // 2, box_phase=phi)
@@ -38,8 +38,7 @@ def test_box_independence_fixed_phase():
         assert abs(a.amplitude - b.amplitude) / b.amplitude < 2e-3
 
 
-@pytest.mark.slow
-def test_canonical_tail_box_independent_slow():
+def test_canonical_tail_box_independent():
     """The canonical tail (minimum over phi) for m and 1.5 m: measured 1.3e-7 (nu=0.05), 4e-6 (nu=0.1)."""
     for nu, m in ((0.05, 58), (0.1, 40)):
         a = canonical_tail(nu, 1.0, wavelengths=m)
