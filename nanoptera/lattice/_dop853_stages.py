@@ -6,7 +6,8 @@ from ._kernels_model import _jit, _jit_fast, rhs
 
 @_jit
 def stages(y, K, ytmp, y_new, h, fw, N, M, ridx, eps, inv_nu, p, hertz):
-    """Stages 2..12 and the 8th-order solution y_new, then K[12] = f(y_new)."""
+    """Stages 2..12 and the 8th-order solution y_new (K[12] = f(y_new) is left to
+    the driver: the error estimate does not use it, so a rejected step skips it)."""
     n = y.shape[0]
     K0 = K[0]
     K1 = K[1]
@@ -20,7 +21,6 @@ def stages(y, K, ytmp, y_new, h, fw, N, M, ridx, eps, inv_nu, p, hertz):
     K9 = K[9]
     K10 = K[10]
     K11 = K[11]
-    K12 = K[12]
     for i in range(n):
         ytmp[i] = y[i] + h * (0.05260015195876773 * K0[i])
     rhs(ytmp, K1, fw, N, M, ridx, eps, inv_nu, p, hertz)
@@ -56,7 +56,6 @@ def stages(y, K, ytmp, y_new, h, fw, N, M, ridx, eps, inv_nu, p, hertz):
     rhs(ytmp, K11, fw, N, M, ridx, eps, inv_nu, p, hertz)
     for i in range(n):
         y_new[i] = y[i] + h * (0.054293734116568765 * K0[i] + 4.450312892752409 * K5[i] + 1.8915178993145003 * K6[i] + -5.801203960010585 * K7[i] + 0.3111643669578199 * K8[i] + -0.1521609496625161 * K9[i] + 0.20136540080403034 * K10[i] + 0.04471061572777259 * K11[i])
-    rhs(y_new, K12, fw, N, M, ridx, eps, inv_nu, p, hertz)
 
 
 @_jit_fast

@@ -21,16 +21,17 @@ def generate() -> str:
          "import math", "", "from ._kernels_model import _jit, _jit_fast, rhs", "", ""]
     L += ["@_jit",
           "def stages(y, K, ytmp, y_new, h, fw, N, M, ridx, eps, inv_nu, p, hertz):",
-          '    """Stages 2..12 and the 8th-order solution y_new, then K[12] = f(y_new)."""',
+          '    """Stages 2..12 and the 8th-order solution y_new (K[12] = f(y_new) is left to',
+          '    the driver: the error estimate does not use it, so a rejected step skips it)."""',
           "    n = y.shape[0]"]
-    L += [f"    K{j} = K[{j}]" for j in range(13)]
+    L += [f"    K{j} = K[{j}]" for j in range(12)]
     for s in range(1, 12):
         L += ["    for i in range(n):",
               f"        ytmp[i] = y[i] + h * ({_terms(A[s], range(s))})",
               f"    rhs(ytmp, K{s}, fw, N, M, ridx, eps, inv_nu, p, hertz)"]
+    assert E5[12] == 0.0 and E3[12] == 0.0
     L += ["    for i in range(n):",
-          f"        y_new[i] = y[i] + h * ({_terms(B, range(12))})",
-          "    rhs(y_new, K12, fw, N, M, ridx, eps, inv_nu, p, hertz)", "", ""]
+          f"        y_new[i] = y[i] + h * ({_terms(B, range(12))})", "", ""]
     L += ["@_jit_fast",
           "def error_norm(y, y_new, K, h, rtol, atol):",
           '    """scipy\'s DOP853 error norm: h |e5|^2 / sqrt(n (|e5|^2 + 0.01 |e3|^2)).',

@@ -414,7 +414,7 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
                 h = t_new - t
             # ---- stages 2..12 (unrolled, scipy's tableau) and the 8th-order solution
             _st.stages(y, K, ytmp, y_new, h, fw, N, M, ridx, eps, inv_nu, p, hertz)
-            n_rhs += 12
+            n_rhs += 11
             if fixed_h > 0.0:
                 err = 0.0
                 finite = True
@@ -448,6 +448,8 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
                 n_rej += 1
         if status != RUNNING:
             break
+        rhs(y_new, K[12], fw, N, M, ridx, eps, inv_nu, p, hertz)   # FSAL stage, accepted steps only
+        n_rhs += 1
         n_steps += 1
         for i in range(n):
             y_old[i] = y[i]

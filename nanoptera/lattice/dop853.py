@@ -20,7 +20,8 @@ class DOP853:
     the E5 and E3 estimates, ``err = h |e5|^2 / sqrt(n (|e5|^2 + 0.01 |e3|^2))`` with
     weights ``atol + rtol max(|y|, |y_new|)``; new step ``h * min(10, max(0.2,
     0.9 err^(-1/8)))`` (no growth right after a rejection); initial step by Hairer's
-    heuristic.  The tableau (``A, B, C, E3, E5, D``) is scipy's.  Dense output: the
+    heuristic.  The 12th stage f(t+h, y_new) (FSAL) has zero weight in the error estimate
+    and is computed for accepted steps only (scipy computes it for rejected ones too).  The tableau (``A, B, C, E3, E5, D``) is scipy's.  Dense output: the
     7th-order continuous extension (3 extra stages, computed only in steps where an
     observer needs it).
 
