@@ -14,6 +14,7 @@ secant/bisection on the arclength of the step, see ``_Run.locate``):
 from __future__ import annotations
 
 import math
+import sys
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Dict, Mapping, Optional, Sequence
@@ -512,9 +513,11 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
     status, message = Status.MAX_STEPS, f"{options.max_steps} steps done"
     cos_max = math.cos(options.max_turn)
     bar = None
-    if options.progress:
+    auto = options.progress is None
+    if options.progress or (auto and sys.stderr.isatty()):
         from tqdm.auto import tqdm
-        bar = tqdm(total=options.max_steps, desc=f"continuation in {param}", leave=False)
+        bar = tqdm(total=options.max_steps, desc=f"continuation in {param}", leave=False,
+                   file=sys.stderr, delay=2.0 if auto else 0.0)
     try:
         for step in range(1, options.max_steps + 1):
             # -- predictor direction
@@ -571,8 +574,8 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
             prev_pt, cur = cur, new
             record(cur)
             if bar is not None:
-                bar.update(1)
-                bar.set_postfix({param: f"{cur.lam:.6g}", "ds": f"{ds:.2g}"})
+                bar.set_postfix({param: f"{cur.lam:.6g}", "ds": f"{ds:.2g}"}, refresh=False)
+                bar.update(1)                     # (refreshes, after the delay)
             if stop_sp is not None:
                 status = Status.EVENT_STOP
                 message = (f"event {stop_sp.name!r} located at {param}={stop_sp.param(param):.12g}"

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Tuple, Union
+from typing import Any, Callable, Optional, Tuple, Union
 
 from . import _checks
 from .events import Event
@@ -123,8 +123,9 @@ class ContinuationOptions:
     max_turn : float
         Largest angle (radians) between the tangents at consecutive points; a step that turns
         more is rejected and retried with a smaller step (guards against branch jumping).
-    progress : bool
-        Show a tqdm progress bar.
+    progress : bool or None
+        Show a tqdm progress bar (on stderr): ``True`` always, ``False`` never, ``None`` (default)
+        only for long runs on a terminal (stderr a TTY, the bar appears after 2 s).
     save_solutions : bool, int or callable
         Which solutions to store in the Branch: ``True`` all, ``False``/``0`` none (special points
         keep theirs), ``k`` every k-th point (and the last), or ``f(index, u, p) -> bool``.
@@ -153,7 +154,7 @@ class ContinuationOptions:
     ds_grow: float = 1.5
     ds_shrink: float = 0.5
     max_turn: float = math.pi / 4
-    progress: bool = False
+    progress: Optional[bool] = None
     save_solutions: SaveRule = True
     newton: NewtonOptions = field(default_factory=NewtonOptions)
 
@@ -191,6 +192,8 @@ class ContinuationOptions:
         _checks.real("ds_grow", self.ds_grow, 1.0, math.inf, hi_open=True)
         _checks.real("ds_shrink", self.ds_shrink, 0.0, 1.0, lo_open=True, hi_open=True)
         _checks.real("max_turn", self.max_turn, 0.0, math.pi, lo_open=True)
+        if self.progress is not None and not isinstance(self.progress, bool):
+            raise ValueError(f"progress must be True, False or None; got {self.progress!r}")
         sv = self.save_solutions
         if not (isinstance(sv, bool) or callable(sv)):
             _checks.integer("save_solutions", sv, 0)

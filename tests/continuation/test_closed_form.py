@@ -163,8 +163,9 @@ def test_start_on_a_bound_stepping_out_ends_at_once():
 
 def test_progress_bar_on_and_off(capsys):
     o = dataclasses.replace(OPTS, max_steps=5)
-    continuation(Circle(), [1.0], {"p": 0.0}, "p", options=o)
-    assert capsys.readouterr().err == ""
+    for quiet in (False, None):          # None: only on a terminal (stderr here is not one)
+        continuation(Circle(), [1.0], {"p": 0.0}, "p", options=dataclasses.replace(o, progress=quiet))
+        assert capsys.readouterr().err == ""
     continuation(Circle(), [1.0], {"p": 0.0}, "p", options=dataclasses.replace(o, progress=True))
     err = capsys.readouterr().err
     assert "continuation in p" in err and "5/5" in err

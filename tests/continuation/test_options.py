@@ -30,6 +30,7 @@ from continuation.examples import Circle
     (dict(newton="fast"), "newton"),
     (dict(ds=math.nan), "ds"),
     (dict(events=(lambda u, p: 0.0,)), "Event"),
+    (dict(progress="yes"), "progress"),
     (dict(events=(Event("a", lambda u, p: 0.0), Event("a", lambda u, p: 1.0))), "unique"),
 ])
 def test_bad_continuation_options(kwargs, match):
