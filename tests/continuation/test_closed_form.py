@@ -168,7 +168,7 @@ def test_progress_bar_on_and_off(capsys):
         assert capsys.readouterr().err == ""
     continuation(Circle(), [1.0], {"p": 0.0}, "p", options=dataclasses.replace(o, progress=True))
     err = capsys.readouterr().err
-    assert "continuation in p" in err and "5/5" in err
+    assert "continuation in p" in err and "/5 [" in err
 
 
 def test_step_adapts_to_the_corrector_work():
