@@ -40,7 +40,9 @@ class NewtonOptions:
         Also converged when a Newton step is shorter than ``step_tol * (1 + |x|)`` (norm from
         ``inner``, plus the parameter for the bordered corrector): the residual of a finely
         discretized problem has a roundoff floor ~ ``eps |u| / h^2`` that ``tol`` may not reach.
-        0 disables it.
+        Only a real Newton step counts (its linear solve halved the linearized residual, and the
+        residual is at most ``max(1e3 tol, first residual)``): a stalled Krylov solve also gives a
+        short step. 0 disables it.
     """
 
     tol: float = 1e-10
