@@ -19,7 +19,12 @@ from typing import Callable
 import numpy as np
 import scipy.linalg as sla
 
-__all__ = ["Operator", "jacobian_operator", "bordered", "gmres", "solve", "dense_matrix"]
+__all__ = ["Operator", "jacobian_operator", "bordered", "gmres", "solve", "dense_matrix",
+           "NUMERICAL_ERRORS"]
+
+#: Exceptions of a problem's functions that count as a numerical failure (a failed solve or
+#: step), not as a bug: floating-point errors (``np.errstate(all="raise")``) and singular solves.
+NUMERICAL_ERRORS = (ArithmeticError, np.linalg.LinAlgError)
 
 
 class Operator:
@@ -190,16 +195,21 @@ def solve(A: Operator, rhs: np.ndarray, newton_options, x0=None):
     """Solve ``A x = rhs`` with the method of ``newton_options.linear_solver``.
 
     Returns ``(x, krylov_iterations, converged, relative_residual)``: ``x`` is all NaN when the
-    operator produced non-finite values or the dense matrix is singular; the relative residual
+    operator produced non-finite values, the dense matrix is singular, or the operator or its
+    preconditioner raised one of :data:`NUMERICAL_ERRORS`; the relative residual
     ``|rhs - A x| / |rhs|`` is GMRES's (0 for an exact dense solve, NaN on failure).
     """
-    if newton_options.linear_solver == "dense":
-        M = dense_matrix(A)
-        try:
-            x = sla.lu_solve(sla.lu_factor(M, check_finite=True), rhs)
-        except (ValueError, sla.LinAlgError):
-            return np.full(A.n, np.nan), 0, False, math.nan
-        ok = bool(np.all(np.isfinite(x)))
-        return x, 0, ok, 0.0 if ok else math.nan
-    return gmres(A, rhs, newton_options.krylov_rtol, newton_options.krylov_maxiter,
-                 newton_options.krylov_restart, x0=x0)
+    failed = (np.full(A.n, np.nan), 0, False, math.nan)
+    try:
+        if newton_options.linear_solver == "dense":
+            M = dense_matrix(A)
+            try:
+                x = sla.lu_solve(sla.lu_factor(M, check_finite=True), rhs)
+            except ValueError:                  # non-finite entries
+                return failed
+            ok = bool(np.all(np.isfinite(x)))
+            return x, 0, ok, 0.0 if ok else math.nan
+        return gmres(A, rhs, newton_options.krylov_rtol, newton_options.krylov_maxiter,
+                     newton_options.krylov_restart, x0=x0)
+    except NUMERICAL_ERRORS:
+        return failed

@@ -131,11 +131,18 @@ def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: st
     if bordered and param not in p:
         raise ValueError(f"param must be one of {sorted(p)}; got {param!r}")
 
+    raised = []
+
     def residual(u, p):
-        """``(F, N, sqrt(inner(F, F) + N^2))`` at ``(u, p)``."""
-        F = np.asarray(problem.residual(u, p), dtype=float)
-        N = constraint.value(problem, u, p[param]) if bordered else 0.0
-        return F, N, math.hypot(_norm(problem, F), N)
+        """``(F, N, sqrt(inner(F, F) + N^2))`` at ``(u, p)``; NaN norm if the problem raised one
+        of the numerical errors (``_linalg.NUMERICAL_ERRORS``)."""
+        try:
+            F = np.asarray(problem.residual(u, p), dtype=float)
+            N = constraint.value(problem, u, p[param]) if bordered else 0.0
+            return F, N, math.hypot(_norm(problem, F), N)
+        except _linalg.NUMERICAL_ERRORS as e:
+            raised.append(f"{type(e).__name__}: {e}")
+            return None, math.nan, math.nan
 
     def result(converged, it, status, message):
         return NewtonResult(u, np.array(norms), converged, it, n_krylov, status, message, p)
@@ -146,7 +153,8 @@ def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: st
     for it in range(options.max_iter + 1):
         norms.append(rn)
         if not math.isfinite(rn):
-            return result(False, it, 3, "non-finite residual")
+            return result(False, it, 3, "non-finite residual" + (
+                f" (the residual raised {raised[-1]})" if raised else ""))
         if rn <= options.tol and it >= min_iter:
             return result(True, it, 0, f"converged in {it} iterations (residual {rn:.3g})")
         if rn > options.divergence_factor * norms[0]:

@@ -69,3 +69,32 @@ def test_stalled_krylov_solve_is_not_convergence():
     br = continuation(Rotation(), np.array([0.0, 1.0]), {"p": 1.0}, "p",
                       options=dataclasses.replace(OPTS, newton=stalled, max_steps=3))
     assert br.status == Status.STEP_TOO_SMALL and len(br) == 1   # nothing accepted
+
+
+class RaisingResidual(Circle):
+    """Beyond p = 0.5 the residual raises FloatingPointError (a model evaluated under
+    ``np.errstate(all="raise")`` leaving its domain)."""
+
+    def residual(self, u, p):
+        if p["p"] > 0.5:
+            raise FloatingPointError("overflow in the model")
+        return super().residual(u, p)
+
+
+class RaisingPreconditioner(Circle):
+    """A preconditioner that fails (singular factorization) beyond p = 0.5."""
+
+    def precondition(self, u, p, r):
+        if p["p"] > 0.5:
+            raise np.linalg.LinAlgError("singular matrix")
+        return r / (2 * u)
+
+
+@pytest.mark.parametrize("problem, why", [(RaisingResidual(), "FloatingPointError"),
+                                          (RaisingPreconditioner(), "non-finite values")])
+def test_numerical_exceptions_of_the_problem_are_failed_steps(problem, why):
+    br = continuation(problem, [1.0], {"p": 0.0}, "p", options=OPTS)
+    assert br.status == Status.STEP_TOO_SMALL and why in br.message, br.message
+    assert 0.5 - 3 * DS_MIN < br["p"][-1] <= 0.5
+    for i in range(len(br)):
+        assert abs(br.solution(i)[0] ** 2 + br["p"][i] ** 2 - 1) < 1e-11
