@@ -416,7 +416,6 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
             _st.stages(y, K, ytmp, y_new, h, fw, N, M, ridx, eps, inv_nu, p, hertz)
             n_rhs += 11
             if fixed_h > 0.0:
-                err = 0.0
                 finite = True
                 for i in range(n):
                     if not math.isfinite(y_new[i]):
