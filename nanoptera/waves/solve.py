@@ -10,7 +10,8 @@ Pipeline (cold start):
    homotopy: solve in the box with the same number m of tail wavelengths and box
    phase 1/2 (k0 midway between box modes, the principal-value tail, the best
    conditioned box), then continue in the box phase to the requested one on the
-   fixed index grid;
+   fixed index grid; if the phase-1/2 box fails, continue in nu at box phase 1/2 (box
+   following k0) from nu/4, nu/16, ... first;
 4. if that fails too (large tails: the tail's wavenumber k_tail exceeds k0 by up to a few
    per cent, the requested box drifts towards a resonance and the (m, phi)-family folds),
    continue in nu from nu/4, nu/16, ... in boxes holding m_eff + 1/2 *measured* tail
@@ -177,7 +178,7 @@ def _solitary_seed(N: int, L: float, c: float, backend) -> np.ndarray:
     prob = WaveProblem(N, L=L, backend=backend)
     p = {"nu": 0.0, "c": c}
     x = prob.grid(p)
-    return pego_english(prob, 1.5 * c ** 4 * np.exp(-x * x / 4.0), p, tol=1e-8, max_iter=2000).u
+    return pego_english(prob, 1.5 * c ** 4 * np.exp(-x * x / 4.0), p, tol=1e-12, max_iter=2000).u
 
 
 class _Work:
@@ -323,8 +324,9 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
 
 
 def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path, work):
-    """Stage 1: box phase 1/2, then continuation in the phase. Stage 2 (if stage 1 fails):
-    continuation in nu in boxes referred to the measured tail wavenumber, then in L."""
+    """Stage 1: box phase 1/2, then continuation in the phase. Stage 2: continuation in nu at
+    phase 1/2 with the box following k0, then in the phase. Stage 3: continuation in nu in
+    boxes referred to the measured tail wavenumber, then in L."""
     nu, c, N = box.nu, box.c, box.N
     m, phi_t = box.wavelengths, box.box_phase
     k0 = box.k0
@@ -345,7 +347,16 @@ def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path, work):
                       lambda s: p, opts, path, "homotopy box phase", work)
         if u is not None:
             return u
-    # stage 2: the tail's wavenumber k_tail exceeds k0 as the tail grows, so a box fixed by k0
+    # stage 2: continuation in nu at box phase 1/2, the box following k0 (fixed index grid)
+    u = _nu_continuation_following(box, opts, backend, path, work)
+    if u is not None:
+        if abs(phi_t - 0.5) < 1e-14:
+            return u
+        u = _continue(lambda s: WaveProblem(N, L=L_of(s), backend=backend), u, 0.5, phi_t,
+                      lambda s: p, opts, path, "homotopy box phase", work)
+        if u is not None:
+            return u
+    # stage 3: the tail's wavenumber k_tail exceeds k0 as the tail grows, so a box fixed by k0
     # drifts towards a box resonance (the (m, phi) family folds). Continue in nu with the box
     # holding m_eff + 1/2 *measured* tail wavelengths, then move L to the requested box.
     m_eff = m
@@ -361,6 +372,29 @@ def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path, work):
         path.append(f"homotopy: requested box holds {eff:.3f} measured tail wavelengths; redo with m={m_eff}")
     return _continue(lambda s: WaveProblem(N, L=s, backend=backend), u, L_end, box.L, lambda s: p, opts,
                      path, "homotopy box length", work)
+
+
+def _nu_continuation_following(box, opts, backend, path, work):
+    """Continuation in nu from nu/4, nu/16, ... at box phase 1/2 with the box following k0."""
+    nu, c, N, m = box.nu, box.c, box.N, box.wavelengths
+    follow = WaveProblem(N, wavelengths=m, box_phase=0.5, backend=backend)
+    nu_s = nu
+    start = None
+    for _ in range(6):
+        nu_s /= 4.0
+        if follow.L({"nu": nu_s, "c": c}) < 16.0:
+            break
+        ps = {"nu": nu_s, "c": c}
+        r = work(follow, _solitary_seed(N, follow.L(ps), c, backend), ps, opts)
+        if r.converged and _kind_of(follow, r.u, ps) in ("solitary", "nanopteron"):
+            start = r.u
+            break
+    if start is None:
+        path.append("homotopy: no starting point for the nu-continuation")
+        return None
+    path.append(f"homotopy: nu-continuation (box following k0) from nu={nu_s:.6g}")
+    return _continue(lambda s: follow, start, nu_s, nu, lambda s: {"nu": s, "c": c}, opts, path,
+                     "homotopy nu", work)
 
 
 def _tail_adapted_path(N, c, nu_t, m_eff, opts, backend, path, work):
