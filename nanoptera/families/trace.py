@@ -161,8 +161,7 @@ class _Monitors:
         self._val: dict = {}
 
     def __call__(self, u, p) -> dict:
-        key = (id(u), u.__array_interface__["data"][0], float(u[0]), float(u[-1]),
-               tuple(sorted(p.items())), id(self.problem))
+        key = (hash(np.ascontiguousarray(u).tobytes()), tuple(sorted(p.items())), id(self.problem))
         if key != self._key:
             self._val = self.problem.monitors(u, p)
             self._key = key
