@@ -89,7 +89,7 @@ def main(argv=None):
         "",
         "`python benchmarks/bench_continuation.py` — pseudo-arclength (secant) from `lam = 1` on the",
         "lower branch round the fold back to the bound `lam = 1` on the upper branch; folds and",
-        "matrix-free (block-bordered, `bp_vectors` k = 3: 2k GMRES solves per point) branch-point test",
+        "matrix-free (block-bordered, `bp_vectors` k = 3: 3k GMRES solves per point) branch-point test",
         "monitored, or switched off to show the corrector's own cost; GMRES on the bordered system with",
         "the problem's preconditioner in the bordering preconditioner (GMRES rtol max(1e-8, 1e-16 n²),",
         "above the floor ε·cond). Newton tolerance ~30x the residual's roundoff floor",
@@ -114,7 +114,7 @@ def main(argv=None):
               "the residual's roundoff floor is ~6e-16 n²). Location alone is checked to 1e-10 against",
               "an independent dense extended-system solve in `tests/continuation/test_bratu.py`.",
               "Status 1 = landed on the bound λ = 1 on the upper branch. The rows with the branch-point",
-              "test off give the corrector's own cost; the difference is the matrix-free test (2k = 6",
+              "test off give the corrector's own cost; the difference is the matrix-free test (3k = 9",
               "bordered GMRES solves per point, plus its share of the location), which no longer loses",
               "branch points (tests/continuation/test_branch_points.py, Allen–Cahn) but is the larger cost.",
               ""]

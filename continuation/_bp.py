@@ -14,10 +14,13 @@ Two small objects compute a function with the sign of ``det A`` at every point; 
   when ``B`` nearly spans the eigenvectors of ``A`` of the smallest eigenvalues, so ``det S``
   changes sign with ``det A``. ``B`` tracks that subspace by one block inverse-iteration step
   per accepted point (``span V = span A^{-1} B``), ``k - 1`` vectors from it plus one random
-  vector drawn afresh (an eigenvalue coming from far away is then picked up near zero). Both ends of a step are evaluated with the
-  same ``B`` (the new point first with the previous basis, then, once accepted, again with the
-  updated one), so a sign change is never an artefact of the basis update; one through a pole
-  (``det M = 0``) is recognised by the driver after location (``|det S|`` does not decrease).
+  vector drawn afresh (an eigenvalue coming from far away is then picked up near zero). A step
+  is checked twice, each time with one basis at both ends, so a sign change never comes from
+  the basis update: forward (the new point in the basis of the previous one, which resolves a
+  crossing near the previous point) and, once the basis is updated at the new point, backward
+  (the previous point in the new basis, which resolves a crossing near the new point); ``3 k``
+  GMRES solves per point. A sign change through a pole (``det M = 0``) is recognised by the
+  driver during location (``|det S|`` grows, or the location does not converge to a zero).
   At ``det S = 0``, ``S z = 0`` gives the kernel vector ``V z`` of ``A`` (used for switching).
 """
 from __future__ import annotations
@@ -80,8 +83,8 @@ class BorderedBPTest:
     n_vectors : int
         Bordering vectors ``k`` (``2 <= k``, at most ``size``): ``k - 1`` track the eigenvectors
         of ``A`` nearest singular, one is drawn afresh at every point (so that an eigenvalue
-        coming from far away is picked up before it crosses zero). Each point costs ``2 k``
-        GMRES solves.
+        coming from far away is picked up before it crosses zero). Each point costs ``3 k``
+        GMRES solves (value, value in the updated basis, previous point in that basis).
     seed : int
         Seed of the random vectors.
     """

@@ -289,53 +289,74 @@ class _Run:
     def detect(self, prev: _Pt, new: _Pt, d_u, d_l, index: int) -> list:
         """Special points on the step ``prev -> new`` (sign changes of the test functions),
         located and sorted by arclength; ``index`` is the branch index of ``new``."""
-        found = []
         tp, tn = prev.tests, new.tests
 
         def changed(k, kind="crossing"):
-            a, b = tp.get(k, math.nan), tn.get(k, math.nan)
-            if not (math.isfinite(a) and math.isfinite(b)):
-                return False
-            if kind == "minimum":
-                return a < 0 <= b
-            if kind == "maximum":
-                return a > 0 >= b
-            return (a < 0 <= b) or (a > 0 >= b)
+            return _sign_change(tp.get(k, math.nan), tn.get(k, math.nan), kind)
 
-        todo = []
+        found = []
         if self.opt.detect_folds and changed("fold_test"):
-            todo.append(("fold", "fold", "fold_test", None))
-        if self.opt.detect_branch_points and changed("bp_test"):
-            todo.append(("bp", "bp", "bp_test", None))
+            found.append(self.special("fold", "fold", "fold_test", None, prev, new, d_u, d_l, index))
+        if self.bp is not None and changed("bp_test"):
+            found.append(self.special("bp", "bp", "bp_test", None, prev, new, d_u, d_l, index))
         for ev in self.events:
             if changed(ev.column, ev.kind):
-                todo.append(("event", ev.name, ev.column, ev))
-        for kind, name, col, ev in todo:
-            if self.opt.locate:
-                pt, ok = self.locate(prev, new, d_u, d_l, lambda q, c=col: q.tests[c])
-            else:
-                pt, ok = new, False
-            if kind == "bp" and self.bp.has_poles:
-                g = abs(pt.tests[col])
-                if g > 1e-2 * min(abs(tp[col]), abs(tn[col])):  # s = -1/(b'A^-1 b) went through a pole
-                    continue
-            tu, tl = pt.tu, pt.tl
-            if kind == "bp":
-                # the tangent solve is singular at the branch point: use the bracket's mean tangent
-                tu, tl = self.normalize(prev.tu + new.tu, prev.tl + new.tl)
-            sp = SpecialPoint(kind, index, self.p_at(pt.lam), pt.u.copy(), bool(ok), name, pt.s,
-                              tu.copy(), float(tl), float(pt.tests[col]))
-            if kind == "bp":
-                nu_, nl_ = self.null_direction(pt, tu, tl)
-                if nu_ is not None:
-                    sp.data["null_u"], sp.data["null_p"] = nu_, float(nl_)
-            if ev is not None:
-                sp.data["event_kind"] = ev.kind
-                sp.data["level"] = ev.level
-                sp.data["stop"] = ev.stop
-            found.append(sp)
+                found.append(self.special("event", ev.name, ev.column, ev, prev, new, d_u, d_l,
+                                          index))
+        found = [sp for sp in found if sp is not None]
         found.sort(key=lambda sp: sp.s)
         return found
+
+    def detect_bp_backward(self, prev: _Pt, new: _Pt, d_u, d_l, index: int) -> list:
+        """Branch point on the step ``prev -> new`` seen in the basis updated at ``new``.
+
+        Call after :meth:`accept_bp_state` (``new``'s test value is in the new basis): the
+        matrix-free test evaluates ``prev`` once more in that basis (``k`` solves). A crossing
+        close to ``new`` is well resolved by the basis updated there, one close to ``prev`` by
+        the basis updated at ``prev`` (the forward check in :meth:`detect`).
+        """
+        if self.bp is None or not self.bp.has_poles:
+            return []
+        A = bordered_jacobian(self.pb, prev.u, self.p_at(prev.lam), self.param, prev.tu, prev.tl,
+                              self.theta)
+        g_prev, kit = self.bp.value(A, self.nopt, {})
+        new.n_krylov += kit
+        if not _sign_change(g_prev, new.tests.get("bp_test", math.nan)):
+            return []
+        sp = self.special("bp", "bp", "bp_test", None, prev, new, d_u, d_l, index, g_prev=g_prev)
+        return [] if sp is None else [sp]
+
+    def special(self, kind, name, col, ev, prev: _Pt, new: _Pt, d_u, d_l, index: int,
+                g_prev: Optional[float] = None) -> Optional[SpecialPoint]:
+        """Locate the sign change of test ``col`` on the step and build its SpecialPoint (None
+        for a branch-point test that went through a pole). ``g_prev`` replaces ``prev``'s test
+        value (the backward branch-point check)."""
+        ga = prev.tests[col] if g_prev is None else g_prev
+        gb = new.tests[col]
+        if self.opt.locate:
+            pt, ok = self.locate(prev, new, d_u, d_l,
+                                 lambda q: ga if q is prev else q.tests[col])
+        else:
+            pt, ok = new, False
+        if kind == "bp" and self.bp.has_poles and self.opt.locate:
+            # a zero is located to tolerance with |g| far below the ends'; a pole is not
+            if not ok or abs(pt.tests[col]) > 1e-2 * min(abs(ga), abs(gb)):
+                return None
+        tu, tl = pt.tu, pt.tl
+        if kind == "bp":
+            # the tangent solve is singular at the branch point: use the bracket's mean tangent
+            tu, tl = self.normalize(prev.tu + new.tu, prev.tl + new.tl)
+        sp = SpecialPoint(kind, index, self.p_at(pt.lam), pt.u.copy(), bool(ok), name, pt.s,
+                          tu.copy(), float(tl), float(pt.tests[col]))
+        if kind == "bp":
+            nu_, nl_ = self.null_direction(pt, tu, tl)
+            if nu_ is not None:
+                sp.data["null_u"], sp.data["null_p"] = nu_, float(nl_)
+        if ev is not None:
+            sp.data["event_kind"] = ev.kind
+            sp.data["level"] = ev.level
+            sp.data["stop"] = ev.stop
+        return sp
 
     def null_direction(self, pt: _Pt, tu, tl):
         """Kernel direction of ``[J, F_p]`` at a branch point, theta-orthogonal to ``(tu, tl)``.
@@ -387,6 +408,18 @@ class _Run:
             pt.n_krylov += new.n_krylov
             return pt, True
         return self.locate(prev, new, d_u, d_l, lambda q: q.lam - m)[0], False
+
+
+def _sign_change(a: float, b: float, kind: str = "crossing") -> bool:
+    """Whether the test function changes sign from ``a`` to ``b`` (minimum: - to +, maximum:
+    + to -); never across a non-finite value."""
+    if not (math.isfinite(a) and math.isfinite(b)):
+        return False
+    if kind == "minimum":
+        return a < 0 <= b
+    if kind == "maximum":
+        return a > 0 >= b
+    return (a < 0 <= b) or (a > 0 >= b)
 
 
 def _save(rule, i, u, p) -> bool:
@@ -569,8 +602,11 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
             stop_sp = next((sp for sp in sps if sp.kind == "event" and sp.data.get("stop")), None)
             if stop_sp is not None:
                 sps = [sp for sp in sps if sp.s <= stop_sp.s]
-            branch.special_points.extend(sps)
             run.accept_bp_state(new)
+            if not any(sp.kind == "bp" for sp in sps) and stop_sp is None:
+                sps = sorted(sps + run.detect_bp_backward(cur, new, d_u, d_l, len(branch)),
+                             key=lambda sp: sp.s)
+            branch.special_points.extend(sps)
             prev_pt, cur = cur, new
             record(cur)
             if bar is not None:

@@ -93,12 +93,12 @@ class ContinuationOptions:
         estimate, see ``bp_method``), and locate their sign changes.
     bp_method : {"auto", "dense", "bordered"}
         ``"dense"``: determinant of the (n+1)x(n+1) bordered Jacobian from ``n+1`` jvps and LU;
-        ``"bordered"``: matrix-free block-bordered test function (``2 bp_vectors`` extra GMRES
+        ``"bordered"``: matrix-free block-bordered test function (``3 bp_vectors`` extra GMRES
         solves per point, see ``bp_vectors``); ``"auto"``: dense for ``n <= dense_max``.
     dense_max : int
         Largest problem size handled densely by ``bp_method="auto"`` and by ``stability``.
     bp_vectors : int
-        Bordering vectors ``k`` of the matrix-free branch-point test (``>= 2``; ``2 k`` GMRES
+        Bordering vectors ``k`` of the matrix-free branch-point test (``>= 2``; ``3 k`` GMRES
         solves per point): ``k - 1`` track the eigenvalues of the augmented Jacobian nearest
         zero, one is drawn afresh at every point. Take ``k - 1`` at least the number of
         eigenvalues that are close to zero at once.

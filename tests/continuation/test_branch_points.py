@@ -23,7 +23,7 @@ def second_branch_error(pb, br):
 
 
 @pytest.mark.parametrize("method", ["dense", "bordered"])
-@pytest.mark.parametrize("n", [1, 6])
+@pytest.mark.parametrize("n", [1, 6, 150])
 def test_pitchfork_located_and_switched(method, n):
     pb = Pitchfork(n, P_C)
     o = dataclasses.replace(OPTS, bp_method=method)
@@ -43,7 +43,8 @@ def test_pitchfork_located_and_switched(method, n):
         assert second.success, second.message
         assert second_branch_error(pb, second) < 1e-11
         u0 = np.array([second.solution(i)[0] for i in range(len(second))])
-        assert np.all(np.sign(u0) == np.sign(u0[0])) and second["p"].max() > P_C + 0.5
+        # (n = 150: u_i = a_i u_0^2 makes the branch long in u, so it gets less far in p)
+        assert np.all(np.sign(u0) == np.sign(u0[0])) and second["p"].max() > P_C + (0.5 if n < 100 else 0.2)
         assert np.all(second["p"] > P_C)
         signs.append(np.sign(u0[0]))
     assert signs[0] == -signs[1]     # the sign of ds picks the half-branch

@@ -6,7 +6,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from continuation import ContinuationOptions, NewtonOptions, Status, continuation
+from continuation import (ContinuationOptions, NewtonOptions, PseudoArclength, Status,
+                          continuation)
 from continuation.examples import BRATU_FOLD, Bratu
 
 OPTS = ContinuationOptions(ds=0.2, ds_max=0.5, max_steps=80, p_min=0.0, p_max=4.0,
@@ -81,12 +82,15 @@ def test_bratu_fold_converges_at_second_order():
     assert np.all(np.diff(errs) < 0)
 
 
-@pytest.mark.parametrize("n, method", [(50, "dense"), (300, "bordered")])
-def test_bratu_has_no_branch_point_round_its_fold(n, method):
+@pytest.mark.parametrize("n, method, tangent", [(50, "dense", "secant"),
+                                                (300, "bordered", "secant"),
+                                                (300, "bordered", "tangent")])
+def test_bratu_has_no_branch_point_round_its_fold(n, method, tangent):
     """Bratu's branch is a single curve (no branch point): neither the dense determinant nor the
     matrix-free bordered test may report one, all the way round the fold up the upper branch."""
     o = dataclasses.replace(OPTS, detect_branch_points=True, bp_method=method, max_steps=40)
-    br = continuation(Bratu(n), np.zeros(n), {"lam": 0.0}, "lam", options=o)
+    br = continuation(Bratu(n), np.zeros(n), {"lam": 0.0}, "lam", options=o,
+                      algorithm=PseudoArclength(tangent))
     assert br.success, br.message
     assert len(br.folds) == 1 and not br.branch_points
     assert abs(br.folds[0].param("lam") - dense_fold(n)) < 1e-10
