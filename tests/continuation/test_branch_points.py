@@ -183,3 +183,58 @@ def test_allen_cahn_switching_follows_the_normal_form():
             assert len(set(np.sign(amps))) == 1
             signs.add(np.sign(amps[0]))
         assert signs == {-1.0, 1.0}
+
+
+class CoupledCurvedPitchfork:
+    """Nonsymmetric and curved, of any size: with w = u - sin(p) e,
+    F_0 = (p - p_c) w_0 - w_0^3, F_i = w_i - a_i w_0^2 + 0.3 w_{i+1} (i >= 1). Primary branch
+    u = sin(p) e, branch point at p = p_c, second branch w_0^2 = p - p_c (and w_{i>0} from the
+    triangular rest)."""
+
+    def __init__(self, n):
+        self.n, self.a, self.e = n, np.linspace(0.5, 1.5, n - 1), np.linspace(1.0, 2.0, n)
+
+    def w(self, u, p):
+        return u - np.sin(p["p"]) * self.e
+
+    def residual(self, u, p):
+        w, r = self.w(u, p), np.empty(self.n)
+        r[0] = (p["p"] - P_C) * w[0] - w[0] ** 3
+        r[1:] = w[1:] - self.a * w[0] ** 2
+        r[1:-1] += 0.3 * w[2:]
+        return r
+
+    def jvp(self, u, p, v):
+        w, r = self.w(u, p), np.empty(self.n)
+        r[0] = ((p["p"] - P_C) - 3 * w[0] ** 2) * v[0]
+        r[1:] = v[1:] - 2 * self.a * w[0] * v[0]
+        r[1:-1] += 0.3 * v[2:]
+        return r
+
+    def dres_dp(self, u, p, name):
+        r = -np.cos(p["p"]) * self.jvp(u, p, self.e)
+        r[0] += self.w(u, p)[0]
+        return r
+
+    def inner(self, a, b):
+        return float(a @ b) / self.n
+
+
+def test_matrix_free_branch_point_nonsymmetric_curved():
+    n = 300
+    pb = CoupledCurvedPitchfork(n)
+    o = ContinuationOptions(ds=0.07, ds_max=0.1, max_steps=60, p_max=1.2,
+                            newton=NewtonOptions(tol=1e-11, krylov_rtol=1e-12))
+    br = continuation(pb, np.sin(-0.5) * pb.e, {"p": -0.5}, "p", options=o)
+    assert br.status == Status.P_BOUND and br.info["bp_method"] == "bordered"
+    assert len(br.branch_points) == 1 and not br.folds
+    bp = br.branch_points[0]
+    assert abs(bp.param("p") - P_C) < 1e-10 and bp.tolerance_reached
+    # the kernel is along u_0, whose unit in inner = a.b/n is sqrt(n): a small switching step
+    second = switch_branch(pb, bp, "p", ds=0.003,
+                           options=dataclasses.replace(o, ds=0.003, max_steps=10, p_max=1.5))
+    assert second.success and len(second) == 11
+    assert second["p"][0] - P_C < 0.05
+    for i in range(len(second)):
+        w = pb.w(second.solution(i), {"p": second["p"][i]})
+        assert abs(w[0] ** 2 - (second["p"][i] - P_C)) < 1e-10 and abs(w[0]) > 0.05
