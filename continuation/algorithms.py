@@ -1,6 +1,18 @@
 """Continuation algorithms as small objects consumed by :func:`continuation.continuation`.
 
-An algorithm decides the predictor and the constraint closing the corrector:
+An algorithm decides the predictor and the constraint closing the corrector. The driver calls
+four hooks; ``pt`` is a point of the branch (attributes ``u``, ``lam`` the continuation
+parameter, ``tu``, ``tl`` its unit tangent) and ``ctx`` the driver's context (``pb`` the problem,
+``param``, ``theta``, ``nopt`` the Newton options, ``p_at(lam)`` all parameters at ``lam``,
+``normalize(du, dlam)`` scaling to unit arclength norm):
+
+1. ``step_direction(ctx, cur, prev, sign)`` – the predictor direction ``(d_u, d_lam)`` at ``cur``
+   (``prev`` the point before, or None; ``sign`` the direction of travel in the parameter);
+2. ``correct(ctx, start, d_u, d_lam, h, min_iter)`` – the corrector from ``start`` for a step of
+   size ``h`` along that direction -> ``(NewtonResult, lam)``;
+3. ``orientation(start, d_u, d_lam)`` – the vector the new tangent is oriented along;
+4. ``bracket_direction(start, d_lam)`` – the direction of a location trial from a bracket end.
+
 
 * :class:`Natural` – the parameter is stepped, ``u`` is corrected at fixed parameter
   (cannot pass folds: the step shrinks and the branch ends there);
@@ -11,8 +23,12 @@ An algorithm decides the predictor and the constraint closing the corrector:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
 
 from . import _checks
+from .newton import Arclength, newton
 
 __all__ = ["Natural", "PseudoArclength"]
 
@@ -28,6 +44,8 @@ class Natural:
     """
 
     predictor: str = "tangent"
+    #: weight of ``u`` in the arclength recorded along the branch (``s`` column)
+    theta: ClassVar[float] = 0.5
 
     def __post_init__(self):
         _checks.choice("predictor", self.predictor, ("constant", "tangent"))
@@ -36,6 +54,27 @@ class Natural:
     def name(self) -> str:
         """Label recorded in ``Branch.info["algorithm"]``."""
         return "natural"
+
+    def step_direction(self, ctx, cur, prev, sign):
+        """The parameter alone, in the direction of travel: ``(0, sign)``."""
+        return np.zeros_like(cur.u), sign
+
+    def correct(self, ctx, start, d_u, d_lam, h, min_iter=0):
+        """Newton in ``u`` at ``lam = start.lam + h d_lam`` from ``start.u`` (+ the tangent's
+        ``du/dlam`` step with ``predictor="tangent"``)."""
+        lam = start.lam + h * d_lam
+        guess = start.u
+        if self.predictor == "tangent" and abs(start.tl) > 1e-12:
+            guess = start.u + (lam - start.lam) * start.tu / start.tl
+        return newton(ctx.pb, guess, ctx.p_at(lam), ctx.nopt, min_iter=min_iter), lam
+
+    def orientation(self, start, d_u, d_lam):
+        """The new tangent keeps the orientation of ``start``'s."""
+        return start.tu, start.tl
+
+    def bracket_direction(self, start, d_lam):
+        """Location trials step the parameter too."""
+        return np.zeros_like(start.u), d_lam
 
 
 @dataclass(frozen=True)
@@ -63,3 +102,25 @@ class PseudoArclength:
     def name(self) -> str:
         """Label recorded in ``Branch.info["algorithm"]``."""
         return f"pseudo-arclength ({self.tangent})"
+
+    def step_direction(self, ctx, cur, prev, sign):
+        """The unit secant through ``prev`` and ``cur`` (``tangent="secant"``, from the second
+        step on), else ``cur``'s unit tangent."""
+        if self.tangent == "secant" and prev is not None:
+            return ctx.normalize(cur.u - prev.u, cur.lam - prev.lam)
+        return cur.tu, cur.tl
+
+    def correct(self, ctx, start, d_u, d_lam, h, min_iter=0):
+        """Bordered Newton from ``start + h d`` on the hyperplane ``<x - start, d>_theta = h``."""
+        con = Arclength(start.u, start.lam, d_u, d_lam, h, ctx.theta)
+        r = newton(ctx.pb, start.u + h * d_u, ctx.p_at(start.lam + h * d_lam), ctx.nopt,
+                   param=ctx.param, constraint=con, min_iter=min_iter)
+        return r, r.params[ctx.param]
+
+    def orientation(self, start, d_u, d_lam):
+        """The new tangent points along the step direction."""
+        return d_u, d_lam
+
+    def bracket_direction(self, start, d_lam):
+        """Location trials follow the bracket end's tangent."""
+        return start.tu, start.tl

@@ -25,7 +25,7 @@ from . import _bp, _linalg
 from .algorithms import Natural, PseudoArclength
 from .branch import Branch, SpecialPoint, Status
 from .events import Event
-from .newton import Arclength, NewtonResult, _norm, bordered_jacobian, newton
+from .newton import NewtonResult, _norm, bordered_jacobian, newton
 from .options import ContinuationOptions
 from .protocol import Problem
 
@@ -86,7 +86,7 @@ class _Run:
     def __init__(self, problem, p0, param, algorithm, options, monitors, events):
         self.pb, self.p0, self.param = problem, p0, param
         self.alg, self.opt, self.nopt = algorithm, options, options.newton
-        self.theta = algorithm.theta if isinstance(algorithm, PseudoArclength) else 0.5
+        self.theta = algorithm.theta
         self.monitors, self.events = monitors, events
         self.bp = None                     # branch-point test object (continuation._bp)
         self.locate_work = [0, 0]          # Newton, Krylov iterations spent locating
@@ -181,25 +181,10 @@ class _Run:
             pt.n_krylov += kit
 
     # -- corrector -------------------------------------------------------------------------
-    def correct(self, prev: _Pt, d_u, d_l, h, min_iter: int = 0) -> tuple[NewtonResult, float]:
-        """Corrected point at step ``h`` from ``prev`` along ``d`` -> (NewtonResult, lam)."""
-        if isinstance(self.alg, Natural):
-            lam = prev.lam + h * d_l
-            guess = prev.u
-            if self.alg.predictor == "tangent" and abs(prev.tl) > 1e-12:
-                guess = prev.u + (lam - prev.lam) * prev.tu / prev.tl
-            r = newton(self.pb, guess, self.p_at(lam), self.nopt, min_iter=min_iter)
-            return r, lam
-        con = Arclength(prev.u, prev.lam, d_u, d_l, h, self.theta)
-        r = newton(self.pb, prev.u + h * d_u, self.p_at(prev.lam + h * d_l), self.nopt,
-                   param=self.param, constraint=con, min_iter=min_iter)
-        return r, r.params[self.param]
-
     def make_point(self, prev: _Pt, r: NewtonResult, lam: float, d_u, d_l, h) -> Optional[_Pt]:
         """The point of the corrected ``(r.u, lam)`` reached by step ``h`` from ``prev``: tangent
         (oriented along the step direction), arclength, work counts, test functions."""
-        row_u, row_l = (prev.tu, prev.tl) if isinstance(self.alg, Natural) else (d_u, d_l)
-        tu, tl, kit = self.tangent(r.u, lam, row_u, row_l)
+        tu, tl, kit = self.tangent(r.u, lam, *self.alg.orientation(prev, d_u, d_l))
         if tu is None:
             return None
         dist = self.norm_t(r.u - prev.u, lam - prev.lam)
@@ -211,7 +196,7 @@ class _Run:
         """Corrected and tested point at step ``h`` -> ``(point or None, NewtonResult)``.
 
         (A converged corrector's solution is finite: Newton only takes finite steps.)"""
-        r, lam = self.correct(prev, d_u, d_l, h, min_iter)
+        r, lam = self.alg.correct(self, prev, d_u, d_l, h, min_iter)
         if not r.converged:
             return None, r
         return self.make_point(prev, r, lam, d_u, d_l, h), r
@@ -234,7 +219,6 @@ class _Run:
         A trial with ``|key|`` a hundred times the bracket ends' ends the search (a sign change
         through a pole); the result is then the best point with ``tolerance_reached`` False.
         """
-        natural = isinstance(self.alg, Natural)
         cos_max = math.cos(self.opt.max_turn)
         a, ga, pa = 0.0, key(prev), prev
         b, gb, pb = new.ds, key(new), new
@@ -245,8 +229,7 @@ class _Run:
 
         def at(s_):
             start, h = (pa, s_ - a) if s_ - a <= b - s_ else (pb, s_ - b)
-            du_, dl_ = (np.zeros_like(start.u), d_l) if natural else (start.tu, start.tl)
-            pt = self.counted_trial(start, du_, dl_, h)
+            pt = self.counted_trial(start, *self.alg.bracket_direction(start, d_l), h)
             if pt is not None and self.inner_t(pt.tu, pt.tl, start.tu, start.tl) < cos_max:
                 return None
             return pt
@@ -539,7 +522,6 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
     if callback is not None and callback(branch):
         return finish(Status.CALLBACK_STOP, "stopped by the callback at point 0")
 
-    natural = isinstance(algorithm, Natural)
     ds = abs(options.ds)
     direction = math.copysign(1.0, options.ds if initial_tangent is None else cur.tl)
     prev_pt: Optional[_Pt] = None
@@ -553,13 +535,7 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
                    file=sys.stderr, delay=2.0 if auto else 0.0)
     try:
         for step in range(1, options.max_steps + 1):
-            # -- predictor direction
-            if natural:
-                d_u, d_l = np.zeros_like(cur.u), direction
-            elif algorithm.tangent == "secant" and prev_pt is not None:
-                d_u, d_l = run.normalize(cur.u - prev_pt.u, cur.lam - prev_pt.lam)
-            else:
-                d_u, d_l = cur.tu, cur.tl
+            d_u, d_l = algorithm.step_direction(run, cur, prev_pt, direction)
             # -- step with rejection
             while True:
                 new, r = run.trial(cur, d_u, d_l, ds)
