@@ -552,9 +552,11 @@ def symplectic_run(y, t0, t_end, h_req, weights, max_steps,
         t = t0 + n_steps * h
         if n_steps == n_total:
             t = t_end
-        if not finite:
+        if not finite:          # report the last finite state, at the time reached
             status = FAIL_NONFINITE
             t = t_old
+            for i in range(n):
+                y[i] = y_old[i]
             break
         hs = t - t_old
         have_dense = _obs_need_dense(t_old, t, y_old, y, f_old, f_new, N, iobs, fobs,

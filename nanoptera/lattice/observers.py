@@ -100,6 +100,13 @@ class _Sampled:
                                                      lo_open=True, hi_open=True))
         object.__setattr__(self, "inner", bool(self.inner))
 
+    def _init(self, field, values, every, inner):
+        """Shared constructor: the index field (``contacts``/``beads``), every, inner."""
+        object.__setattr__(self, field, _indices(field, values, None))
+        object.__setattr__(self, "every", every)
+        object.__setattr__(self, "inner", inner)
+        self.__post_init__()
+
 
 @dataclass(frozen=True, init=False)
 class StrainSamples(_Sampled):
@@ -109,10 +116,7 @@ class StrainSamples(_Sampled):
     contacts: tuple | None = None
 
     def __init__(self, contacts=None, every=1.0, inner=False):
-        object.__setattr__(self, "contacts", _indices("contacts", contacts, None))
-        object.__setattr__(self, "every", every)
-        object.__setattr__(self, "inner", inner)
-        super().__post_init__()
+        self._init("contacts", contacts, every, inner)
 
 
 @dataclass(frozen=True, init=False)
@@ -123,10 +127,7 @@ class BeadVelocities(_Sampled):
     beads: tuple | None = None
 
     def __init__(self, beads=None, every=1.0, inner=False):
-        object.__setattr__(self, "beads", _indices("beads", beads, None))
-        object.__setattr__(self, "every", every)
-        object.__setattr__(self, "inner", inner)
-        super().__post_init__()
+        self._init("beads", beads, every, inner)
 
 
 @dataclass(frozen=True)

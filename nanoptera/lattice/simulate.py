@@ -126,6 +126,16 @@ def _sampled(obs, indices, n, name, t_end):
     return idx.astype(np.int64), t, val, inner
 
 
+def _put_samples(rec, name, which, k, t, val, idx, inner_on, inner):
+    """Records ``<name>_t``, ``<name>``, ``<name>_<which>`` (+ ``inner_<name>``) of the
+    first ``k`` samples a sampling observer took."""
+    rec[f"{name}_t"] = t[:k]
+    rec[name] = val[:k]
+    rec[f"{name}_{which}"] = idx
+    if inner_on:
+        rec[f"inner_{name}"] = inner[:k]
+
+
 def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
              record=None, method="dop853", rtol: float | None = None,
              atol: float | None = None, dt: float | None = None,
@@ -277,19 +287,9 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
         rec["peak_times"] = peak_time
         rec["peak_threshold"] = float(fobs[0])
     if s_idx.size:
-        k = int(iobs[6])
-        rec["strain_t"] = s_t[:k]
-        rec["strain"] = s_val[:k]
-        rec["strain_contacts"] = s_idx
-        if iobs[4]:
-            rec["inner_strain"] = s_in[:k]
+        _put_samples(rec, "strain", "contacts", int(iobs[6]), s_t, s_val, s_idx, iobs[4], s_in)
     if b_idx.size:
-        k = int(iobs[7])
-        rec["velocity_t"] = b_t[:k]
-        rec["velocity"] = b_val[:k]
-        rec["velocity_beads"] = b_idx
-        if iobs[5]:
-            rec["inner_velocity"] = b_in[:k]
+        _put_samples(rec, "velocity", "beads", int(iobs[7]), b_t, b_val, b_idx, iobs[5], b_in)
     if iobs[2]:
         rec["v_last_max"] = float(fobs[5])
         rec["t_last_max"] = float(fobs[6])

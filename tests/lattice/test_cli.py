@@ -2,7 +2,11 @@ import json
 import subprocess
 import sys
 
+import numpy as np
+import pytest
+
 from nanoptera.cli import main
+from nanoptera.lattice import Chain, simulate
 
 
 def test_simulate_json(capsys):
@@ -14,6 +18,11 @@ def test_simulate_json(capsys):
     for key in ("v_last_max", "energy_relative_drift", "rhs_evals", "wall_s"):
         assert key in out
     assert out["energy_relative_drift"] < 1e-7
+    # the same numbers as the Python API (primary peaks: NaN -> null)
+    r = simulate(Chain(n_beads=30, n_plain=10, eps=0.05, nu=0.128), 50.0)
+    assert out["v_last_max"] == r["v_last_max"] and out["rhs_evals"] == r.n_rhs
+    assert out["primary_amplitudes"] == [None if np.isnan(a) else a for a in r["primary_amplitude"]]
+    assert out["primary_times"] == [None if np.isnan(a) else a for a in r["primary_time"]]
 
 
 def test_simulate_methods_and_plot(tmp_path, capsys):
@@ -28,12 +37,35 @@ def test_simulate_methods_and_plot(tmp_path, capsys):
     assert png2.stat().st_size > 1000
 
 
-def test_simulate_bad_input_exit_code(capsys):
-    assert main(["simulate", "--nu", "0"]) == 2
-    assert "nu must be in" in capsys.readouterr().err
-    assert main(["simulate", "--plain", "200"]) == 2
-    assert main(["simulate", "--rtol", "1.5"]) == 2
-    assert main(["simulate", "--t-end", "-1"]) == 2
+@pytest.mark.parametrize("argv, words", [
+    (["--nu", "0"], "nu must be in (0, inf)"), (["--nu", "-1"], "nu must be in (0, inf)"),
+    (["--eps", "-0.1"], "eps must be in [0, inf)"), (["--eps", "nan"], "eps must be a finite"),
+    (["--beads", "1"], "n_beads must be an integer in [2, inf)"),
+    (["--plain", "200"], "n_plain must be an integer in [0, 125]"),
+    (["--plain", "-1"], "n_plain must be an integer in [0, 125]"),
+    (["--t-end", "-1"], "t_end must be in (0, inf)"), (["--t-end", "0"], "t_end must be in (0, inf)"),
+    (["--t-end", "inf"], "t_end must be a finite"), (["--v0", "nan"], "v0 must be a finite"),
+    (["--v0", "0"], "v0 must be in (0, inf)"),
+    (["--rtol", "1.5"], "rtol must be in (0, 1)"), (["--rtol", "0"], "rtol must be in (0, 1)"),
+    (["--atol", "1"], "atol must be in (0, 1)"), (["--dt", "0"], "dt must be in (0, inf)"),
+    (["--method", "verlet", "--rtol", "1e-6"], "rtol/atol apply to method 'dop853' only"),
+    (["--p", "0.5"], "p must be in [1, inf)"),
+])
+def test_simulate_bad_input_exit_code(capsys, argv, words):
+    """Bad input: exit code 2 and one line naming the parameter and its allowed range."""
+    assert main(["simulate", *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("nanoptera simulate: error: ") and words in err and "\n" not in err
+
+
+def test_simulate_failure_exit_code(capsys):
+    """A run that blows up (Verlet far beyond its stability limit) exits 1 and reports
+    status, message and the time reached in the JSON object."""
+    rc = main(["simulate", "--beads", "20", "--plain", "5", "--method", "verlet", "--dt", "2",
+               "--t-end", "1000", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 1 and out["status"] == -2 and not out["success"]
+    assert f"at t = {out['t_final']:.17g}" in out["message"] and out["t_final"] < 1000
 
 
 def test_console_command_subprocess():

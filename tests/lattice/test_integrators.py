@@ -75,8 +75,13 @@ def test_agrees_with_scipy_dop853():
                     rtol=1e-12, atol=1e-14)
     r = simulate(chain, t_end, initial=init, record=[], rtol=1e-12, atol=1e-14)
     assert np.max(np.abs(r.final_state.to_flat(chain) - ref.y[:, -1])) < 1e-9
-    # same controller: step counts close to scipy's
-    assert abs(r.n_steps - (ref.t.size - 1)) <= 0.05 * ref.t.size
+    # same controller: accepted and rejected step counts close to scipy's (scipy evaluates
+    # f twice before the first step and 12 times per attempted step).  Measured: 257/89
+    # against scipy's 247/82; to t = 60: 1803/1044 against 1805/1044.
+    accepted = ref.t.size - 1
+    rejected = (ref.nfev - 2) // 12 - accepted
+    assert abs(r.n_steps - accepted) <= 0.05 * accepted
+    assert abs(r.n_rejected - rejected) <= 0.15 * rejected + 5
 
 
 def test_dense_output_samples_match_step_ends():

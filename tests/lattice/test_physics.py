@@ -164,3 +164,29 @@ def test_observer_memory_is_o_n():
     r = simulate(chain, 400.0, record=[LastBeadMaxVelocity()], stop=LastBeadSettled())
     assert set(r.records) == {"v_last_max", "t_last_max"}
     assert 0.3 < r["v_last_max"] < 0.4 and math.isfinite(r["t_last_max"])
+
+
+@pytest.mark.parametrize("method", ["dop853", "verlet"])
+def test_no_allocation_in_step_loop(method):
+    """numba's allocation counter: the kernels allocate the same number of arrays for a run
+    of 10x (dop853: 100x) the steps, i.e. nothing per step (O(N) memory for a V_N run)."""
+    nrt = pytest.importorskip("numba.core.runtime._nrt_python")
+    from numba.core.runtime import rtsys
+    chain = Chain()
+    rec = [PrimaryPeaks(), LastBeadMaxVelocity()]
+    dt = None if method == "dop853" else 0.01
+    simulate(chain, 1.0, record=rec, method=method, dt=dt)        # compiled/loaded
+    was_on = nrt.memsys_stats_enabled()
+    nrt.memsys_enable_stats()
+    try:
+        counts, steps = [], []
+        for t_end in (4.0, 400.0):
+            a0 = rtsys.get_allocation_stats().alloc
+            r = simulate(chain, t_end, record=rec, method=method, dt=dt)
+            counts.append(rtsys.get_allocation_stats().alloc - a0)
+            steps.append(r.n_steps)
+    finally:
+        if not was_on:
+            nrt.memsys_disable_stats()
+    assert steps[1] > 10 * steps[0]
+    assert counts[0] == counts[1] and counts[0] < 100, counts
