@@ -340,22 +340,20 @@ def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path, work):
     res = work(prob_half, seed_half, p, opts)
     u = res.u if res.converged and _kind_of(prob_half, res.u, p) in ("solitary", "nanopteron") else None
     path.append(f"homotopy: box phase 1/2 newton {res.status}")
+
+    def to_requested_phase(u_half):
+        if u_half is None or abs(phi_t - 0.5) < 1e-14:
+            return u_half
+        return _continue(lambda s: WaveProblem(N, L=L_of(s), backend=backend), u_half, 0.5, phi_t,
+                         lambda s: p, opts, path, "homotopy box phase", work)
+
+    u = to_requested_phase(u)
     if u is not None:
-        if abs(phi_t - 0.5) < 1e-14:
-            return u
-        u = _continue(lambda s: WaveProblem(N, L=L_of(s), backend=backend), u, 0.5, phi_t,
-                      lambda s: p, opts, path, "homotopy box phase", work)
-        if u is not None:
-            return u
+        return u
     # stage 2: continuation in nu at box phase 1/2, the box following k0 (fixed index grid)
-    u = _nu_continuation_following(box, opts, backend, path, work)
+    u = to_requested_phase(_nu_continuation_following(box, opts, backend, path, work))
     if u is not None:
-        if abs(phi_t - 0.5) < 1e-14:
-            return u
-        u = _continue(lambda s: WaveProblem(N, L=L_of(s), backend=backend), u, 0.5, phi_t,
-                      lambda s: p, opts, path, "homotopy box phase", work)
-        if u is not None:
-            return u
+        return u
     # stage 3: the tail's wavenumber k_tail exceeds k0 as the tail grows, so a box fixed by k0
     # drifts towards a box resonance (the (m, phi) family folds). Continue in nu with the box
     # holding m_eff + 1/2 *measured* tail wavelengths, then move L to the requested box.
