@@ -12,8 +12,10 @@ branch leaves ``x*`` along ``t2 = alpha tau + beta phi`` with ``beta != 0`` (els
 first branch), so it crosses that hyperplane at distance ``O(ds / beta)`` while the first
 branch meets it only at distance ``O(sqrt(ds))``; the corrector therefore lands on the second
 branch for small ``ds``. (The algebraic branching equation, which needs second derivatives
-and the left kernel vector, is not used.) The step is halved until the corrector converges
-to a point off the first branch, then the ordinary driver continues from there.
+and the left kernel vector, is not used.) A landing counts as the second branch when the
+chord from ``x*`` makes an angle with ``tau`` that does not shrink when ``ds`` is halved (on the
+first branch it is ``O(ds)``, its curvature; at least ``sin = 0.045``, about 2.6 degrees). The
+step is halved until that holds, then the ordinary driver continues from there.
 """
 from __future__ import annotations
 
@@ -89,22 +91,34 @@ def switch_branch(problem, bp: SpecialPoint, param: str, *, ds: float | None = N
     u_star, p_star = np.asarray(bp.u, dtype=float), dict(bp.params)
     lam_star = p_star[param]
     h = abs(h)
-    last = None
-    while h >= options.ds_min:
+    t_u = bp.tangent_u if bp.tangent_u is not None else np.zeros_like(u_star)
+    t_p = bp.tangent_p if math.isfinite(bp.tangent_p) else 0.0
+    last = []
+
+    def land(h):
+        """Corrected point on ``<x - x*, phi>_theta = h`` -> ``(r, du, dl, nrm, perp)`` or None;
+        ``perp`` is the part of the unit chord ``x - x*`` orthogonal to the first tangent."""
         con = Arclength(u_star, lam_star, phi_u, phi_p, h, theta)
         p_guess = dict(p_star)
         p_guess[param] = lam_star + h * phi_p
-        r = newton(problem, u_star + h * phi_u, p_guess, options.newton, param=param, constraint=con)
-        last = r
-        if r.converged:
-            du = r.u - u_star
-            dl = r.params[param] - lam_star
-            # reject a landing back on the first branch (along its tangent)
-            t_u = bp.tangent_u if bp.tangent_u is not None else np.zeros_like(du)
-            t_p = bp.tangent_p if math.isfinite(bp.tangent_p) else 0.0
-            nrm = math.sqrt(theta * float(problem.inner(du, du)) + (1 - theta) * dl * dl)
-            along = abs(theta * float(problem.inner(du, t_u)) + (1 - theta) * dl * t_p) / nrm
-            if along < 0.999:
+        r = newton(problem, u_star + h * phi_u, p_guess, options.newton, param=param,
+                   constraint=con)
+        last.append(r)
+        if not r.converged:
+            return None
+        du, dl = r.u - u_star, r.params[param] - lam_star
+        nrm = math.sqrt(theta * float(problem.inner(du, du)) + (1 - theta) * dl * dl)
+        along = abs(theta * float(problem.inner(du, t_u)) + (1 - theta) * dl * t_p) / nrm
+        return r, du, dl, nrm, math.sqrt(max(1.0 - along * along, 0.0))
+
+    while h >= options.ds_min:
+        got = land(h)
+        # on the second branch the chord's angle to the first tangent stays O(1) as h halves;
+        # a landing back on the first branch has an angle O(h) (its curvature): it halves too
+        if got is not None and got[4] > 0.045:
+            half = land(0.5 * h)
+            if half is not None and half[4] > 0.75 * got[4]:
+                r, du, dl, nrm, _ = got
                 return continuation(problem, r.u, r.params, param, algorithm=algorithm,
                                     options=options, monitors=monitors, events=events,
                                     callback=callback, initial_tangent=(du / nrm, dl / nrm))
@@ -112,5 +126,7 @@ def switch_branch(problem, bp: SpecialPoint, param: str, *, ds: float | None = N
     b = Branch(param, p_star)
     b.status = int(Status.START_FAILED)
     b.message = ("branch switching failed: no corrector converged onto a second branch for "
-                 f"ds down to ds_min={options.ds_min:g}" + (f" ({last.message})" if last else ""))
+                 f"ds down to ds_min={options.ds_min:g}")
+    if last:
+        b.message += f" (last corrector: {last[-1].message})"
     return b

@@ -73,6 +73,12 @@ def test_switch_rejects_non_bp():
     br = continuation(Circle(), [1.0], {"p": 0.0}, "p", options=dataclasses.replace(OPTS, max_steps=30))
     with pytest.raises(ValueError, match="bp"):
         switch_branch(Circle(), br.folds[0], "p")
+    # a fold dressed up as a branch point, "kernel" along the tangent: every landing is back on
+    # the circle (chord angle O(ds)), so switching must fail instead of returning the circle
+    fake = dataclasses.replace(br.folds[0], kind="bp", data={"null_u": np.array([1.0]),
+                                                             "null_p": 0.0})
+    out = switch_branch(Circle(), fake, "p", options=dataclasses.replace(OPTS, ds_min=1e-3))
+    assert out.status == Status.START_FAILED and len(out) == 0 and "switching failed" in out.message
 
 
 class CurvedPitchfork:
