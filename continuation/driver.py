@@ -34,6 +34,8 @@ __all__ = ["continuation"]
 
 @dataclass
 class _Pt:
+    """A corrected point: solution, parameter, unit tangent, work, arclength, step, tests."""
+
     u: np.ndarray
     lam: float
     tu: np.ndarray
@@ -83,6 +85,9 @@ def _validate(problem, u0, p0, param, algorithm, options, monitors, events):
 
 
 class _Run:
+    """State of one continuation run: the problem, options, test objects and the helpers the
+    algorithm hooks use (``pb``, ``param``, ``theta``, ``nopt``, ``p_at``, ``normalize``)."""
+
     def __init__(self, problem, p0, param, algorithm, options, monitors, events):
         self.pb, self.p0, self.param = problem, p0, param
         self.alg, self.opt, self.nopt = algorithm, options, options.newton
