@@ -219,10 +219,10 @@ def _wrap(fns: dict, ext, n):
 
 def _run_extended(ext, U0, p_free, param, free_param, n, algorithm, options, monitors, events,
                   callback, what):
-    if free_param not in p_free:
-        raise ValueError(f"free_param must be one of {sorted(p_free)}; got {free_param!r}")
     if free_param == param:
         raise ValueError(f"free_param must differ from param {param!r}")
+    if free_param not in p_free:
+        raise ValueError(f"free_param must be one of {sorted(p_free)}; got {free_param!r}")
     r = newton(ext, U0, p_free, options.newton)
     if not r.converged:
         b = Branch(free_param, p_free)

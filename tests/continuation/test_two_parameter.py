@@ -99,3 +99,20 @@ def test_event_curve_minimum():
     assert curve.success, curve.message
     mu = curve["mu"]
     np.testing.assert_allclose(curve["lam"], mu**3 - mu**2, atol=1e-6)
+
+
+def test_unknown_parameter_names_rejected():
+    from continuation import switch_branch
+    fold = cusp_folds().folds[0]
+    with pytest.raises(ValueError, match="free_param must be one of"):
+        continue_fold(Cusp(), fold, "lam", "nu", options=OPTS)
+    with pytest.raises(ValueError, match="free_param must differ"):
+        continue_fold(Cusp(), fold, "lam", "lam", options=OPTS)
+    with pytest.raises(ValueError, match="param must be one of"):
+        continue_fold(Cusp(), fold, "lambda", "mu", options=OPTS)
+    ev = Event("x", lambda u, p: u[0])
+    with pytest.raises(ValueError, match="param must be one of"):
+        continue_event(Cusp(), fold, ev, "mu", "kappa", options=OPTS)
+    with pytest.raises(ValueError, match="param must be one of"):
+        switch_branch(Cusp(), dataclasses.replace(fold, kind="bp", data={"null_u": fold.u,
+                                                                        "null_p": 0.0}), "nu")
