@@ -53,7 +53,10 @@ class DenseBPTest:
 
     def value(self, A: _linalg.Operator, newton_options, extra: Dict) -> tuple[float, int]:
         """``(test value, Krylov iterations)`` at the point whose augmented Jacobian is ``A``."""
-        M = _linalg.dense_matrix(A)
+        try:
+            M = _linalg.dense_matrix(A)
+        except _linalg.NUMERICAL_ERRORS:
+            return math.nan, 0
         sign, logdet = np.linalg.slogdet(M)
         if self.log_ref is None and np.isfinite(logdet):
             self.log_ref = float(logdet)

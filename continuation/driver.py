@@ -145,9 +145,12 @@ class _Run:
             n = pt.u.size
             if n <= opt.dense_max:
                 M = pt.extra.get("bp_matrix")
-                J = M[:n, :n] if M is not None else _linalg.dense_matrix(
-                    _linalg.jacobian_operator(self.pb, pt.u, p))
-                t["n_unstable"] = float(np.sum(np.linalg.eigvals(J).real > 0))
+                try:
+                    J = M[:n, :n] if M is not None else _linalg.dense_matrix(
+                        _linalg.jacobian_operator(self.pb, pt.u, p))
+                    t["n_unstable"] = float(np.sum(np.linalg.eigvals(J).real > 0))
+                except _linalg.NUMERICAL_ERRORS:
+                    pass                                  # stays NaN
         for ev in self.events:
             if ev.kind == "crossing":
                 t[ev.column] = float(ev.fn(pt.u, p)) - ev.level

@@ -90,10 +90,21 @@ class RaisingPreconditioner(Circle):
         return r / (2 * u)
 
 
+class RaisingJvp(Circle):
+    """A Jacobian-vector product that raises beyond p = 0.5."""
+
+    def jvp(self, u, p, v):
+        if p["p"] > 0.5:
+            raise FloatingPointError("invalid value in the model's derivative")
+        return super().jvp(u, p, v)
+
+
 @pytest.mark.parametrize("problem, why", [(RaisingResidual(), "FloatingPointError"),
-                                          (RaisingPreconditioner(), "non-finite values")])
+                                          (RaisingPreconditioner(), "non-finite values"),
+                                          (RaisingJvp(), "non-finite values")])
 def test_numerical_exceptions_of_the_problem_are_failed_steps(problem, why):
-    br = continuation(problem, [1.0], {"p": 0.0}, "p", options=OPTS)
+    o = dataclasses.replace(OPTS, stability=True)         # dense BP test and eigenvalues too
+    br = continuation(problem, [1.0], {"p": 0.0}, "p", options=o)
     assert br.status == Status.STEP_TOO_SMALL and why in br.message, br.message
     assert 0.5 - 3 * DS_MIN < br["p"][-1] <= 0.5
     for i in range(len(br)):
