@@ -13,8 +13,9 @@ from .driver import continuation
 from .switching import switch_branch
 from .twoparam import FoldProblem, EventCurveProblem, continue_fold, continue_event
 from .checks import JvpCheck, check_jvp
+from ._linalg import Operator, gmres
 
 __all__ = ["Problem", "Params", "NewtonOptions", "ContinuationOptions", "Natural",
            "PseudoArclength", "Event", "Branch", "SpecialPoint", "Status", "NewtonResult",
            "newton", "continuation", "switch_branch", "FoldProblem", "EventCurveProblem",
-           "continue_fold", "continue_event", "JvpCheck", "check_jvp"]
+           "continue_fold", "continue_event", "JvpCheck", "check_jvp", "Operator", "gmres"]
