@@ -249,7 +249,7 @@ class SweepStore:
         now = time.time()
         f = self._f
         per_point = {k: np.asarray(fields[k])[order] for k in ("value", "status", "n_rhs", "wall_s", "cpu_s")
-                     if k in fields}
+                     if k in fields and k in f}  # files written before cpu_s existed lack it
         for i, j0, j1, sl in runs:
             for k, v in per_point.items():
                 f[k][i, j0:j1] = v[sl].astype(FIELDS[k][0])
@@ -263,7 +263,8 @@ class SweepStore:
 
     def read(self) -> SweepData:
         f = self._f
-        arrays = {k: f[k][()] for k in FIELDS}
+        arrays = {k: f[k][()] if k in f else np.full(self.grid.shape, fill, dtype=dtype)
+                  for k, (dtype, fill) in FIELDS.items()}
         arrays["done"] = arrays["done"].astype(bool)
         attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
         return SweepData(path=self.path, grid=self.grid, observable=self.observable,

@@ -70,3 +70,16 @@ def test_xarray_opens_the_store_with_coordinates(tmp_path):
         assert float(ds["value"].sel(eps=0.1, nu=0.6)) == 3.0
         assert float(ds["value"].sel(eps=0.2, nu=0.7)) == 4.0
         assert ds.attrs["observable"] == "toy"
+
+
+def test_files_without_cpu_s_still_load_and_resume(tmp_path):
+    g = Grid([0.1], [0.5, 0.6])
+    p = tmp_path / "old.h5"
+    SweepStore.create(p, g, "toy", RunSettings()).close()
+    with h5py.File(p, "r+") as f:   # a file written before the cpu_s field existed
+        del f["cpu_s"]
+    with SweepStore.open_for_sweep(p, g, "toy", RunSettings(), resume=True) as st:
+        st.begin_session()
+        st.write([0], dict(_fields(1), cpu_s=np.array([0.5])))
+    d = load(p)
+    assert d.done.tolist() == [[True, False]] and np.isnan(d.cpu_s).all()
