@@ -87,6 +87,7 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path, killable):
     before = load(out)
     k = int(before.done.sum())
     assert 3 <= k < 25, f"kill landed after {k} of 25 points; cannot test resume"
+    print(f"SIGKILL after {k} of 25 points were stored")
     # resume through the CLI (embedded cluster), then compare with an uninterrupted sweep
     r = subprocess.run(argv + ["--resume"], env=env, capture_output=True, text=True, timeout=240)
     assert r.returncode == 0, r.stderr
