@@ -64,6 +64,7 @@ FAIL_MAX_STEPS = -3
 # --------------------------------------------------------------------------- dense output
 @_jit
 def _dense_val(F, nrows, y_old, i, x):
+    """Component ``i`` of the nested continuous extension (module docstring) at theta = x."""
     y = 0.0
     for r in range(nrows - 1, -1, -1):
         y += F[r, i]
@@ -92,12 +93,15 @@ def _dense_der(F, nrows, i, x):
 
 @_jit
 def _dense_full(F, nrows, y_old, x, out):
+    """All components of the continuous extension at theta = x, written into ``out``."""
     for i in range(y_old.shape[0]):
         out[i] = _dense_val(F, nrows, y_old, i, x)
 
 
 @_jit
 def _g(kind, F, nrows, y_old, i1, i2, x):
+    """What an observer finds the root of: kind 0 -> y_i1 - y_i2 (e.g. the strain rate
+    V_j - V_{j+1}), kind 1 -> d y_i1 / d theta (e.g. the last bead's acceleration)."""
     if kind == 0:  # difference of two components
         return _dense_val(F, nrows, y_old, i1, x) - _dense_val(F, nrows, y_old, i2, x)
     return _dense_der(F, nrows, i1, x)  # derivative of one component
@@ -326,6 +330,7 @@ def _obs_start(y0, t0, N, M, rpos, ridx, eps, nu, p, iobs, fobs,
 # --------------------------------------------------------------------------- DOP853
 @_jit
 def _rms_scaled(a, y, rtol, atol):
+    """RMS of ``a / (atol + rtol |y|)`` (Hairer's initial-step heuristic, as scipy's)."""
     s = 0.0
     for i in range(a.shape[0]):
         w = a[i] / (atol + abs(y[i]) * rtol)

@@ -12,6 +12,8 @@ from numba import njit
 _jit = njit(cache=True, error_model="numpy")
 # reductions that may be reassociated (vectorized); never used for the solution itself
 _jit_fast = njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})
+# stage combinations: fused multiply-add allowed (one rounding instead of two), nothing else
+_jit_fma = njit(cache=True, error_model="numpy", fastmath={"contract"})
 
 # --------------------------------------------------------------------------- model
 @_jit
@@ -68,7 +70,8 @@ def rhs(y, out, fw, N, M, ridx, eps, inv_nu, p, hertz):
 
 @_jit
 def energy_momentum(y, N, M, ridx, eps, nu, p):
-    """Total energy and momentum of the flat state (kinetic + contact + spring)."""
+    """Total energy (the Hamiltonian of eq. 29: kinetic + Delta_+^(p+1)/(p+1) + spring) and
+    total momentum ``sum V + nu sum v`` of the flat state."""
     e = 0.0
     mom = 0.0
     for i in range(N):

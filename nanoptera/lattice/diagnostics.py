@@ -37,7 +37,23 @@ def _records(obj):
 def primary_pulse(result) -> tuple[np.ndarray, np.ndarray]:
     """Per-contact primary amplitude A_j and arrival (first-peak) time (Fig. 3).
 
-    NaN where the pulse never produced a peak above the threshold.
+    Parameters
+    ----------
+    result : SimulationResult or dict
+        A run (or its ``records``) that recorded ``PrimaryPeaks``.
+
+    Returns
+    -------
+    amplitude, time : ndarray, shape (n_contacts,)
+        First strain maximum of each contact and its time; NaN where the pulse never
+        produced a peak above the threshold.
+
+    Examples
+    --------
+    >>> from nanoptera.lattice import Chain, PrimaryPeaks, simulate
+    >>> a, t = primary_pulse(simulate(Chain(n_beads=20, n_plain=20), 30.0, record=[PrimaryPeaks()]))
+    >>> bool(0.7 < a[10] < 0.8 and t[10] > 0)
+    True
     """
     r = _records(result)
     return np.asarray(r["primary_amplitude"]), np.asarray(r["primary_time"])
@@ -46,7 +62,15 @@ def primary_pulse(result) -> tuple[np.ndarray, np.ndarray]:
 def secondary_hump(result) -> tuple[np.ndarray, np.ndarray]:
     """Per contact, amplitude and time of the largest maximum after the first (Fig. 4).
 
-    NaN where no later maximum was recorded.
+    Parameters
+    ----------
+    result : SimulationResult or dict
+        A run that recorded ``PrimaryPeaks(max_peaks=K)`` with K >= 2.
+
+    Returns
+    -------
+    amplitude, time : ndarray, shape (n_contacts,)
+        NaN where no later maximum was recorded (or K = 1).
     """
     r = _records(result)
     amp = np.asarray(r["peak_amplitudes"], dtype=float)
@@ -70,6 +94,18 @@ def region2_end(result, n_plain: int) -> int:
 
     Contact ``n_plain`` joins beads ``n_plain`` and ``n_plain + 1`` (0-based), the first
     two beads that both carry a resonator in the paper's setup.
+
+    Parameters
+    ----------
+    result : SimulationResult or dict
+        A run that recorded ``PrimaryPeaks(max_peaks=K)``, K >= 2.
+    n_plain : int
+        Number of leading beads without a resonator (>= 0).
+
+    Returns
+    -------
+    int
+        For the paper's case (eps~ = 0.05, nu = 0.128, K = 40): 56.
     """
     n_plain = check_int("n_plain", n_plain, 0, None)
     a1, _ = primary_pulse(result)
@@ -81,7 +117,17 @@ def region2_end(result, n_plain: int) -> int:
 
 
 def v_last_max(result) -> float:
-    """V_N: the largest velocity of the last bead over the run (Sec. IV D)."""
+    """V_N: the largest velocity of the last bead over the run (Sec. IV D).
+
+    Parameters
+    ----------
+    result : SimulationResult or dict
+        A run that recorded ``LastBeadMaxVelocity``.
+
+    Returns
+    -------
+    float
+    """
     return float(_records(result)["v_last_max"])
 
 
@@ -90,6 +136,23 @@ def pulse_speed_amplitude(times, amplitudes, contacts=None) -> tuple[float, floa
 
     The speed is ``1/slope`` of the least-squares line of arrival time against contact
     index over ``contacts`` (default: all with a finite arrival time).
+
+    Parameters
+    ----------
+    times, amplitudes : array_like, shape (n_contacts,)
+        Arrival (first-peak) times and amplitudes, e.g. from :func:`primary_pulse`.
+    contacts : array_like of int, optional
+        Contacts to fit (at least 2, with finite times and amplitudes).
+
+    Returns
+    -------
+    speed, amplitude : float
+
+    Examples
+    --------
+    >>> c, a = pulse_speed_amplitude([0.0, 2.0, 4.0], [1.0, 1.0, 1.0])
+    >>> round(c, 12), a
+    (0.5, 1.0)
     """
     t = np.asarray(times, dtype=float)
     a = np.asarray(amplitudes, dtype=float)
@@ -103,7 +166,10 @@ def pulse_speed_amplitude(times, amplitudes, contacts=None) -> tuple[float, floa
 
 
 def hertz_ratio(times, amplitudes, contacts) -> float:
-    """Amplitude / speed^4 of a solitary pulse (constant for the Hertz chain, c ~ A^(1/4))."""
+    """Amplitude / speed^4 of a solitary pulse (constant for the Hertz chain, c ~ A^(1/4)).
+
+    Parameters are those of :func:`pulse_speed_amplitude`; returns a float.
+    """
     c, a = pulse_speed_amplitude(times, amplitudes, contacts)
     return a / c ** 4
 
@@ -115,6 +181,26 @@ def tail_frequency(t, signal, t_start: float | None = None, t_stop: float | None
     Hann-windowed periodogram gives a first estimate, refined by a least-squares fit of
     ``a cos(w t) + b sin(w t) + c + d t`` (variable projection, golden-section in w).
     Compare with ``Chain.omega_tail = sqrt(eps (1 + 1/nu))``.
+
+    Parameters
+    ----------
+    t, signal : array_like
+        Uniformly spaced sample times and the sampled signal (e.g. ``velocity_t`` and a
+        column of ``velocity`` from ``BeadVelocities``).
+    t_start, t_stop : float, optional
+        Window to analyse (default: all samples; at least 16 samples inside).
+
+    Returns
+    -------
+    float
+        Angular frequency.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(0, 100, 0.1)
+    >>> round(tail_frequency(t, np.sin(0.7 * t + 0.3)), 8)
+    0.7
     """
     t = check_array("t", t)
     y = check_array("signal", signal, shape=t.shape)

@@ -154,7 +154,7 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
         ``(PrimaryPeaks(), LastBeadMaxVelocity())``.
     method : {"dop853", "verlet", "yoshida4", "yoshida6"} or an integrator object
     rtol, atol : float, optional
-        DOP853 tolerances (defaults 1e-12 and 1e-14: V_N to ~2e-8 relative).
+        DOP853 tolerances (defaults 1e-12 and 1e-14: V_N to ~4e-9 relative).
     dt : float, optional
         Step of the symplectic methods (defaults: verlet 0.0005, yoshida4 0.01,
         yoshida6 0.01); for DOP853 a fixed step without error control.
