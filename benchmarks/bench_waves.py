@@ -12,6 +12,8 @@ Sections (all by default; pick with --sections):
              asserts no "converged" wave has a real-space residual above the tolerance.
 * tails:     canonical tails (bounded minimization over the box phase), residue ratio,
              anti-resonance tails.
+* box:       box independence (m vs 1.5 m) at fixed box phase, phi referred to k0 and to the
+             measured tail wavenumber (``phase_reference="tail"``).
 * spontaneous: the Fig. 16a lattice experiment, the emergent wave vs the computed waves.
 
 Timings: the machine is shared; every timing is the minimum over ``--repeat`` runs in the
@@ -203,6 +205,30 @@ def bench_tails(lines, quick):
     lines.append("")
 
 
+def bench_box(lines, quick):
+    lines += ["## Box independence at fixed box phase: phi referred to k0 vs to the measured tail", "",
+              "Tail amplitude for m and 1.5 m wavelengths at the same phi (c = 1). `k0`: L = 2 pi (m + phi)/k0; "
+              "`tail`: L = 2 pi (m + phi)/k_tail solved self-consistently (`phase_reference=\"tail\"`). "
+              "'phase seen by the tail' is frac(k_tail L / 2 pi) of the two boxes.", "",
+              "| nu | m | phi | reference | status (m, 1.5m) | tail amplitude (m) | relative difference "
+              "| phase seen by the tail (m, 1.5m) |", "|---|---|---|---|---|---|---|---|"]
+    cases = [(0.05, 58, 0.5), (0.05, 58, 0.3), (0.1, 40, 0.3), (0.1, 40, 0.5), (0.1, 40, 0.7), (0.2, 30, 0.3),
+             (0.2, 30, 0.5), (0.2, 30, 0.7)]
+    if quick:
+        cases = cases[:3]
+    for nu, m, phi in cases:
+        for ref in ("k0", "tail"):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                a = solve_wave(nu, 1.0, wavelengths=m, box_phase=phi, phase_reference=ref)
+                b = solve_wave(nu, 1.0, wavelengths=3 * m // 2, box_phase=phi, phase_reference=ref)
+            diff = abs(a.tail_amplitude - b.tail_amplitude) / b.tail_amplitude
+            lines.append(f"| {nu:g} | {m} | {phi:g} | {ref} | {a.status}, {b.status} | {a.tail_amplitude:.8e} | "
+                         f"{diff:.1e} | {a.tail_box_phase:.4f}, {b.tail_box_phase:.4f} |")
+            print(lines[-1], flush=True)
+    lines.append("")
+
+
 def bench_spontaneous(lines):
     from scipy.optimize import minimize_scalar
 
@@ -255,7 +281,7 @@ def bench_spontaneous(lines):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--sections", nargs="*", default=["solvers", "fft", "stress", "tails", "spontaneous"])
+    ap.add_argument("--sections", nargs="*", default=["solvers", "fft", "stress", "tails", "box", "spontaneous"])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", default=str(Path(__file__).resolve().parents[1] / "docs" / "benchmarks" / "waves.md"))
     args = ap.parse_args(argv)
@@ -275,6 +301,8 @@ def main(argv=None):
         bench_stress(nus, cs, (0.25, 0.5, 0.75), lines)
     if "tails" in args.sections:
         bench_tails(lines, args.quick)
+    if "box" in args.sections:
+        bench_box(lines, args.quick)
     if "spontaneous" in args.sections:
         bench_spontaneous(lines)
     Path(args.out).write_text("\n".join(lines) + "\n")

@@ -5,6 +5,7 @@ Examples::
     nanoptera wave --nu 0.05 --c 1 --json
     nanoptera wave --nu 0.2 --c 1 --L 120 --dx 0.01 --json
     nanoptera wave --nu 0.1 --c 1 --wavelengths 40 --box-phase 0.3 --canonical-tail --json
+    nanoptera wave --nu 0.1 --c 1 --wavelengths 40 --box-phase 0.3 --phase-reference tail --json
     nanoptera wave --nu 0.05 --c 1 --verify --t-end 200 --plot wave.png
 """
 from __future__ import annotations
@@ -22,6 +23,8 @@ def register(subparsers) -> None:
     box.add_argument("--wavelengths", type=int, default=None, help="box of M tail wavelengths (+ box phase)")
     box.add_argument("--L", type=float, default=None, help="box length instead of --wavelengths")
     p.add_argument("--box-phase", type=float, default=0.5, help="box phase phi in (0, 1) (default 0.5)")
+    p.add_argument("--phase-reference", default="k0", choices=("k0", "tail"),
+                   help="count --wavelengths/--box-phase in wavelengths of k0 (default) or of the measured tail")
     p.add_argument("--dx", type=float, default=None, help="grid spacing (default: amplitude converged to 1e-8)")
     p.add_argument("--tol", type=float, default=1e-12, help="relative residual target (default 1e-12)")
     p.add_argument("--backend", default="pyfftw", choices=("pyfftw", "scipy", "numpy"))
@@ -34,16 +37,19 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    from nanoptera._validation import check_real
     from nanoptera.cli._common import emit_json
     from nanoptera.waves import canonical_tail, solve_wave
 
     t0 = time.perf_counter()
+    if args.verify or args.plot:  # fail on a bad --t-end before the solve, not after it
+        check_real("t_end", args.t_end, 0.0, math.inf, lo_open=True, hi_open=True)
     wave = solve_wave(args.nu, args.c, wavelengths=args.wavelengths, box_phase=args.box_phase, L=args.L,
-                      dx=args.dx, tol=args.tol, backend=args.backend)
+                      dx=args.dx, tol=args.tol, backend=args.backend, phase_reference=args.phase_reference)
     out = wave.summary()
     if args.canonical_tail:
         ct = canonical_tail(args.nu, args.c, wavelengths=wave.wavelengths, dx=args.dx, tol=args.tol,
-                            backend=args.backend)
+                            backend=args.backend, phase_reference=args.phase_reference)
         out.update({"canonical_tail_amplitude": ct.amplitude, "canonical_box_phase": ct.box_phase,
                     "canonical_tail_phase": ct.wave.tail_phase if ct.wave is not None else math.nan,
                     "canonical_tail_predicted": ct.predicted, "canonical_tail_ratio": ct.ratio,

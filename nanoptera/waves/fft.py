@@ -179,14 +179,11 @@ class PyFFTWBackend(FFTBackend):
                 self._dirty = True
         return plan
 
-    def _run(self, kind, n, x, normalise=None):
+    def _run(self, kind, n, x):
         plan = self.plan(kind, n)
         with self._lock:
             plan.input_array[:] = x
-            if normalise is None:
-                plan.execute()
-            else:
-                plan(normalise_idft=normalise)
+            plan.execute()
             return plan.output_array.copy()
 
     def dct1(self, x):

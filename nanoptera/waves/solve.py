@@ -40,7 +40,7 @@ from .pego_english import pego_english
 from .problem import WaveProblem
 from .tails import TailFit, fit_tail, far_field_start
 
-__all__ = ["Wave", "solve_wave", "classify", "KINDS", "RS_TOL", "STATUS"]
+__all__ = ["Wave", "solve_wave", "classify", "KINDS", "RS_TOL", "STATUS", "PHASE_REFERENCES", "TAIL_BOX_RTOL"]
 
 KINDS = ("solitary", "nanopteron", "zero", "periodic")
 #: default tolerance on the real-space residual (relative to max R_+^{3/2})
@@ -49,6 +49,9 @@ RS_TOL = 1e-4
 SOLITARY_RATIO = 1e-9
 #: tail amplitude (relative to the core) above which there is no distinct core
 PERIODIC_RATIO = 0.5
+#: largest rms misfit / amplitude of the far-field sinusoid fit of a nanopteron (measured:
+#: <= 0.23 for tails up to 22% of the core; a core in the far field gives ~7)
+TAIL_QUALITY_MAX = 1.0
 
 STATUS = {
     "converged": "converged",
@@ -60,7 +63,13 @@ STATUS = {
     "non_finite": "non-finite values",
     "pe_max_iter": "Pego-English iteration limit reached",
     "pe_collapsed": "Pego-English iteration collapsed to the zero solution",
+    "tail_phase_failed": "the box could not be made to hold m + phi measured tail wavelengths "
+                         "(phase_reference='tail')",
 }
+#: box phases referred to k0 (the pole of eqn7) or to the measured tail wavenumber
+PHASE_REFERENCES = ("k0", "tail")
+#: phase_reference="tail": stop when the box length changes by less than this (relative)
+TAIL_BOX_RTOL = 1e-10
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -75,7 +84,9 @@ class Wave:
     N : int
         Grid points on the full box; ``dx = L/N``.
     wavelengths, box_phase : int or None, float
-        Box as m + phi tail wavelengths (None/nan for nu = 0).
+        Box as m + phi tail wavelengths (None/nan for nu = 0), counted in wavelengths
+        2 pi/k0 (``phase_reference="k0"``) or 2 pi/k_tail of the measured tail
+        (``phase_reference="tail"``).
     amplitude : float
         Maximum of the continuum profile R(xi) (spectral interpolation + Newton on R').
     tail_amplitude, tail_phase : float
@@ -94,6 +105,8 @@ class Wave:
     n_newton_total, n_krylov_total : int
         Newton steps and GMRES iterations summed over all solves (homotopy included).
     wall_s : float
+    phase_reference : {"k0", "tail"}
+        What ``wavelengths``/``box_phase`` count (see :func:`solve_wave`).
     """
 
     xi: np.ndarray
@@ -120,6 +133,7 @@ class Wave:
     u: np.ndarray = dataclasses.field(repr=False, default=None)
     n_newton_total: int = 0
     n_krylov_total: int = 0
+    phase_reference: str = "k0"
 
     @property
     def converged(self) -> bool:
@@ -132,6 +146,12 @@ class Wave:
     @property
     def k0(self) -> float:
         return symbol.k0(self.nu, self.c)
+
+    @property
+    def tail_box_phase(self) -> float:
+        """Box phase seen by the tail: frac(k_tail L / (2 pi)), k_tail the fitted wavenumber."""
+        x = self.tail.wavenumber * self.L / (2 * math.pi)
+        return x - math.floor(x) if math.isfinite(x) else math.nan
 
     @property
     def xi_half(self) -> np.ndarray:
@@ -153,6 +173,7 @@ class Wave:
         return {
             "nu": self.nu, "c": self.c, "L": self.L, "N": self.N, "dx": self.dx,
             "wavelengths": self.wavelengths, "box_phase": self.box_phase, "k0": self.k0,
+            "phase_reference": self.phase_reference, "tail_box_phase": self.tail_box_phase,
             "amplitude": self.amplitude, "tail_amplitude": self.tail_amplitude, "tail_phase": self.tail_phase,
             "tail_wavenumber": self.tail.wavenumber, "tail_fit_quality": self.tail.quality,
             "residual": self.residual, "real_space_residual": self.real_space_residual,
@@ -162,11 +183,32 @@ class Wave:
         }
 
 
-def classify(amplitude: float, tail_amplitude: float, c: float, max_abs: float) -> str:
-    """Kind of a solution from its core and far-field amplitudes."""
+def classify(amplitude: float, tail_amplitude: float, c: float, max_abs: float, tail_quality: float = 0.0) -> str:
+    """Kind of a solution from its core and far-field amplitudes.
+
+    Parameters
+    ----------
+    amplitude : float
+        Core amplitude R(0).
+    tail_amplitude : float
+        Far-field sinusoid amplitude (:class:`~nanoptera.waves.tails.TailFit`).
+    c : float
+        Wave speed (the zero test is relative to the Hertz scale c^4 of eqn7).
+    max_abs : float
+        max |R| over the box.
+    tail_quality : float
+        rms misfit / amplitude of the far-field fit; above :data:`TAIL_QUALITY_MAX` the far
+        field is not a sinusoid (e.g. a second core at xi = L/2: a periodic train), "periodic".
+
+    Returns
+    -------
+    {"zero", "periodic", "solitary", "nanopteron"}
+    """
     if not max_abs > 1e-8 * c ** 4:
         return "zero"
     if not amplitude > 0 or tail_amplitude >= PERIODIC_RATIO * amplitude:
+        return "periodic"
+    if tail_amplitude > SOLITARY_RATIO * amplitude and not tail_quality <= TAIL_QUALITY_MAX:
         return "periodic"
     if tail_amplitude <= SOLITARY_RATIO * amplitude:
         return "solitary"
@@ -195,11 +237,24 @@ class _Work:
         return res
 
 
+def _centred(u: np.ndarray) -> tuple[np.ndarray, bool]:
+    """The even profile with its core at xi = 0.
+
+    The periodic box has two centres of symmetry, xi = 0 and xi = L/2; Newton may put the core
+    on either. Reversing the half grid is the exact shift by L/2 (u_j = R(j dx) ->
+    R(j dx + L/2) = u_{N/2 - j}), the same periodic wave.
+    """
+    if u.size > 2 and np.all(np.isfinite(u)) and int(np.argmax(u)) > (u.size - 1) // 2:
+        return u[::-1].copy(), True
+    return u, False
+
+
 def _kind_of(prob, u, p) -> str:
+    u = _centred(u)[0]
     xi = prob.grid(p)
     nu, c = float(p["nu"]), float(p["c"])
     tf = fit_tail(xi, u, symbol.k0(nu, c))
-    return classify(float(u[0]), tf.amplitude, c, float(np.max(np.abs(u))))
+    return classify(float(u[0]), tf.amplitude, c, float(np.max(np.abs(u))), tf.quality)
 
 
 def _continue(make_problem, u, s0, s1, p_of, opts, path, label, work, max_steps=200):
@@ -234,7 +289,7 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
                L: float | None = None, dx: float | None = None, n_points: int | None = None,
                tol: float = 1e-12, rs_tol: float = RS_TOL, method: str = "newton", seed=None,
                homotopy: bool = True, options: NewtonOptions | None = None, backend="pyfftw",
-               warn: bool = True) -> Wave:
+               warn: bool = True, phase_reference: str = "k0") -> Wave:
     """Compute the traveling wave of speed ``c`` of the chain with mass ratio ``nu``.
 
     Parameters
@@ -264,6 +319,19 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
         Allow the box-phase / nu continuation fallback when Newton from the seed fails.
     options : NewtonOptions, optional
     backend : {"pyfftw", "scipy", "numpy"}
+    warn : bool
+        Emit :class:`~nanoptera.waves.box.NearResonanceWarning` for a near-resonant box.
+    phase_reference : {"k0", "tail"}
+        What ``wavelengths + box_phase`` count. ``"k0"`` (default): wavelengths 2 pi/k0 of the
+        pole of eqn7, L = 2 pi (m + phi)/k0. ``"tail"``: wavelengths 2 pi/k_tail of the
+        measured tail (the fitted wavenumber, which exceeds k0 by a finite-amplitude shift),
+        L = 2 pi (m + phi)/k_tail solved self-consistently (the k0 box first, then
+        L <- 2 pi (m + phi)/k_tail(L) with Newton warm starts until L changes by less than
+        :data:`TAIL_BOX_RTOL`). The tail then has the same phase relative to the core in
+        every box, so the tail amplitude at fixed phi is box independent (m vs 1.5 m:
+        6e-7 instead of 1.2e-2 at nu = 0.1, phi = 0.3; docs/waves.md). Needs
+        ``method="newton"`` and the box given by ``wavelengths``/``box_phase`` (not ``L``);
+        ignored for nu = 0 and for waves without a tail.
 
     Returns
     -------
@@ -280,12 +348,21 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
     tol = check_tolerance("tol", tol)
     rs_tol = check_tolerance("rs_tol", rs_tol)
     check_choice("method", method, ("newton", "pego-english"))
+    check_choice("phase_reference", phase_reference, PHASE_REFERENCES)
+    if phase_reference == "tail" and L is not None:
+        raise ValueError("phase_reference='tail' needs the box as wavelengths + box_phase, not L "
+                         f"(got L={L!r})")
+    if phase_reference == "tail" and method != "newton":
+        raise ValueError(f"phase_reference='tail' needs method='newton'; got method={method!r}")
     with warnings.catch_warnings():
         if not warn:
             warnings.simplefilter("ignore", NearResonanceWarning)
         box = Box.make(nu, c, wavelengths=wavelengths, box_phase=box_phase, L=L, dx=dx, n_points=n_points,
                        warn=warn)
     nu, c, N, Lb = box.nu, box.c, box.N, box.L
+    if phase_reference == "tail" and nu > 0:
+        return _solve_tail_referenced(box, t0, tol=tol, rs_tol=rs_tol, seed=seed, homotopy=homotopy,
+                                      options=options, backend=backend)
     p = {"nu": nu, "c": c}
     opts = options or NewtonOptions(tol=tol)
     if options is None or options.tol != tol:
@@ -321,6 +398,84 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
         resid = newton_res.residual
 
     return _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0, work)
+
+
+def _solve_tail_referenced(box: Box, t0: float, *, tol, rs_tol, seed, homotopy, options, backend) -> Wave:
+    """solve_wave with ``phase_reference="tail"``: the k0 box (m, phi) first (or, if that fails,
+    the better conditioned k0 box (m, 1/2) on the same grid), then :func:`_tail_referenced_box`."""
+    m, phi, N = box.wavelengths, box.box_phase, box.N
+    kw = dict(n_points=N, tol=tol, rs_tol=rs_tol, seed=seed, homotopy=homotopy, options=options, backend=backend,
+              warn=False)
+    work = _Work()
+    start = solve_wave(box.nu, box.c, wavelengths=m, box_phase=phi, **kw)
+    path = list(start.path)
+    if not start.converged and abs(phi - 0.5) > 1e-14:
+        path.append(f"phase reference tail: k0 box (m={m}, phi={phi:g}) {start.status}; start from phi=1/2")
+        work.newton, work.krylov = start.n_newton_total, start.n_krylov_total
+        start = solve_wave(box.nu, box.c, wavelengths=m, box_phase=0.5, **kw)
+        path.extend(start.path)
+    work.newton += start.n_newton_total
+    work.krylov += start.n_krylov_total
+    p = {"nu": box.nu, "c": box.c}
+    opts = dataclasses.replace(options or NewtonOptions(tol=tol), tol=tol)
+    got = _tail_referenced_box(Box(nu=box.nu, c=box.c, L=start.L, N=N), start.u, m, phi, opts, backend, path,
+                               work) if start.converged else None
+    if got is None:
+        status, u, res = ("tail_phase_failed" if start.converged else start.status), start.u, start.newton
+        tbox = Box(nu=box.nu, c=box.c, L=start.L, N=N)
+    else:
+        tbox, res = got
+        status, u = res.status, res.u
+    prob = WaveProblem(N, L=tbox.L, backend=backend)
+    resid = res.residual if res is not None else start.residual
+    return _finish(tbox, prob, u, p, status, resid, res, path, rs_tol, backend, t0, work, wavelengths=m,
+                   box_phase=phi, phase_reference="tail")
+
+
+def _tail_referenced_box(box: Box, u, m: int, phi: float, opts, backend, path, work, max_iter: int = 20):
+    """Make the box hold m + phi *measured* tail wavelengths: L = 2 pi (m + phi)/k_tail(L).
+
+    Secant iteration on g(L) = 2 pi (m + phi)/k_tail(L) - L (a fixed-point step first) from
+    the box ``box`` (solution ``u``): k_tail from the far-field fit
+    (:func:`~nanoptera.waves.tails.fit_tail`); each new box is solved by Newton from the
+    previous profile on the fixed index grid (natural continuation in L when the jump is too
+    large for one Newton solve). k_tail depends weakly on L, so 2-6 updates suffice.
+    Returns ``(Box, NewtonResult)`` or None (failure, noted in ``path``); a wave without a
+    measurable tail keeps its box.
+    """
+    nu, c, N = box.nu, box.c, box.N
+    p = {"nu": nu, "c": c}
+    L = box.L
+    prob = WaveProblem(N, L=L, backend=backend)
+    res = work(prob, u, p, opts)  # the NewtonResult of the current box (0 steps: u solves it)
+    prev = None
+    for it in range(max_iter):
+        tf = fit_tail(prob.grid(p), u, box.k0)
+        if not (math.isfinite(tf.wavenumber) and tf.amplitude > SOLITARY_RATIO * abs(u[0])):
+            path.append("phase reference tail: no measurable tail, k0 box kept")
+            return Box(nu=nu, c=c, L=L, N=N), res
+        g = 2 * math.pi * (m + phi) / tf.wavenumber - L
+        if abs(g) <= TAIL_BOX_RTOL * L:
+            path.append(f"phase reference tail: L = {L:.12g} holds {m} + {phi:g} tail wavelengths "
+                        f"(k_tail/k0 = {tf.wavenumber / box.k0:.8f}) after {it} updates")
+            return Box(nu=nu, c=c, L=L, N=N), res
+        L_new = L + g
+        if prev is not None and g != prev[1]:
+            L_new = L - g * (L - prev[0]) / (g - prev[1])
+        prev = (L, g)
+        prob = WaveProblem(N, L=L_new, backend=backend)
+        res = work(prob, u, p, opts)
+        if not (res.converged and _kind_of(prob, res.u, p) in ("solitary", "nanopteron")):
+            u_c = _continue(lambda s: WaveProblem(N, L=s, backend=backend), u, L, L_new, lambda s: p, opts, path,
+                            "phase reference tail: box length", work)
+            if u_c is None:
+                return None
+            res = work(prob, u_c, p, opts)
+            if not res.converged:
+                return None
+        u, L = res.u, L_new
+    path.append(f"phase reference tail: box length not settled in {max_iter} updates")
+    return None
 
 
 def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path, work):
@@ -447,8 +602,12 @@ def _tail_adapted_path(N, c, nu_t, m_eff, opts, backend, path, work):
     return u, L, ratio
 
 
-def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0, work) -> Wave:
+def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0, work, *,
+            wavelengths=None, box_phase=None, phase_reference="k0") -> Wave:
     nu, c, N, L = box.nu, box.c, box.N, box.L
+    u, shifted = _centred(u)
+    if shifted:
+        path = list(path) + ["core found at xi = L/2: shifted by L/2 (the same periodic wave)"]
     xi_h = prob.grid(p)
     S_h = prob.S_of(u, p)
     Y = interp.coefficients(u, backend)
@@ -456,7 +615,7 @@ def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t
         _, amp = interp.continuum_max(Y, L, u)
         tf = fit_tail(xi_h, u, box.k0)
         rs = interp.real_space_residual(u, S_h, nu, c, L, backend=backend)
-        kind = classify(amp, tf.amplitude, c, float(np.max(np.abs(u))))
+        kind = classify(amp, tf.amplitude, c, float(np.max(np.abs(u))), tf.quality)
     else:
         amp, rs, kind = math.nan, math.nan, "zero"
         tf = TailFit(math.nan, math.nan, math.nan, math.nan, math.nan, math.nan, far_field_start(L), box.k0)
@@ -468,11 +627,14 @@ def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t
     message = STATUS[status]
     if status == "trivial":
         message += f" (kind {kind})"
+        if kind == "periodic" and not tf.quality <= TAIL_QUALITY_MAX:
+            message += f": the far field is not a sinusoid (fit quality {tf.quality:.3g} > {TAIL_QUALITY_MAX:g})"
     if status == "under_resolved":
         message += f" (real-space residual {rs:.3g} > rs_tol {rs_tol:.3g})"
     return Wave(xi=box.xi_full, R=interp.full_profile(u), S=interp.full_profile(S_h), nu=nu, c=c, L=L, N=N,
-                wavelengths=box.wavelengths, box_phase=box.box_phase, amplitude=amp,
+                wavelengths=box.wavelengths if wavelengths is None else wavelengths,
+                box_phase=box.box_phase if box_phase is None else box_phase, amplitude=amp,
                 tail_amplitude=tf.amplitude, tail_phase=tf.phase, tail=tf, residual=resid,
                 real_space_residual=rs, kind=kind, status=status, message=message, newton=newton_res,
                 path=tuple(path), wall_s=time.perf_counter() - t0, u=u,
-                n_newton_total=work.newton, n_krylov_total=work.krylov)
+                n_newton_total=work.newton, n_krylov_total=work.krylov, phase_reference=phase_reference)

@@ -41,7 +41,27 @@ def test_wave_canonical_and_verify(capsys, tmp_path):
     assert png.stat().st_size > 0
 
 
-def test_wave_bad_input(capsys):
-    assert main(["wave", "--nu", "-1", "--c", "1", "--json"]) == 2
-    assert "nu" in capsys.readouterr().err
-    assert main(["wave", "--nu", "0.1", "--c", "1", "--L", "8"]) == 2
+@pytest.mark.parametrize("argv, text", [
+    (["--nu", "-1", "--c", "1"], "nu must be in [0, inf)"),
+    (["--nu", "0.1", "--c", "0"], "c must be in (0, inf)"),
+    (["--nu", "0.1", "--c", "-2"], "c must be in (0, inf)"),
+    (["--nu", "nan", "--c", "1"], "nu must be a finite real number"),
+    (["--nu", "0.1", "--c", "inf"], "c must be a finite real number"),
+    (["--nu", "0.1", "--c", "1", "--wavelengths", "3"], "wavelengths must be >= 8"),
+    (["--nu", "0.1", "--c", "1", "--L", "8"], "L must be in [16, inf)"),
+    (["--nu", "0.01", "--c", "1", "--dx", "0.5"], "dx must be < pi/k0"),
+    (["--nu", "0.1", "--c", "1", "--box-phase", "1"], "box_phase must be in (0, 1)"),
+    (["--nu", "0.1", "--c", "1", "--verify", "--t-end", "-5"], "t_end must be in (0, inf)"),
+])
+def test_wave_bad_input(capsys, argv, text):
+    """Bad input: exit 2 and a message naming the parameter and its allowed range."""
+    assert main(["wave", *argv, "--json"]) == 2
+    assert text in capsys.readouterr().err
+
+
+def test_wave_tail_phase_reference(capsys):
+    rc, d = _run(capsys, ["wave", "--nu", "0.1", "--c", "1", "--wavelengths", "40", "--box-phase", "0.3",
+                          "--phase-reference", "tail", "--json"])
+    assert rc == 0 and d["phase_reference"] == "tail" and d["converged"] is True
+    assert d["tail_box_phase"] == pytest.approx(0.3, abs=1e-8)
+    assert d["L"] * d["tail_wavenumber"] / (2 * 3.141592653589793) == pytest.approx(40.3, abs=1e-8)

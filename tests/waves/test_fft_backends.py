@@ -37,12 +37,22 @@ def test_plans_cached_per_size_and_kind():
 
 
 def test_wisdom_saved_and_loaded(tmp_path):
+    import pickle
+
+    import pyfftw
+
     path = str(tmp_path / "wisdom.pkl")
-    b = PyFFTWBackend(planner="FFTW_ESTIMATE", wisdom_path=path)
+    pyfftw.forget_wisdom()
+    b = PyFFTWBackend(planner="FFTW_MEASURE", wisdom_path=path)
     b.dct1(np.ones(77))
     b.save_wisdom()
-    assert (tmp_path / "wisdom.pkl").stat().st_size > 0
-    b2 = PyFFTWBackend(planner="FFTW_ESTIMATE", wisdom_path=path)  # loads without error
+    with open(path, "rb") as fh:
+        saved = pickle.load(fh)
+    assert saved == pyfftw.export_wisdom() and len(saved[0]) > 0  # the plan's wisdom is in the file
+    pyfftw.forget_wisdom()
+    assert pyfftw.export_wisdom() != saved
+    b2 = PyFFTWBackend(planner="FFTW_MEASURE", wisdom_path=path)  # a new run imports it
+    assert pyfftw.export_wisdom() == saved
     assert np.allclose(b2.dct1(np.ones(77)), b.dct1(np.ones(77)))
 
 

@@ -1,4 +1,6 @@
 """solve_wave: exact cases, agreement of solvers, reach, classification, grid convergence, bad input."""
+import dataclasses
+import warnings
 
 import numpy as np
 import pytest
@@ -39,6 +41,10 @@ def test_amplitude_is_continuum_maximum():
     dense = w.R_at(xi)
     assert w.amplitude >= dense.max() - 1e-14
     assert w.R_at(0.0, 1)[0] == pytest.approx(0.0, abs=1e-12)
+    # even symmetry puts the maximum at xi = 0, a grid point: the located maximum is R(0)
+    assert w.amplitude == pytest.approx(w.u[0], rel=1e-14)
+    # and a grid shifted by half a cell (no point at the peak) would miss it: the interpolant is used
+    assert w.amplitude - w.R_at(w.dx / 2)[0] > 1e-6
 
 
 def test_pego_english_and_newton_agree():
@@ -78,10 +84,15 @@ def test_cold_start_reach_nu02_L120():
     # the fixed point reached is not the nanopteron: a small periodic wave (the core collapsed)
     assert pe.u[0] < 0.1 and w_pe.kind in ("periodic", "zero") and not w_pe.converged
     assert w_pe.status == "trivial"
+    # Newton from that periodic wave (no homotopy) stays on it: classified, never "converged"
+    w_nk = solve_wave(0.2, 1.0, L=120.0, dx=0.01, seed=w_pe.u, homotopy=False)
+    assert w_nk.newton.converged and w_nk.kind == "periodic" and w_nk.status == "trivial"
+    assert "periodic" in w_nk.message
     w = solve_wave(0.2, 1.0, L=120.0, dx=0.01)
     assert w.converged and w.kind == "nanopteron"
     assert w.residual < 1e-12
     assert w.amplitude == pytest.approx(1.8871, abs=1e-3)
+    assert w.real_space_residual < 1e-5  # measured 3.4e-6: eqn5/eqn6 off the grid
     assert any("homotopy" in s for s in w.path)
 
 
@@ -101,11 +112,53 @@ def test_zero_is_never_a_converged_wave():
     assert w.converged and w.kind == "nanopteron"
 
 
+def _eqn56_by_direct_sums(w, xi):
+    """eqn5/eqn6 at points xi from Wave.R_at/S_at (direct cosine sums, no FFT), relative to max F."""
+    F = lambda r: np.maximum(r, 0.0) ** 1.5  # noqa: E731 - the Hertz force written out again
+    r0, rp, rm = w.R_at(xi), w.R_at(xi + 1.0), w.R_at(xi - 1.0)
+    e5 = w.c ** 2 * w.R_at(xi, 2) - (F(rp) + F(rm) - 2 * F(r0)) + (r0 - w.S_at(xi))
+    e6 = w.nu * w.c ** 2 * w.S_at(xi, 2) + (w.S_at(xi) - r0)
+    return max(np.max(np.abs(e5)), np.max(np.abs(e6))) / np.max(F(w.R))
+
+
 def test_real_space_residual_is_independent():
     w = solve_wave(0.05, 1.0, wavelengths=40)
     assert w.real_space_residual < 1e-6
+    # a second evaluation of eqn5/eqn6 (direct sums at random off-grid points, F written out)
+    xi = np.random.default_rng(5).uniform(-w.L / 2, w.L / 2, 400)
+    direct = _eqn56_by_direct_sums(w, xi)  # measured 5.08e-8 vs 5.01e-8
+    assert 0.5 * w.real_space_residual < direct < 2 * w.real_space_residual
+    # the check can fail: the same profile claimed for a speed 1e-4 higher gives 2.8e-4
+    wrong = dataclasses.replace(w, c=w.c * (1 + 1e-4))
+    assert _eqn56_by_direct_sums(wrong, xi) > 1e-4
+    # a converged spectral system on a coarse grid is caught (spectral residual 1e-12)
     coarse = solve_wave(0.2, 1.0, wavelengths=30, dx=0.2, rs_tol=1e-6)
-    assert coarse.newton.converged and coarse.status == "under_resolved" and not coarse.converged
+    assert coarse.newton.converged and coarse.residual < 1e-12
+    assert coarse.status == "under_resolved" and not coarse.converged
+    direct = _eqn56_by_direct_sums(coarse, xi[np.abs(xi) < coarse.L / 2])  # measured 2.80e-4 vs 2.84e-4
+    assert 0.5 * coarse.real_space_residual < direct < 2 * coarse.real_space_residual
+
+
+def test_core_at_box_edge_is_recentred():
+    """The periodic box has two centres, xi = 0 and L/2; Newton from a profile with its core at
+    L/2 converges to the same wave shifted by L/2, which is reported centred (before: a
+    "converged nanopteron" whose tail amplitude, 0.039, was the core seen by the tail fit)."""
+    ref = solve_wave(0.05, 1.0, wavelengths=40)
+    w = solve_wave(0.05, 1.0, wavelengths=40, seed=ref.u[::-1].copy(), homotopy=False)
+    assert w.converged and w.kind == "nanopteron"
+    assert np.max(np.abs(w.u - ref.u)) < 1e-12
+    assert w.tail_amplitude == pytest.approx(ref.tail_amplitude, rel=1e-9)
+
+
+def test_two_cores_are_periodic_not_a_nanopteron():
+    """A core at 0 and one at L/2 (a periodic train of period L/2) solves the box problem; it is
+    classified periodic (nu = 0: the far field holds a core; nu > 0: the tail fit fails), never
+    a converged wave."""
+    for nu in (0.0, 0.05):
+        ref = solve_wave(nu, 1.0) if nu == 0 else solve_wave(nu, 1.0, wavelengths=40)
+        w = solve_wave(nu, 1.0, L=ref.L, n_points=ref.N, seed=ref.u + ref.u[::-1], homotopy=False)
+        assert w.newton.converged and w.residual < 1e-12
+        assert w.kind == "periodic" and w.status == "trivial" and not w.converged
 
 
 def test_spectral_convergence_at_antiresonance():
@@ -150,6 +203,12 @@ def test_bad_input_names_parameter(kw, name):
 def test_near_resonant_box_warns():
     with pytest.warns(NearResonanceWarning):
         solve_wave(0.1, 1.0, wavelengths=30, box_phase=0.005, homotopy=False)
+    with pytest.warns(NearResonanceWarning):
+        solve_wave(0.1, 1.0, wavelengths=30, box_phase=0.99, homotopy=False)
+    with warnings.catch_warnings():  # no warning for the midway box, nor at anti-resonance
+        warnings.simplefilter("error", NearResonanceWarning)
+        solve_wave(0.1, 1.0, wavelengths=30, box_phase=0.5)
+        solve_wave(symbol.nu_antiresonance(1, 1.0), 1.0, wavelengths=30, box_phase=0.001)
 
 
 def test_large_tail_reached_by_tail_adapted_homotopy():
@@ -159,3 +218,4 @@ def test_large_tail_reached_by_tail_adapted_homotopy():
     assert w.converged and w.kind == "nanopteron"
     assert any("tail-adapted" in s for s in w.path)
     assert w.tail_amplitude / w.amplitude > 0.1
+    assert w.real_space_residual < 1e-4

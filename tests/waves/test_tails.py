@@ -38,6 +38,40 @@ def test_box_independence_fixed_phase():
         assert abs(a.amplitude - b.amplitude) / b.amplitude < 2e-3
 
 
+def test_box_independence_at_fixed_tail_phase():
+    """phase_reference="tail": the box holds m + phi wavelengths of the *measured* tail, so the
+    tail has the same phase relative to the core in every box and its amplitude is box
+    independent. Measured (m vs 1.5 m): nu = 0.05, phi = 0.3: 2.3e-5 (k0-referenced: 2.0e-3);
+    nu = 0.1, phi = 0.3: 6.1e-7 (1.2e-2); nu = 0.1, phi = 0.7: 2.3e-5 (35%, and the k0 box
+    m = 60 does not converge); nu = 0.2, phi = 0.3: 3.5e-5 (51%)."""
+    for nu, m, phi, tol in ((0.05, 58, 0.3, 1e-4), (0.1, 40, 0.3, 5e-6), (0.1, 40, 0.7, 1e-4)):
+        a = solve_wave(nu, 1.0, wavelengths=m, box_phase=phi, phase_reference="tail")
+        b = solve_wave(nu, 1.0, wavelengths=3 * m // 2, box_phase=phi, phase_reference="tail")
+        assert a.converged and b.converged and a.phase_reference == "tail"
+        for w in (a, b):
+            # the box holds m + phi fitted tail wavelengths, and even symmetry about xi = L/2 then
+            # fixes the fitted tail phase to pi (1 - phi) mod pi (independent of the iteration)
+            assert w.L * w.tail.wavenumber / (2 * np.pi) == pytest.approx(w.wavelengths + phi, abs=1e-8)
+            dth = (w.tail_phase - np.pi * (1 - phi)) % np.pi
+            assert min(dth, np.pi - dth) < 1e-4
+        assert abs(a.tail_amplitude - b.tail_amplitude) / b.tail_amplitude < tol
+        assert abs(a.amplitude - b.amplitude) / b.amplitude < 1e-6
+    # control: the same boxes referred to k0 differ by 1.2e-2 at nu = 0.1, phi = 0.3
+    a = solve_wave(0.1, 1.0, wavelengths=40, box_phase=0.3)
+    b = solve_wave(0.1, 1.0, wavelengths=60, box_phase=0.3)
+    assert abs(a.tail_amplitude - b.tail_amplitude) / b.tail_amplitude > 1e-3
+
+
+def test_tail_reference_bad_input_and_nu0():
+    with pytest.raises(ValueError, match="phase_reference"):
+        solve_wave(0.1, 1.0, phase_reference="pole")
+    with pytest.raises(ValueError, match="phase_reference"):
+        solve_wave(0.1, 1.0, L=80.0, phase_reference="tail")
+    with pytest.raises(ValueError, match="phase_reference"):
+        solve_wave(0.1, 1.0, method="pego-english", phase_reference="tail")
+    assert solve_wave(0.0, 1.0, phase_reference="tail").converged  # no tail: nothing to refer to
+
+
 def test_canonical_tail_box_independent():
     """The canonical tail (minimum over phi) for m and 1.5 m: measured 1.3e-7 (nu=0.05), 4e-6 (nu=0.1)."""
     for nu, m in ((0.05, 58), (0.1, 40)):
