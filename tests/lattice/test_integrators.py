@@ -33,6 +33,26 @@ def test_convergence_order(compressed, reference, cls, steps):
     assert abs(slope - cls.order) < 0.3, (errs, slope)
 
 
+DENSE_CASES = [(DOP853, [0.5, 0.25, 0.125]), (Yoshida4, [0.1, 0.05, 0.025]),
+               (Yoshida6, [0.2, 0.1, 0.05, 0.025])]
+
+
+@pytest.mark.parametrize("cls, steps", DENSE_CASES, ids=[c[0].name for c in DENSE_CASES])
+def test_dense_output_order(compressed, cls, steps):
+    """States read off the continuous extension between step ends (t = 0.33, 0.71 are
+    inside a step for every dt) converge with order min(order, dense_order + 1): measured
+    DOP853 8.5, Yoshida4 4.0, Yoshida6 4.1 (the cubic Hermite interpolant limits it)."""
+    chain, init = compressed
+    rec = [Snapshots([0.33, 0.71])]
+    ref = simulate(chain, T, initial=init, record=rec, rtol=1e-13, atol=1e-15)
+    errs = []
+    for h in steps:
+        r = simulate(chain, T, initial=init, record=rec, method=cls(dt=h))
+        errs.append(max(np.max(np.abs(r[k] - ref[k])) for k in ("snapshot_X", "snapshot_V")))
+    slope = np.polyfit(np.log(steps), np.log(errs), 1)[0]
+    assert slope > min(cls.order, cls.dense_order + 1) - 0.5, (errs, slope)
+
+
 def _impulse_run(method, dt, t_end=150.0):
     chain = Chain(n_beads=60, n_plain=20, eps=0.05, nu=0.128)
     times = np.linspace(0, t_end, 31)
