@@ -339,6 +339,38 @@ def _rms_scaled(a, y, rtol, atol):
 
 
 @_jit
+def _all_finite(a):
+    for i in range(a.shape[0]):
+        if not math.isfinite(a[i]):
+            return False
+    return True
+
+
+@_jit
+def _initial_step(y, f0, ytmp, tmp, fw, span, rtol, atol, N, M, ridx, eps, inv_nu, p, hertz):
+    """Hairer's initial step for order 7 (scipy's ``select_initial_step``; one rhs call)."""
+    n = y.shape[0]
+    scale_d0 = _rms_scaled(y, y, rtol, atol)
+    scale_d1 = _rms_scaled(f0, y, rtol, atol)
+    if scale_d0 < 1e-5 or scale_d1 < 1e-5:
+        h0 = 1e-6
+    else:
+        h0 = 0.01 * scale_d0 / scale_d1
+    h0 = min(h0, span)
+    for i in range(n):
+        ytmp[i] = y[i] + h0 * f0[i]
+    rhs(ytmp, tmp, fw, N, M, ridx, eps, inv_nu, p, hertz)
+    for i in range(n):
+        ytmp[i] = tmp[i] - f0[i]
+    d2 = _rms_scaled(ytmp, y, rtol, atol) / h0
+    if scale_d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(scale_d1, d2)) ** (1.0 / 8.0)
+    return min(100.0 * h0, h1, span)
+
+
+@_jit
 def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
                N, M, ridx, rpos, eps, nu, p, hertz, iobs, fobs,
                peak_amp, peak_time, peak_count,
@@ -380,25 +412,9 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
         if h_init > 0.0:
             h_abs = h_init
         else:
-            scale_d0 = _rms_scaled(y, y, rtol, atol)
-            scale_d1 = _rms_scaled(K[0], y, rtol, atol)
-            if scale_d0 < 1e-5 or scale_d1 < 1e-5:
-                h0 = 1e-6
-            else:
-                h0 = 0.01 * scale_d0 / scale_d1
-            h0 = min(h0, t_end - t0)
-            for i in range(n):
-                ytmp[i] = y[i] + h0 * K[0, i]
-            rhs(ytmp, tmp, fw, N, M, ridx, eps, inv_nu, p, hertz)
+            h_abs = _initial_step(y, K[0], ytmp, tmp, fw, t_end - t0, rtol, atol,
+                                  N, M, ridx, eps, inv_nu, p, hertz)
             n_rhs += 1
-            for i in range(n):
-                ytmp[i] = tmp[i] - K[0, i]
-            d2 = _rms_scaled(ytmp, y, rtol, atol) / h0
-            if scale_d1 <= 1e-15 and d2 <= 1e-15:
-                h1 = max(1e-6, h0 * 1e-3)
-            else:
-                h1 = (0.01 / max(scale_d1, d2)) ** (1.0 / 8.0)
-            h_abs = min(100.0 * h0, h1, t_end - t0)
     while status == RUNNING:
         if n_steps >= max_steps:
             status = FAIL_MAX_STEPS
@@ -421,11 +437,7 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
             _st.stages(y, K, ytmp, y_new, h, fw, N, M, ridx, eps, inv_nu, p, hertz)
             n_rhs += 11
             if fixed_h > 0.0:
-                finite = True
-                for i in range(n):
-                    if not math.isfinite(y_new[i]):
-                        finite = False
-                if not finite:
+                if not _all_finite(y_new):
                     status = FAIL_NONFINITE
                     break
                 accepted = True
@@ -547,11 +559,7 @@ def symplectic_run(y, t0, t_end, h_req, weights, max_steps,
             f_new[i] = y[N + i]
         for k in range(M):
             f_new[b + k] = y[b + M + k]
-        finite = True
-        for i in range(n):
-            if not math.isfinite(y[i]):
-                finite = False
-                break
+        finite = _all_finite(y)
         n_steps += 1
         t_old = t
         t = t0 + n_steps * h
