@@ -31,7 +31,22 @@ def full_profile(u: np.ndarray) -> np.ndarray:
 def evaluate(Y: np.ndarray, L: float, xi, derivative: int = 0) -> np.ndarray:
     """Evaluate the interpolant (or its ``derivative``-th derivative) at arbitrary points ``xi``.
 
-    O(len(xi) * N); use :func:`shifted` for whole shifted grids.
+    Direct cosine/sine sums, O(len(xi) * N); use :func:`shifted` for whole shifted grids.
+
+    Parameters
+    ----------
+    Y : ndarray
+        Cosine coefficients :func:`coefficients` of the half-grid profile.
+    L : float
+        Box length.
+    xi : float or array_like
+        Points (any, on or off the grid).
+    derivative : int >= 0
+        Order of the derivative.
+
+    Returns
+    -------
+    ndarray
     """
     n = Y.shape[0]
     N = 2 * (n - 1)
@@ -93,6 +108,23 @@ def real_space_residual(R: np.ndarray, S: np.ndarray, nu: float, c: float, L: fl
                         offsets=(0.5, 0.2360679775), backend="pyfftw") -> float:
     """Residual of eqn5/eqn6 at points off the grid, relative to max F(R) = max R_+^{3/2}.
 
+    Parameters
+    ----------
+    R, S : ndarray
+        Half-grid profiles (even about 0).
+    nu, c, L : float
+        Mass ratio, speed, box length.
+    offsets : tuple of float
+        Shifts of the evaluation grid in units of dx (0.5 and an irrational 0.236: off-grid).
+    backend : str or FFTBackend
+
+    Returns
+    -------
+    float
+        max over the shifted grids of |eqn5| and |eqn6|, over max R_+^{3/2}.
+
+    Notes
+    -----
     At xi_l + delta (delta = offset * dx for each offset) evaluates, by spectral
     interpolation of R and S, ::
 
@@ -102,6 +134,7 @@ def real_space_residual(R: np.ndarray, S: np.ndarray, nu: float, c: float, L: fl
     with the Hertz force F applied pointwise to the interpolated values (not in
     Fourier space), so the number measures how well the discrete solution solves
     the continuum advance-delay equations, not the spectral system it was solved in.
+    (eqn6 holds to the spectral residual by construction of S from eqn8; eqn5 is the check.)
     """
     YR = coefficients(R, backend)
     YS = coefficients(S, backend)

@@ -15,7 +15,7 @@ Examples
 >>> from nanoptera.waves import WaveProblem, NewtonOptions, newton_krylov
 >>> prob = WaveProblem(512, L=40.0)
 >>> p = {"nu": 0.0, "c": 1.0}
->>> res = newton_krylov(prob, 1.5 * np.exp(-prob.grid(p) ** 2 / 4), p, NewtonOptions(tol=1e-12))
+>>> res = newton_krylov(prob, 1.5 * np.exp(-prob.grid(p) ** 2), p, NewtonOptions(tol=1e-12))
 >>> res.converged, res.status
 (True, 'converged')
 """

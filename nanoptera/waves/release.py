@@ -131,8 +131,27 @@ def _site_values(wave, xi, front: str):
 def release_state(wave, n_beads: int, j0: int, W: float | None = None, T: float = 10.0, front: str = "keep"):
     """Lattice ``(Chain, InitialState)`` carrying ``wave`` with its core at contact ``j0``.
 
-    ``front="keep"`` continues the front tail periodically to the chain's end (tapered over
-    the last T sites), ``"truncate"`` windows it like the back tail.
+    Strains Delta_j = w R(j - j0), d_j = w S(j - j0) and their time derivatives -c w R',
+    -c w S' (Delta_i(t) = R(i - c t) of eqn5/eqn6), summed into displacements and velocities.
+
+    Parameters
+    ----------
+    wave : Wave
+        From :func:`~nanoptera.waves.solve.solve_wave`.
+    n_beads : int
+        Chain length (n_beads - 1 contacts).
+    j0 : int
+        Contact carrying the core.
+    W, T : float
+        Half-width of the kept part behind the core and taper length (sites); W <= L/2
+        (default min(L/2, 60)).
+    front : {"keep", "truncate"}
+        ``"keep"`` continues the front tail periodically to the chain's end (tapered over the
+        last T sites), ``"truncate"`` windows it like the back tail.
+
+    Returns
+    -------
+    (Chain, InitialState)
     """
     from .._validation import check_choice
     from ..lattice import Chain, InitialState

@@ -64,7 +64,33 @@ def _linear_fit(x, y, k):
 def fit_tail(xi: np.ndarray, R: np.ndarray, k0: float, *, xi_far: float | None = None) -> TailFit:
     """Fit the far field of an even half-grid profile (``xi`` >= 0) to a sinusoid near k0.
 
-    Returns a :class:`TailFit`; for nu = 0 (k0 = inf) amplitude is max|R| over the far field.
+    Least squares of R(xi) ~ A cos(k xi + theta) + b on ``xi >= xi_far``: A, theta, b linear,
+    the wavenumber k nonlinear, seeded at the pole k0 of eqn7 and bounded to within one
+    spectral spacing 2 pi/(window length) of it.
+
+    Parameters
+    ----------
+    xi : ndarray
+        Half-grid points 0 = xi_0 < ... < xi_{N/2} = L/2.
+    R : ndarray
+        Profile at ``xi``.
+    k0 : float
+        Pole of eqn7, sqrt(1 + 1/nu)/c (``inf`` for nu = 0).
+    xi_far : float, optional
+        Start of the far field (default :func:`far_field_start`).
+
+    Returns
+    -------
+    TailFit
+        For nu = 0 (k0 = inf) the amplitude is max |R| over the far field, wavenumber nan.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> xi = np.linspace(0.0, 40.0, 2001)
+    >>> tf = fit_tail(xi, 0.01 * np.cos(3.01 * xi + 0.4), 3.0)
+    >>> round(tf.amplitude, 8), round(tf.wavenumber, 8)
+    (0.01, 3.01)
     """
     from scipy.optimize import least_squares
 
@@ -91,7 +117,26 @@ def fit_tail(xi: np.ndarray, R: np.ndarray, k0: float, *, xi_far: float | None =
 
 
 def residue_prediction(xi: np.ndarray, R: np.ndarray, nu: float, c: float, *, xi_far: float | None = None) -> float:
-    """Leading-order tail amplitude A_pv = r |int F cos(k0 xi) dxi| from the core (|xi| < xi_far)."""
+    """Leading-order tail amplitude A_pv = r |int F cos(k0 xi) dxi| from the core (|xi| < xi_far).
+
+    r = h(k0)/(2 c^4 k0) is the residue of the eqn7 multiplier at its pole
+    (:func:`~nanoptera.waves.symbol.pole_residue`) and F = R_+^{3/2}; the integral is the
+    trapezoid rule over the core of the even profile (both sides).
+
+    Parameters
+    ----------
+    xi, R : ndarray
+        Half grid and profile (even about 0), e.g. ``wave.xi_half``, ``wave.u``.
+    nu, c : float
+        Mass ratio and speed.
+    xi_far : float, optional
+        End of the core (default :func:`far_field_start`).
+
+    Returns
+    -------
+    float
+        A_pv (0 for nu = 0).
+    """
     kk = symbol.k0(nu, c)
     if not math.isfinite(kk):
         return 0.0
