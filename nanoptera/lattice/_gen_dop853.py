@@ -2,7 +2,15 @@
 
 Run ``python nanoptera/lattice/_gen_dop853.py`` after changing the generator.  The
 unrolled form lets LLVM fuse and vectorize each stage combination into one pass over the
-state (instead of one axpy per nonzero tableau entry); coefficients are scipy's.
+state (instead of one axpy per nonzero tableau entry); coefficients are scipy's.  The stage
+combinations and the dense output are compiled with fused multiply-add allowed
+(``fastmath={"contract"}``: one rounding per multiply-add, 8-10% less time per rhs), the
+error norm with reassociation (vectorized sums).
+
+Tried and not kept (review of issue #2): the Nystrom form of the same tableau, in which
+a stage needs only the positions ``u + h c_s w + h^2 sum_k (A Abar)[s, k] a_k`` and only the
+accelerations are stored; it passed the tests but was slower at N = 125 (0.62 against
+0.50 us per rhs), its loops over the two pair segments vectorizing worse.
 """
 from __future__ import annotations
 
