@@ -257,6 +257,11 @@ def _kind_of(prob, u, p) -> str:
     return classify(float(u[0]), tf.amplitude, c, float(np.max(np.abs(u))), tf.quality)
 
 
+def _is_wave(prob, res, p) -> bool:
+    """A Newton result that converged to a solitary wave or nanopteron (not zero, not periodic)."""
+    return res.converged and _kind_of(prob, res.u, p) in ("solitary", "nanopteron")
+
+
 def _continue(make_problem, u, s0, s1, p_of, opts, path, label, work, max_steps=200):
     """Natural continuation in a scalar s from s0 (solution u) to s1 with a secant predictor."""
     s, u_prev, s_prev = s0, None, None
@@ -269,7 +274,7 @@ def _continue(make_problem, u, s0, s1, p_of, opts, path, label, work, max_steps=
             sn = s1
         guess = u if u_prev is None else u + (u - u_prev) * (sn - s) / (s - s_prev)
         res = work(make_problem(sn), guess, p_of(sn), dataclasses.replace(opts, max_iter=15))
-        if res.converged and _kind_of(make_problem(sn), res.u, p_of(sn)) in ("solitary", "nanopteron"):
+        if _is_wave(make_problem(sn), res, p_of(sn)):
             u_prev, s_prev, u, s = u, s, res.u, sn
             if res.n_newton <= 4:
                 ds *= 1.5
@@ -387,7 +392,7 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
     else:
         newton_res = work(prob, u0, p, opts)
         path.append(f"newton: {newton_res.status} ({newton_res.n_newton} steps)")
-        ok = newton_res.converged and _kind_of(prob, newton_res.u, p) in ("solitary", "nanopteron")
+        ok = _is_wave(prob, newton_res, p)
         if not ok and homotopy and nu > 0:
             u = _homotopy(box, u0, seed is None, opts, backend, path, work)
             if u is not None:
@@ -465,7 +470,7 @@ def _tail_referenced_box(box: Box, u, m: int, phi: float, opts, backend, path, w
         prev = (L, g)
         prob = WaveProblem(N, L=L_new, backend=backend)
         res = work(prob, u, p, opts)
-        if not (res.converged and _kind_of(prob, res.u, p) in ("solitary", "nanopteron")):
+        if not _is_wave(prob, res, p):
             u_c = _continue(lambda s: WaveProblem(N, L=s, backend=backend), u, L, L_new, lambda s: p, opts, path,
                             "phase reference tail: box length", work)
             if u_c is None:
@@ -493,7 +498,7 @@ def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path, work):
     prob_half = WaveProblem(N, L=L_of(0.5), backend=backend)
     p = {"nu": nu, "c": c}
     res = work(prob_half, seed_half, p, opts)
-    u = res.u if res.converged and _kind_of(prob_half, res.u, p) in ("solitary", "nanopteron") else None
+    u = res.u if _is_wave(prob_half, res, p) else None
     path.append(f"homotopy: box phase 1/2 newton {res.status}")
 
     def to_requested_phase(u_half):
@@ -539,7 +544,7 @@ def _nu_continuation_following(box, opts, backend, path, work):
             break
         ps = {"nu": nu_s, "c": c}
         r = work(follow, _solitary_seed(N, follow.L(ps), c, backend), ps, opts)
-        if r.converged and _kind_of(follow, r.u, ps) in ("solitary", "nanopteron"):
+        if _is_wave(follow, r, ps):
             start = r.u
             break
     if start is None:
@@ -570,7 +575,7 @@ def _tail_adapted_path(N, c, nu_t, m_eff, opts, backend, path, work):
         ps = {"nu": nu, "c": c}
         prob = WaveProblem(N, L=L, backend=backend)
         r = work(prob, _solitary_seed(N, L, c, backend), ps, step_opts)
-        if r.converged and _kind_of(prob, r.u, ps) in ("solitary", "nanopteron"):
+        if _is_wave(prob, r, ps):
             u = r.u
             break
     if u is None:
@@ -584,7 +589,7 @@ def _tail_adapted_path(N, c, nu_t, m_eff, opts, backend, path, work):
         Lg = L_for(nn, ratio)
         prob = WaveProblem(N, L=Lg, backend=backend)
         r = work(prob, u, ps, step_opts)
-        if r.converged and _kind_of(prob, r.u, ps) in ("solitary", "nanopteron"):
+        if _is_wave(prob, r, ps):
             tf = fit_tail(prob.grid(ps), r.u, symbol.k0(nn, c))
             if math.isfinite(tf.wavenumber) and tf.amplitude > 1e-12 * r.u[0]:
                 ratio = tf.wavenumber / symbol.k0(nn, c)

@@ -73,6 +73,16 @@ def test_box_follows_tail():
         prob.L({"nu": 0.0, "c": 1.0})
 
 
+@pytest.mark.parametrize("name", ["nu", "c"])
+def test_dL_dp_against_central_difference(prob, name):
+    eps = 1e-6
+    q1, q2 = dict(P), dict(P)
+    q1[name] += eps
+    q2[name] -= eps
+    fd = (prob.L(q1) - prob.L(q2)) / (2 * eps)
+    assert prob.dL_dp(P, name) == pytest.approx(fd, rel=1e-7, abs=1e-12)
+
+
 def test_inner_is_mean_over_full_box():
     prob = WaveProblem(64, L=20.0)
     a = np.random.default_rng(3).standard_normal(33)
