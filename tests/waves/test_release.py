@@ -21,12 +21,24 @@ def test_nu0_wave_is_the_lattice_solitary_wave():
 
 
 def test_release_state_is_the_wave():
-    w = solve_wave(0.05, 1.0, wavelengths=60)
+    """Strains and strain rates of the released state against the wave's own grid values:
+    dx = 1/40, so the lattice sites are grid points (no interpolation in the reference), and
+    dDelta/dt = -c R' with R' from numpy's FFT of the full periodic profile."""
+    w = solve_wave(0.05, 1.0, L=80.0, n_points=3200)
+    assert w.converged and w.dx == 0.025
     chain, st = release_state(w, 200, 80, W=40.0, front="truncate")
     strain = st.X[:-1] - st.X[1:]
+    rate = st.V[:-1] - st.V[1:]
+    inner = st.x[:-1] - st.x[1:]
     j = np.arange(199)
     inside = np.abs(j - 80) <= 30
-    assert np.max(np.abs(strain[inside] - w.R_at(j[inside] - 80))) < 1e-13
+    at = (j[inside] - 80) * 40 + w.N // 2  # index of xi = j - 80 on the centred full grid
+    k = 2 * np.pi * np.fft.rfftfreq(w.N, d=w.dx)
+    dR = np.fft.irfft(1j * k * np.fft.rfft(np.fft.ifftshift(w.R)), w.N)
+    dR = np.fft.fftshift(dR)
+    assert np.max(np.abs(strain[inside] - w.R[at])) < 1e-13
+    assert np.max(np.abs(inner[inside] - w.S[at])) < 1e-13
+    assert np.max(np.abs(rate[inside] + w.c * dR[at])) < 1e-11
     assert strain[-1] == 0 and st.V[-1] == 0  # the chain ahead at rest
     assert chain.eps == 1.0 and chain.n_plain == 0
     assert window(np.array([0.0, 29.9, 40.0]), 40.0, 10.0).tolist() == [1.0, 1.0, 0.0]
