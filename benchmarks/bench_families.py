@@ -20,9 +20,14 @@ a single run (it takes ~20 s). Branch-point detection is on for ours (one extra 
 step), as bice computes eigenvalues at every step.
 
 Equal tolerance: our corrector stops at an RMS residual of 1e-11; bice stops when the 2-norm of
-its Newton update falls below 1e-11 * sqrt(n) (the same size in its norm). pycont-lite was not
-used: it is not on the package index here, and it is a thin wrapper around the same
-dense-Newton idea.
+its Newton update falls below 1e-11 * sqrt(n) (the same size in its norm). Why bice: it is the
+pip-installable package that could trace this branch at this tolerance. pycont-lite 0.6.0
+(``pip install pycont-lite``, tried on the same residual G(u, nu)) is matrix-free with
+finite-difference jvps (rdiff 1e-8): at the equal tolerance (2-norm 1e-11 sqrt(n)) its
+corrector cannot converge (FD jvps limit the residual to ~1e-8 |u|), the step is cut down
+towards ds_min again and again, and 20 steps did not finish in 5 minutes (5 steps near the
+start take 0.04 s; with tolerance 1e-8 20 steps did not finish in 4 minutes either; measured
+by hand, 2026-12-14, not rerun by this script).
 
 Run ``pip install .[bench] && python benchmarks/bench_families.py`` (writes
 ``docs/benchmarks/families.md``).
@@ -56,8 +61,8 @@ def box() -> BoxOptions:
     return BoxOptions(n_points=N_POINTS, L_target=L_TARGET, L_min_ratio=0.85, L_max_ratio=10.0)
 
 
-def run_ours(max_steps: int = 400, repeat: int = 3) -> dict:
-    opts = default_options(max_steps=max_steps, ds=0.004, ds_max=0.02, detect_branch_points=True)
+def run_ours(max_steps: int = 400, repeat: int = 3, branch_points: bool = True) -> dict:
+    opts = default_options(max_steps=max_steps, ds=0.004, ds_max=0.02, detect_branch_points=branch_points)
     start = solve_start(box(), {"nu": START, "c": 1.0}, "nu")  # not timed (as for bice)
     walls = []
     for _ in range(repeat):  # best of `repeat` (the machine is shared)
@@ -76,7 +81,8 @@ def run_ours(max_steps: int = 400, repeat: int = 3) -> dict:
         ev = np.linalg.eigvals(jac(b.solution(i), b.point_params(i)))
         signs.append(int(np.sum(ev.real[np.abs(ev.imag) < 1e-9] < 0)))
     crossings = [float(b["nu"][i]) for i in range(1, len(b)) if signs[i] != signs[i - 1]]
-    return {"package": "nanoptera.families (continuation)", "steps": steps, "wall_s": wall,
+    label = "branch points on" if branch_points else "branch points off (families default)"
+    return {"package": f"nanoptera.families (continuation), {label}", "steps": steps, "wall_s": wall,
             "dense_crossings": crossings,
             "steps_per_s": steps / wall, "folds": [sp.param("nu") for sp in b.folds],
             "events": [(sp.name if sp.kind == "event" else sp.kind, sp.param("nu")) for sp in b.special_points
@@ -191,6 +197,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     ours = run_ours(args.max_steps)
     print(ours, flush=True)
+    ours_nobp = run_ours(args.max_steps, branch_points=False)
+    print(ours_nobp, flush=True)
     try:
         theirs = run_bice(args.max_steps)
     except ImportError:
@@ -206,15 +214,19 @@ def main(argv=None) -> int:
              f"1e-11 sqrt(n)). See the docstring of `benchmarks/bench_families.py`.", "",
              "| package | steps | total time [s] | steps/s | folds located (nu) | other special points | end |",
              "|---|---:|---:|---:|---|---|---|"]
-    for r in (ours, theirs):
+    for r in (ours, ours_nobp, theirs):
         if r is None:
             continue
         ev = ", ".join(f"{n} {v:.10g}" for n, v in r["events"]) or "none (no user events)"
         lines.append(f"| {r['package']} | {r['steps']} | {r['wall_s']:.2f} | {r['steps_per_s']:.1f} | "
                      f"{', '.join(f'{x:.10g}' for x in r['folds']) or 'none'} | {ev} | {r['message']} |")
     if theirs is not None:
-        lines += ["", f"Speed-up in total time: {theirs['wall_s'] / ours['wall_s']:.1f}x; per step: "
-                      f"{ours['steps_per_s'] / theirs['steps_per_s']:.1f}x. bice's turning points of the traced "
+        lines += ["", f"Speed-up in total time: {theirs['wall_s'] / ours['wall_s']:.1f}x with branch points on, "
+                      f"{theirs['wall_s'] / ours_nobp['wall_s']:.1f}x with them off; per step: "
+                      f"{ours['steps_per_s'] / theirs['steps_per_s']:.1f}x / "
+                      f"{ours_nobp['steps_per_s'] / theirs['steps_per_s']:.1f}x. Most of our time with branch points "
+                      f"on is the matrix-free bordered branch-point test of `continuation` (an extra GMRES solve per "
+                      f"step, and its location attempts). bice's turning points of the traced "
                       f"nu (a fold passed without being detected shows here): "
                       f"{', '.join(f'{x:.6g}' for x in theirs['turns']) or 'none'}.",
                   "", "Independent check of the special points: along our branch the real eigenvalues of the dense "
@@ -222,6 +234,10 @@ def main(argv=None) -> int:
                       f"{', '.join(f'{x:.6g}' for x in ours['dense_crossings'])} (the fold); a bice 'bifurcation' "
                       "elsewhere comes from ARPACK's 3 eigenvalues nearest 0 changing membership, not from an "
                       "eigenvalue crossing zero."]
+    lines += ["", "pycont-lite 0.6.0 (pip install pycont-lite) on the same residual G(u, nu), measured by hand: "
+                  "5 steps from the start in 0.04 s, but 20 steps did not finish in 5 minutes at the equal "
+                  "tolerance nor in 4 minutes at 1e-8 (its finite-difference jvps keep the corrector from "
+                  "converging and the step is cut towards ds_min over and over); it is not in the table."]
     Path(args.out).write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
