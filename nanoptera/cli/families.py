@@ -49,6 +49,8 @@ def register(subparsers) -> None:
     p.add_argument("--max-steps", type=int, default=400, help="continuation steps at most (default 400)")
     p.add_argument("--max-tail", type=float, default=None, help="end the branch when the tail amplitude exceeds this")
     p.add_argument("--profile-stride", type=int, default=1, help="store every k-th grid point of R, S (default 1)")
+    p.add_argument("--canonical-every", type=int, default=0,
+                   help="record the canonical tail (min over the box phase; ~a dozen solves) every K-th point")
     p.add_argument("--progress", action="store_true", help="show a progress bar")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     _add_box_args(p)
@@ -117,7 +119,8 @@ def run_trace(args) -> int:
     command = "nanoptera " + " ".join(shlex.quote(x) for x in sys.argv[1:]) if sys.argv else "nanoptera trace"
     res = trace(param, args.start, args.stop, nu=args.nu, c=args.c, options=opts, box=_box(args),
                 out=args.out, name=args.name, resume=args.resume, overwrite=args.overwrite,
-                command=command, max_tail=args.max_tail, profile_stride=args.profile_stride)
+                command=command, max_tail=args.max_tail, profile_stride=args.profile_stride,
+                canonical_every=args.canonical_every)
     s = res.summary()
     if args.json:
         emit_json(s)

@@ -186,6 +186,16 @@ class FamilyProblem:
             out["real_space_residual"] = self.real_space_residual(u, p)
         return out
 
+    def canonical_tail(self, p) -> dict[str, float]:
+        """The canonical tail at p (:func:`nanoptera.waves.canonical_tail`: the minimal tail
+        amplitude over the box phase, in a box of this problem's m and N) -- on request, it
+        costs a dozen wave solves. Returns ``canonical_tail`` and ``canonical_box_phase``."""
+        from ..waves import canonical_tail
+
+        ct = canonical_tail(float(p["nu"]), float(p["c"]), wavelengths=self.wavelengths, dx=self.L(p) / self.N,
+                            warn=False)
+        return {"canonical_tail": float(ct.amplitude), "canonical_box_phase": float(ct.box_phase)}
+
     def S(self, u, p) -> np.ndarray:
         """S on the half grid (eqn8, without the division)."""
         return self.wave.S_of(u, p)

@@ -283,7 +283,8 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
           options: ContinuationOptions | None = None, box: BoxOptions | None = None,
           events: Sequence[Event] = (), with_tail_events: bool = True, max_tail: float | None = None,
           out=None, name: str | None = None, resume: bool = False, overwrite: bool = False,
-          command: str | None = None, profile_stride: int = 1, start_solution=None) -> TraceResult:
+          command: str | None = None, profile_stride: int = 1, start_solution=None,
+          canonical_every: int = 0) -> TraceResult:
     """Trace a nanopteron branch in ``param`` from ``start`` towards ``stop``.
 
     Parameters
@@ -320,6 +321,9 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
         Store profiles (xi, R, S) every ``profile_stride``-th grid point.
     start_solution : (FamilyProblem, ndarray), optional
         A converged first point instead of :func:`solve_start`.
+    canonical_every : int
+        If > 0, record the canonical tail (:meth:`FamilyProblem.canonical_tail`, columns
+        ``canonical_tail``, ``canonical_box_phase``) at every k-th point (NaN elsewhere).
 
     Returns
     -------
@@ -350,6 +354,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
     if not isinstance(opt, ContinuationOptions):
         raise ValueError(f"options must be a ContinuationOptions; got {type(opt).__name__}")
     profile_stride = check_int("profile_stride", profile_stride, 1)
+    canonical_every = check_int("canonical_every", canonical_every, 0)
     if max_tail is not None:
         max_tail = check_real("max_tail", max_tail, 0.0, lo_open=True)
     direction = 1.0 if stop > start else -1.0
@@ -464,6 +469,10 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                         continue
                     rec = {k: v[j] for k, v in seg.records.items()}
                     rec["s"] = s_base + rec["s"]
+                    if canonical_every:
+                        i = len(merged)
+                        rec.update(fam.canonical_tail(seg.point_params(j)) if i % canonical_every == 0
+                                   else {"canonical_tail": math.nan, "canonical_box_phase": math.nan})
                     u = seg.solutions.get(j)
                     merged.append(rec, u)
                     if writer is not None:

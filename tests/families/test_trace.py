@@ -189,3 +189,13 @@ def test_failing_steps_end_with_status_and_complete_file(tmp_path, small_box):
     assert "ds_min" in res.message and "point 0" in res.message
     st = read_branch(tmp_path / "f.h5")
     assert st.complete and st.status == -1 and st.message == res.message and st.n_points == 1
+
+
+def test_canonical_tail_on_request():
+    res = trace("nu", 0.05, 0.06, c=1.0, box=BoxOptions(n_points=512, L_target=30.0),
+                options=default_options(max_steps=4), canonical_every=2)
+    b = res.branch
+    ct, tail = b["canonical_tail"], b["tail_amplitude"]
+    assert np.isnan(ct[1]) and np.isfinite(ct[0]) and np.isfinite(ct[2])
+    # the minimum over the box phase is at most the tail of the phi = 1/2 box, and close to it
+    assert np.all(ct[::2] <= tail[::2] * (1 + 1e-9)) and np.all(ct[::2] > 0.9 * tail[::2])
