@@ -106,8 +106,14 @@ def test_resume_continues_and_matches_uninterrupted(tmp_path):
 
 
 _TRACER = textwrap.dedent("""
-    import sys
+    import sys, time
+    from nanoptera.families import store
     from nanoptera.families.trace import BoxOptions, default_options, trace
+    _append = store.BranchWriter.append
+    def slow_append(self, *a, **k):  # a slow writer, so that the kill lands mid-branch
+        time.sleep(0.05)
+        return _append(self, *a, **k)
+    store.BranchWriter.append = slow_append
     trace("nu", 0.02, 0.3, c=1.0, box=BoxOptions(n_points=384, L_target=30.0),
           options=default_options(max_steps=30), out=sys.argv[1])
 """)
