@@ -42,6 +42,22 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     x.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+#: API parameter -> command-line option, for error messages
+_OPTION_OF = {"n_beads": "--n-beads", "n_plain": "--n-plain", "v0": "--v0", "method": "--method",
+              "rtol": "--rtol", "atol": "--atol", "dt": "--dt", "t_max": "--t-max",
+              "chunk_size": "--chunk-size", "n_workers": "--workers",
+              "connect_timeout": "--connect-timeout"}
+
+
+def _as_option_error(exc: ValueError) -> ValueError:
+    """The same error with a leading API parameter name replaced by its option."""
+    msg = str(exc)
+    name = msg.split(" ", 1)[0]
+    if name in _OPTION_OF:
+        msg = _OPTION_OF[name] + msg[len(name):]
+    return ValueError(msg)
+
+
 def _settings(args, *, rtol=None, atol=None):
     from nanoptera.sweeps.observables import RunSettings
 
@@ -53,13 +69,7 @@ def _settings(args, *, rtol=None, atol=None):
     try:
         return RunSettings(**kw)
     except ValueError as exc:  # name the option, not the field
-        msg = str(exc)
-        for field in ("n_beads", "n_plain", "t_max"):
-            msg = msg.replace(field, "--" + field.replace("_", "-"))
-        for field in ("rtol", "atol", "dt", "v0", "method"):
-            if msg.startswith(field + " "):
-                msg = "--" + msg
-        raise ValueError(msg) from None
+        raise _as_option_error(exc) from None
 
 
 class _Progress:
@@ -98,6 +108,8 @@ def _run(args, grid, observable, settings, store, desc):
                          scheduler=args.scheduler, n_workers=args.workers,
                          chunk_size=args.chunk_size, connect_timeout=args.connect_timeout,
                          progress=bar.update, on_start=bar.start)
+    except ValueError as exc:
+        raise _as_option_error(exc) from None
     finally:
         bar.close()
 

@@ -27,6 +27,8 @@ PHYSICAL_RANGES = {
 
 #: most points on one axis (a guard against typing 1e6 by mistake)
 MAX_AXIS_POINTS = 100_000
+#: most points of a grid (the per-point arrays of a sweep stay below ~1 GB)
+MAX_POINTS = 10_000_000
 
 
 def _check_value(option: str, name: str, value) -> float:
@@ -138,6 +140,9 @@ class Grid:
     def __post_init__(self):
         eps = _check_axis("eps", "eps", self.eps)
         nu = _check_axis("nu", "nu", self.nu)
+        if eps.size * nu.size > MAX_POINTS:
+            raise ValueError(f"--eps x --nu must hold at most {MAX_POINTS} points; got "
+                             f"{eps.size} x {nu.size} = {eps.size * nu.size}")
         eps.setflags(write=False)
         nu.setflags(write=False)
         object.__setattr__(self, "eps", eps)
