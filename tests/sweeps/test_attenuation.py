@@ -26,7 +26,8 @@ def test_map_grid_is_the_papers_range():
 def test_deepest_attenuation_near_the_papers_first_region():
     """Sec. IV C: very efficient attenuation near (eps~, nu) = (0.05, 0.05)."""
     ax = np.linspace(0.01, 0.16, 16)
-    res = run_sweep(Grid(ax, ax.copy()), "v_last_max", map_settings(), n_workers=2)
+    # in-process: the Dask paths are tested (bit for bit) in test_lattice_sweep.py
+    res = run_sweep(Grid(ax, ax.copy()), "v_last_max", map_settings(), scheduler="serial")
     assert res.success, res.message
     amap = AttenuationMap.from_sweep(res)
     best = amap.minima[0]

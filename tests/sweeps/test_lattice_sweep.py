@@ -60,6 +60,14 @@ def test_distributed_two_workers_bit_for_bit(embedded, dask_two_workers):
     np.testing.assert_array_equal(r.values, embedded.values)     # bit for bit
     assert r.values.tobytes() == embedded.values.tobytes()
     np.testing.assert_array_equal(r.n_rhs, embedded.n_rhs)
+    # the same cluster through a Client passed in Python (used, not closed by the sweep)
+    from distributed import Client
+
+    with Client(dask_two_workers, timeout="30s", set_as_default=False) as client:
+        rc = run_sweep(GRID, "v_last_max", SETTINGS, client=client, chunk_size=2)
+        assert rc.where == f"client {dask_two_workers}" and rc.n_workers == 2 and rc.n_chunks == 2
+        assert rc.values.tobytes() == embedded.values.tobytes()
+        assert client.status == "running"
 
 
 def _done_count(path):
@@ -89,8 +97,11 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path, killable):
     assert 3 <= k < 25, f"kill landed after {k} of 25 points; cannot test resume"
     print(f"SIGKILL after {k} of 25 points were stored")
     # resume through the CLI (embedded cluster), then compare with an uninterrupted sweep
-    r = subprocess.run(argv + ["--resume"], env=env, capture_output=True, text=True, timeout=240)
+    r = subprocess.run(argv + ["--resume", "--json"], env=env, capture_output=True, text=True,
+                       timeout=240)
     assert r.returncode == 0, r.stderr
+    rec = json.loads(r.stdout.strip().splitlines()[-1])
+    assert rec["n_skipped"] == k and rec["n_computed"] == 25 - k   # only the missing points ran
     after = load(out)
     grid = Grid.from_ranges(eps, nu)
     ref = run_sweep(grid, "v_last_max", settings, scheduler="serial")
@@ -114,3 +125,21 @@ def test_cli_json_flattens_nu_fastest(embedded, tmp_path):
     assert rec["eps"] == [0.05, 0.5] and rec["nu"] == [0.05, 0.9]
     assert rec["values"] == embedded.values.ravel().tolist()       # [(e0,n0), (e0,n1), (e1,n0), ...]
     assert load(tmp_path / "s.h5").value.tolist() == embedded.values.tolist()
+
+
+def test_region2_observables_equal_the_reduced_models_comparison():
+    """region2_length / decay_rate (event-stopped runs) against `reduced.compare_to_lattice`
+    (a separate fixed-t_end run with its own peak bookkeeping) at the paper's Fig. 3 point."""
+    from nanoptera.reduced import compare_to_lattice
+    from nanoptera.sweeps import get_observable
+
+    s = RunSettings(rtol=1e-10, atol=1e-12)
+    length = get_observable("region2_length")(0.05, 0.128, s)
+    rate = get_observable("decay_rate")(0.05, 0.128, s)
+    assert length.status == 1 and rate.status == 1
+    cmp = compare_to_lattice(0.05, 0.128, reductions=(), rtol=1e-10, atol=1e-12)
+    assert cmp.region2_ended and length.value == cmp.region2_length == 16   # contacts 41-56 (Fig. 3)
+    k = np.arange(1, cmp.region2_length + 1)          # resonator contacts of Region 2
+    slope = np.polyfit(k.astype(float), np.log(cmp.lattice_peak[k]), 1)[0]
+    np.testing.assert_allclose(rate.value, -slope, rtol=1e-6)
+    assert 0.01 < rate.value < 0.1                    # decay per contact, cf. Fig. 4 (0.70 -> 0.45 over 14)
