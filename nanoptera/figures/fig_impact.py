@@ -45,7 +45,7 @@ def _space_time(ax, t, field, label, cmap="RdBu_r", index_label="contact $j$"):
                       rasterized=True)
     ax.set_xlabel(r"time $\tilde\tau$")
     ax.set_ylabel(index_label)
-    ax.figure.colorbar(m, ax=ax, label=label + " (negatives clipped)", extend="min")
+    ax.figure.colorbar(m, ax=ax, label=label + " (below -max clipped)", extend="min")
 
 
 # --------------------------------------------------------------------------- Figs. 3, 4
@@ -118,11 +118,13 @@ def make_fig4(out_dir: Path, quick: bool) -> list[Path]:
     ok2 = np.isfinite(a2[contacts])
     ax.plot(t1[contacts], a1[contacts], "k--", lw=1.2, label="primary hump amplitude")
     ax.plot(t2[contacts][ok2], a2[contacts][ok2], "r:", lw=1.6, marker=".", label="secondary hump amplitude")
-    ax.axvline(t1[end] if np.isfinite(t1[end]) else t[-1], color="gray", lw=0.6)
+    ax.axvline(t1[end] if np.isfinite(t1[end]) else t[-1], color="gray", lw=0.6,
+               label=f"primary arrival at contact {end + 1} (end of Region 2)")
     ax.set_xlabel(r"time $\tilde\tau$")
     ax.set_ylabel(r"strain $\Delta_j$")
-    ax.set_title(rf"Fig. 4: primary and secondary humps (contacts {lo + 1}-{hi + 1}, every 2nd, labelled); "
-                 f"the secondary overtakes the primary at contact {end + 1}")
+    ax.set_title(rf"Fig. 4: primary and secondary humps, $\tilde\varepsilon$={FIG3['eps']}, "
+                 rf"$\nu$={FIG3['nu']} (contacts {lo + 1}-{hi + 1}, every 2nd, labelled)" "\n"
+                 f"the secondary hump overtakes the primary one at contact {end + 1}", fontsize=10)
     ax.legend()
     out = Path(out_dir) / "fig4.png"
     fig.savefig(out, dpi=120)
@@ -185,31 +187,45 @@ def _fig16_data(p, quick: bool):
     return chain, (a["velocity_t"], a["velocity"]), (b["velocity_t"], b["velocity"], b["inner_velocity"])
 
 
-def _tail_panel(ax, chain, t, v, name, quick):
-    """Tail of ``v`` behind the pulse with a sinusoid at omega = sqrt(eps (1 + 1/nu)) overlaid."""
+def _tail_panel(ax, chain, t, v, name, ylabel):
+    """Tail of ``v`` behind the pulse with a sinusoid at omega = sqrt(eps (1 + 1/nu)) overlaid.
+
+    The sinusoid's amplitude and phase are fitted (least squares) at the predicted frequency;
+    its frequency is not fitted. Where the tail spans < 2 % of the pulse, an inset blows up
+    about eight periods of it. Returns the tail frequency measured independently by
+    ``lattice.diagnostics.tail_frequency`` (NaN if it cannot be measured).
+    """
     from nanoptera.lattice.diagnostics import tail_frequency
 
     w = chain.omega_tail
-    k = int(np.argmax(v))
-    tp = t[k]
+    tp = t[int(np.argmax(v))]
     m = (t > tp - 10) & (t < tp + 60)
     tail = (t > tp + 8) & (t < tp + 60)
-    amp = float(np.std(v[tail]) * np.sqrt(2)) if tail.sum() > 4 else 0.0
     try:
         w_fit = tail_frequency(t[tail], v[tail])
     except ValueError:
         w_fit = float("nan")
-    # phase of the sinusoid from a least-squares fit at the predicted frequency
     tt = t[tail]
     A = np.column_stack([np.cos(w * tt), np.sin(w * tt), np.ones_like(tt)])
     coef = np.linalg.lstsq(A, v[tail], rcond=None)[0]
+
+    def sinusoid(ts):
+        return coef[0] * np.cos(w * ts) + coef[1] * np.sin(w * ts) + coef[2]
+
     ax.plot(t[m], v[m], "k-", lw=1.0, label=name)
     ts = t[m & (t > tp + 4)]
-    ax.plot(ts, coef[0] * np.cos(w * ts) + coef[1] * np.sin(w * ts) + coef[2], "r-.", lw=0.9,
-            label=rf"$\omega=\sqrt{{\varepsilon(1+1/\nu)}}$={w:.4f}")
+    ax.plot(ts, sinusoid(ts), "r-.", lw=0.9, label=rf"$\omega=\sqrt{{\tilde\varepsilon(1+1/\nu)}}$={w:.4f}")
     ax.set_xlabel(r"time $\tilde\tau$")
+    ax.set_ylabel(ylabel)
     ax.legend(fontsize=7, loc="upper right")
-    return w_fit, amp, tail, m
+    if np.ptp(v[tail]) < 0.02 * np.max(v):  # tail invisible on the pulse's scale
+        win = tail & (t < tt[0] + 8 * 2 * np.pi / w)
+        ins = ax.inset_axes([0.45, 0.35, 0.5, 0.35])
+        ins.plot(t[win], v[win], "k-", lw=0.8)
+        ins.plot(t[win], sinusoid(t[win]), "r-.", lw=0.8)
+        ins.set_title("tail blow-up", fontsize=7)
+        ins.tick_params(labelsize=6)
+    return w_fit
 
 
 def _make_fig16(name, out_dir: Path, quick: bool) -> list[Path]:
@@ -219,9 +235,9 @@ def _make_fig16(name, out_dir: Path, quick: bool) -> list[Path]:
     fig = plt.figure(figsize=(13, 8.5), constrained_layout=True)
     gs = fig.add_gridspec(2, 3)
     ax_top = fig.add_subplot(gs[0, :])
-    _space_time(ax_top, t_all, V_all, r"velocity $\tilde X_{i,\tau}$", cmap="magma", index_label="bead $i$")
-    ax_top.set_title(rf"{name}: $\tilde\varepsilon$={p['eps']}, $\nu$={p['nu']}, N={chain.n_beads}, "
-                     f"interface at bead {chain.n_plain}, V0=1")
+    _space_time(ax_top, t_all, V_all, r"outer velocity $\tilde X_{i,\tau}$", index_label="bead $i$")
+    ax_top.set_title(rf"Fig. {name[3:]}: space-time plot of the outer velocity, $\tilde\varepsilon$={p['eps']}, "
+                     rf"$\nu$={p['nu']}, N={chain.n_beads}, beads 1-{chain.n_plain} plain, $V_0$=1")
     ax_bl = fig.add_subplot(gs[1, 0])
     for k, i in enumerate(FIG16_SITES):
         col = f"C{k}"
@@ -229,23 +245,20 @@ def _make_fig16(name, out_dir: Path, quick: bool) -> list[Path]:
         ax_bl.plot(t, v_in[:, k], color=col, lw=0.8, ls="--", label=f"i={i} inner")
     kk = int(np.argmax(V[:, 0]))
     ax_bl.set_xlim(t[kk] - 10, t[kk] + 55)
+    ax_bl.set_ylim(top=1.3 * float(max(np.max(V), np.max(v_in))))
     ax_bl.set_xlabel(r"time $\tilde\tau$")
-    ax_bl.set_ylabel("velocity")
-    ax_bl.legend(fontsize=6, ncol=2)
+    ax_bl.set_ylabel(r"velocity $\tilde X_{i,\tau}$ (solid), $\tilde x_{i,\tau}$ (dashed)")
+    ax_bl.set_title(f"sites {', '.join(map(str, FIG16_SITES))}", fontsize=9)
+    ax_bl.legend(fontsize=6, ncol=3, loc="upper center")
     ax_o = fig.add_subplot(gs[1, 1])
     ax_i = fig.add_subplot(gs[1, 2])
-    wo, ao, tail_o, m_o = _tail_panel(ax_o, chain, t, V[:, 0], f"outer $\\tilde X_{{{FIG16_SITES[0]},\\tau}}$", quick)
-    wi, ai, _, _ = _tail_panel(ax_i, chain, t, v_in[:, 0], f"inner $\\tilde x_{{{FIG16_SITES[0]},\\tau}}$", quick)
-    ax_o.set_title(f"site {FIG16_SITES[0]}, outer: tail fit omega={wo:.4f}")
-    ax_i.set_title(f"site {FIG16_SITES[0]}, inner: tail fit omega={wi:.4f}")
-    # inset: blow-up of the outer tail, invisible on the pulse's scale
-    ins = ax_o.inset_axes([0.45, 0.35, 0.5, 0.35])
-    tt = t[tail_o]
-    A = np.column_stack([np.cos(chain.omega_tail * tt), np.sin(chain.omega_tail * tt), np.ones_like(tt)])
-    ins.plot(tt, V[tail_o, 0], "k-", lw=0.8)
-    ins.plot(tt, A @ np.linalg.lstsq(A, V[tail_o, 0], rcond=None)[0], "r-.", lw=0.8)
-    ins.set_title("tail blow-up", fontsize=7)
-    ins.tick_params(labelsize=6)
+    site = FIG16_SITES[0]
+    wo = _tail_panel(ax_o, chain, t, V[:, 0], rf"outer $\tilde X_{{{site},\tau}}$",
+                     rf"outer velocity $\tilde X_{{{site},\tau}}$")
+    wi = _tail_panel(ax_i, chain, t, v_in[:, 0], rf"inner $\tilde x_{{{site},\tau}}$",
+                     rf"inner velocity $\tilde x_{{{site},\tau}}$")
+    ax_o.set_title(rf"site {site}, outer: measured tail $\omega$={wo:.4f}", fontsize=9)
+    ax_i.set_title(rf"site {site}, inner: measured tail $\omega$={wi:.4f}", fontsize=9)
     out = Path(out_dir) / f"{name}.png"
     fig.savefig(out, dpi=110)
     plt.close(fig)
