@@ -27,12 +27,9 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 from nanoptera.families.antiresonance import antiresonance_curve, locate_antiresonance
 from nanoptera.families.store import StoredBranch, compact, write_branch
 from nanoptera.families.trace import BoxOptions, default_options, trace
-from nanoptera.waves import symbol
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 BOX = BoxOptions(n_points=1024, L_target=40.0)

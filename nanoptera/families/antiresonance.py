@@ -189,7 +189,6 @@ def antiresonance_curve(n: int = 1, c0: float = 1.0, c_stop: float = 0.6, *, box
     if not start.found:
         raise RuntimeError(f"no anti-resonance to continue: {start.message}")
     sp = next(s for s in start.trace.branch.events if s.name == "tail_minimum" and s.param("nu") == start.nu)
-    fam = box_problem = None
     box = box or BoxOptions()
     fam = box.problem(sp.params, "nu", int(round(sp.data["monitors"]["wavelengths"])))
     mon = _Monitors()

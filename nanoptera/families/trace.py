@@ -19,9 +19,9 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -30,7 +30,6 @@ from continuation import (Branch, ContinuationOptions, Event, NewtonOptions, Pse
 
 from .._validation import check_choice, check_int, check_real
 from .._version import __version__
-from ..waves import symbol
 from .problem import PARAMETERS, TAIL_START, FamilyProblem, box_for
 from .store import BranchWriter, list_branches, load_branch, read_branch, special_row
 

@@ -11,10 +11,9 @@ import time
 import numpy as np
 import pytest
 
-from nanoptera.families.problem import FamilyProblem, fit_tail
+from nanoptera.families.problem import fit_tail
 from nanoptera.families.store import list_branches, load_branch, read_branch
 from nanoptera.families.trace import BoxOptions, default_options, solve_start, trace
-from nanoptera.waves import symbol
 
 NU1 = 1.0 / (4 * np.pi ** 2 - 1)  # nu_1(1), for comparison only
 
