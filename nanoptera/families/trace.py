@@ -272,6 +272,44 @@ def _next_ds(ds: float, n_newton: float, opt: ContinuationOptions) -> float:
     return ds
 
 
+#: no re-boxing while the tail amplitude exceeds this fraction of the amplitude (unless L leaves
+#: the window widened by HOLD_SLACK * L_target on both sides)
+REBOX_MAX_TAIL = 1e-2
+HOLD_SLACK = 1.25
+#: a re-boxed point must agree with the point it replaces to these relative tolerances
+#: (amplitude; tail amplitude, relative to the larger of the tail and 1e-9 of the amplitude):
+#: the box artifact is ~1e-6 / ~1e-4; a Newton that lands on another solution is far off
+REBOX_TOL = (1e-2, 5e-2)
+
+
+def _rebox(box: BoxOptions, fam: FamilyProblem, u, p, param, newton_options):
+    """Carry the solution ``u`` at ``p`` to the box of ``box`` closest to L_target (or a
+    neighbouring wavelength count) and re-converge it there; -> (problem, u, why)."""
+    from continuation import newton
+
+    m0 = fam.monitors(u, p)
+    best = box.problem(p, param).wavelengths
+    why = ""
+    for m in (best, best + 1, best - 1):
+        if m < 1 or m == fam.wavelengths:
+            continue
+        new = fam.with_wavelengths(m)
+        r = newton(new, fam.transfer(u, p, new), p, newton_options)
+        if not r.converged:
+            why = f"Newton did not converge in the box of {m} wavelengths: {r.message}"
+            continue
+        m1 = new.monitors(r.u, p)
+        da = abs(m1["amplitude"] - m0["amplitude"]) / abs(m0["amplitude"])
+        dt = abs(m1["tail_amplitude"] - m0["tail_amplitude"]) / max(m0["tail_amplitude"],
+                                                                     1e-9 * abs(m0["amplitude"]))
+        if da <= REBOX_TOL[0] and dt <= REBOX_TOL[1]:
+            return new, r.u, ""
+        why = (f"in the box of {m} wavelengths Newton converged to another solution (amplitude "
+               f"{m1['amplitude']:.6g} vs {m0['amplitude']:.6g}, tail {m1['tail_amplitude']:.3g} vs "
+               f"{m0['tail_amplitude']:.3g})")
+    return None, None, why
+
+
 def _transfer_direction(src: FamilyProblem, dst: FamilyProblem, p, tu: np.ndarray) -> np.ndarray:
     """A tangent (or secant) carried to another box like a solution: core interpolated, far
     field continued by its fitted tail (the tail of du/ds has the tail's shape)."""
@@ -411,10 +449,11 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
         ds_next = _next_ds(rec["ds"][last], rec["n_newton"][last], opt) if last else abs(opt.ds)
         if not box.in_window(float(rec["L"][last])):
             # killed between the last point and its re-boxing: re-box as the run would have
-            new = box.problem(p_cur, param)
-            u_cur = fam.transfer(u_cur, p_cur, new)
+            new, u_new, why = _rebox(box, fam, u_cur, p_cur, param, opt.newton)
+            if new is None:
+                raise ValueError(f"cannot resume {name!r}: re-boxing its last point failed: {why}")
             row = (_transfer_direction(fam, new, p_cur, row[0]), row[1])
-            fam = new
+            fam, u_cur = new, u_new
         writer = BranchWriter(path, name, param=param, attrs=attrs, resume=True,
                               special_columns=[other, *MONITORS], special_solutions=True)
         merged.special_points = list(merged.special_points)
@@ -451,7 +490,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                 break
             seg_opt = dataclasses.replace(opt, max_steps=steps_left,
                                           ds=math.copysign(min(max(ds_next, opt.ds_min), opt.ds_max), opt.ds))
-            state = {"rebox": False, "tail": False}
+            state = {"rebox": False, "tail": False, "trivial": False}
 
             done = [0]  # segment points already handled
 
@@ -481,10 +520,18 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                     if max_tail is not None and rec["tail_amplitude"] > max_tail:
                         state["tail"] = True
                         stop = True
-                    # re-box outside the window, but not while turning at a fold (|dp/ds| small),
-                    # unless L is well outside it
-                    turning = abs(rec.get("fold_test", 1.0)) < 0.05
-                    if not box.in_window(rec["L"]) and (not turning or not box.in_window(rec["L"], slack=0.1)):
+                    if u is not None and np.ptp(u) <= 1e-8 * np.max(np.abs(u)):
+                        state["trivial"] = True  # R = const = c^4 (1 + nu)^2, uniform strain
+                        stop = True
+                    # re-box outside the window -- but not while turning at a fold (|dp/ds| small)
+                    # nor while the tail is large (there the box changes the wave by more than
+                    # REBOX_TOL: the branch stays in its box), unless L is well outside the window
+                    hold = (abs(rec.get("fold_test", 1.0)) < 0.05
+                            or rec["tail_amplitude"] > REBOX_MAX_TAIL * abs(rec["amplitude"]))
+                    slack = 0.1 if abs(rec.get("fold_test", 1.0)) < 0.05 else 0.0
+                    if rec["tail_amplitude"] > REBOX_MAX_TAIL * abs(rec["amplitude"]):
+                        slack = max(slack, HOLD_SLACK)
+                    if not box.in_window(rec["L"]) and (not hold or not box.in_window(rec["L"], slack=slack)):
                         state["rebox"] = True
                         stop = True
                 return stop
@@ -525,7 +572,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
             # its last point: store it (and its special points) now
             on_point(seg)
             if seg.status in (Status.P_BOUND, Status.EVENT_STOP):
-                state["rebox"] = state["tail"] = False
+                state["rebox"] = state["tail"] = state["trivial"] = False
             status, message = seg.status, seg.message
             last_i = len(merged) - 1
             if status == Status.MAX_STEPS:
@@ -540,15 +587,22 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
             if state["tail"]:
                 message = f"tail amplitude exceeded max_tail={max_tail:g} at point {len(merged) - 1}"
                 break
+            if state["trivial"]:
+                message = (f"the branch reached the uniform-strain solution R = c^4 (1 + nu)^2 (no core, "
+                           f"no tail) at point {len(merged) - 1}")
+                break
             if not state["rebox"]:
                 break
             # -- re-box: same point, a box of m' wavelengths with L close to L_target
             j = len(seg) - 1
             p_cur = seg.point_params(j)
-            new = box.problem(p_cur, param)
             tu = seg.info.get("last_tangent_u")
             tl = seg.info.get("last_tangent_p")
-            u_cur = fam.transfer(seg.solution(j), p_cur, new)
+            new, u_cur, why = _rebox(box, fam, seg.solution(j), p_cur, param, opt.newton)
+            if new is None:
+                status = Status.START_FAILED
+                message = (f"re-boxing failed at {param}={p_cur[param]:.12g} (point {len(merged) - 1}): {why}")
+                break
             row = (_transfer_direction(fam, new, p_cur, tu), tl) if tu is not None else None
             ds_next = _next_ds(seg.records["ds"][j], seg.records["n_newton"][j], opt)
             fam = new
