@@ -204,3 +204,14 @@ def test_canonical_tail_on_request():
     assert np.isnan(ct[1]) and np.isfinite(ct[0]) and np.isfinite(ct[2])
     # the minimum over the box phase is at most the tail of the phi = 1/2 box, and close to it
     assert np.all(ct[::2] <= tail[::2] * (1 + 1e-9)) and np.all(ct[::2] > 0.9 * tail[::2])
+
+
+def test_uniform_strain_solution_ends_the_branch(small_box):
+    # R = c^4 (1 + nu)^2 everywhere solves eqn7 exactly (only the k = 0 mode): no wave
+    p = {"nu": 0.2, "c": 1.0}
+    fam = small_box.problem(p, "nu")
+    u = np.full(fam.n, (1.0 + p["nu"]) ** 2)
+    assert np.max(np.abs(fam.residual(u, p))) < 1e-14
+    res = trace("nu", 0.2, 0.3, c=1.0, box=small_box, start_solution=(fam, u),
+                options=default_options(max_steps=5))
+    assert len(res.branch) == 1 and "uniform-strain" in res.message
