@@ -143,18 +143,27 @@ def _cmd_sweep(args) -> int:
     return 0 if res.status_code in (0, 1) else 1
 
 
-def _cmd_attenuation(args) -> int:
-    from nanoptera.sweeps import attenuation
+def _check_out_png(path: str) -> None:
+    """``--out`` must be a ``.png`` in an existing directory (checked before any run)."""
+    from pathlib import Path
 
+    out = Path(path)
+    if out.suffix.lower() != ".png":
+        raise ValueError(f"--out must name a .png file; got {path!r}")
+    if not out.parent.is_dir():
+        raise ValueError(f"--out {path}: directory {out.parent} does not exist")
+
+
+def _cmd_attenuation(args) -> int:
+    from nanoptera._validation import check_int
+    from nanoptera.sweeps import Grid, attenuation
+
+    _check_out_png(args.out)
     settings = _settings(args, rtol=attenuation.MAP_RTOL, atol=attenuation.MAP_ATOL)
     if args.resume and args.store is None:
         raise ValueError("--resume needs --store FILE.h5")
-    grid = attenuation.map_grid(args.n) if args.eps is None and args.nu is None else None
-    if grid is None:
-        from nanoptera.sweeps import Grid
-
-        n = args.n
-        grid = Grid.from_ranges(args.eps or f"0.01:1:{n}", args.nu or f"0.01:1:{n}")
+    n = check_int("--n", args.n, 2, 10_000)
+    grid = Grid.from_ranges(args.eps or f"0.01:1:{n}", args.nu or f"0.01:1:{n}")  # = map_grid(n)
     try:
         res = _run(args, grid, "v_last_max", settings, args.store, "attenuation map")
     except ConnectionError as exc:
@@ -166,12 +175,13 @@ def _cmd_attenuation(args) -> int:
     plot_attenuation_map(amap, args.out)
     summary = amap.summary()
     summary.update(out=args.out, store=args.store, wall_s=res.wall_s, n_computed=res.n_computed,
-                   cost_per_run_s=res.cost_per_run_s)
+                   n_skipped=res.n_skipped, cost_per_run_s=res.cost_per_run_s,
+                   cpu_per_run_s=res.cpu_per_run_s, message=res.message)
     if args.json:
         emit_json(summary)
     else:
         print(amap.report(), file=sys.stderr if args.quiet else sys.stdout)
-    return 0
+    return 0 if res.status_code in (0, 1) else 1
 
 
 def register(subparsers) -> None:

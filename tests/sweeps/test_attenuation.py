@@ -34,3 +34,47 @@ def test_deepest_attenuation_near_the_papers_first_region():
     assert abs(best["eps"] - 0.05) <= 0.015 and abs(best["nu"] - 0.05) <= 0.015, best
     # a deep minimum: V_N there is below 40 % of the largest V_N of this corner
     assert best["value"] < 0.4
+
+
+def test_attenuation_map_command(tmp_path, capsys):
+    """`nanoptera attenuation-map --out FIG.png` on a 3 x 3 corner: the PNG, the JSON minima,
+    the store read back by `AttenuationMap.from_store`, and a resumed rerun computing nothing."""
+    import json
+
+    from nanoptera.cli import main
+    from nanoptera.sweeps import get_observable
+
+    png, h5 = tmp_path / "fig5.png", tmp_path / "fig5.h5"
+    argv = ["attenuation-map", "--out", str(png), "--eps", "0.03:0.05:3", "--nu", "0.03:0.05:3",
+            "--store", str(h5), "--scheduler", "serial", "--json", "--quiet"]
+    assert main(argv) == 0
+    rec = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert png.stat().st_size > 10_000 and rec["n_computed"] == 9 and rec["n_failed"] == 0
+    # every stored V_N is the single-run observable at the map's settings
+    obs, s = get_observable("v_last_max"), map_settings()
+    v = np.array([[obs(e, n, s).value for n in (0.03, 0.04, 0.05)] for e in (0.03, 0.04, 0.05)])
+    amap = AttenuationMap.from_store(h5)
+    np.testing.assert_array_equal(amap.v_n, v)
+    assert rec["v_n_max"] == v.max() and rec["v_n_min"] == v.min()
+    i, j = np.unravel_index(np.argmin(v), v.shape)
+    assert rec["paper"]["global_minimum"]["value"] == v.min() / v.max()
+    assert (rec["paper"]["global_minimum"]["eps"], rec["paper"]["global_minimum"]["nu"]) == \
+        (amap.eps[i], amap.nu[j])
+    assert main(argv + ["--resume"]) == 0
+    rec2 = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert rec2["n_computed"] == 0 and rec2["n_skipped"] == 9 and rec2["v_n_min"] == rec["v_n_min"]
+
+
+def _main_quiet(argv):
+    from nanoptera.cli import main
+
+    return main(argv + ["--quiet", "--scheduler", "serial"])
+
+
+def test_attenuation_map_command_checks_out_before_running(tmp_path, capsys):
+    for out, fragment in [(tmp_path / "missing" / "f.png", "does not exist"), (tmp_path / "f.pdf", ".png")]:
+        assert _main_quiet(["attenuation-map", "--out", str(out), "--n", "2"]) == 2
+        err = capsys.readouterr().err
+        assert "--out" in err and fragment in err
+    assert _main_quiet(["attenuation-map", "--out", str(tmp_path / "f.png"), "--n", "1"]) == 2
+    assert "--n" in capsys.readouterr().err
