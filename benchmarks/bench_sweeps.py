@@ -75,17 +75,12 @@ def chunk_table(chunks, n: int = 20) -> list[str]:
 
 
 def full_map(n: int) -> tuple[list[str], object]:
-    from distributed import Client, LocalCluster
-
     from nanoptera.sweeps.attenuation import attenuation_map
+    from nanoptera.sweeps.engine import _local_cluster   # the embedded default's cluster, timed apart
 
     w = os.cpu_count() or 1
     t0 = time.perf_counter()
-    import logging
-
-    cluster = LocalCluster(n_workers=w, threads_per_worker=1, processes=True, dashboard_address=None,
-                           silence_logs=logging.ERROR)
-    client = Client(cluster, set_as_default=False)
+    cluster, client = _local_cluster(w)
     t_cluster = time.perf_counter() - t0
     with tempfile.TemporaryDirectory() as d:
         la0 = loadavg()
@@ -95,7 +90,7 @@ def full_map(n: int) -> tuple[list[str], object]:
     cluster.close()
     total = time.perf_counter() - t0
     busy = float(np.nansum(res.run_wall_s)) / w
-    rows = [f"| quantity | value |", "|---|---|",
+    rows = ["| quantity | value |", "|---|---|",
             f"| grid | {n} x {n} = {n * n} runs, {w} worker processes, chunk size {res.chunk_size} ({res.n_chunks} tasks) |",
             f"| wall time, total (cluster start included) | {total:.1f} s |",
             f"| cluster start | {t_cluster:.1f} s |",

@@ -30,7 +30,19 @@ PAPER_MINIMA = {"primary": (0.05, 0.05), "heavy": (0.05, 0.9)}
 
 
 def map_grid(n: int = 100, lo: float = 0.01, hi: float = 1.0) -> Grid:
-    """``n x n`` grid on ``[lo, hi]^2`` (default 0.01, 0.02, ..., 1.00)."""
+    """The Fig. 5 grid: ``n x n`` evenly spaced points on ``[lo, hi]^2``.
+
+    Parameters
+    ----------
+    n : int
+        Points per axis (2..10000); 100 gives 0.01, 0.02, ..., 1.00.
+    lo, hi : float
+        Range of both eps~ and nu.
+
+    Returns
+    -------
+    Grid
+    """
     from nanoptera._validation import check_int
 
     n = check_int("n", n, 2, 10_000)
@@ -39,7 +51,17 @@ def map_grid(n: int = 100, lo: float = 0.01, hi: float = 1.0) -> Grid:
 
 
 def map_settings(**overrides) -> RunSettings:
-    """The paper's chain (N = 125, 40 plain beads, V0 = 1) at the map tolerances."""
+    """The paper's chain (N = 125, 40 plain beads, V0 = 1, eq. 29) at the map tolerances.
+
+    Parameters
+    ----------
+    **overrides
+        Fields of :class:`~nanoptera.sweeps.observables.RunSettings` to change.
+
+    Returns
+    -------
+    RunSettings
+    """
     kw = dict(n_beads=125, n_plain=40, v0=1.0, method="dop853", rtol=MAP_RTOL, atol=MAP_ATOL)
     kw.update(overrides)
     return RunSettings(**kw)
@@ -48,8 +70,21 @@ def map_settings(**overrides) -> RunSettings:
 def find_minima(values: np.ndarray, size: int = 5, max_count: int = 8) -> list[tuple[int, int]]:
     """Indices ``(i, j)`` of local minima of a 2-D map, deepest first.
 
-    A point is a local minimum if it is the smallest finite value in the
-    ``size x size`` window around it (clipped at the edges); plateaus count once.
+    Parameters
+    ----------
+    values : ndarray, shape (n_eps, n_nu)
+        The map (NaN entries are ignored).
+    size : int
+        A point is a local minimum if it is the smallest finite value in the
+        ``size x size`` window around it (clipped at the edges).
+    max_count : int
+        Most minima returned.
+
+    Returns
+    -------
+    list of tuple of int
+        ``(i, j)`` deepest first; picked minima are at least ``size`` apart (Chebyshev
+        distance), so a plateau counts once.
     """
     from scipy.ndimage import minimum_filter
 

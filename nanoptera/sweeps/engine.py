@@ -31,7 +31,7 @@ import math
 import os
 import re
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
@@ -52,10 +52,20 @@ class SweepResult:
 
     Attributes
     ----------
+    grid : Grid
+        The swept points.
+    observable : str
+        Name of the observable.
+    settings : RunSettings
+        Chain, impulse and integrator shared by all runs.
     values : ndarray
         The observable (NaN where a run failed or the point is not done).
     status : ndarray of int8
         ``SimulationResult.status`` per point (1 settled by the event; -128 not run).
+    n_rhs : ndarray of int64
+        Right-hand-side evaluations per run.
+    run_wall_s, run_cpu_s : ndarray
+        Wall-clock and CPU seconds of each run on its worker (NaN where not done).
     done : ndarray of bool
         Points that are stored / computed.
     n_computed, n_skipped : int
@@ -66,8 +76,19 @@ class SweepResult:
         Wall-clock time of the call (cluster start included).
     warmup_s : float
         Largest per-worker compile/load time of this call.
+    chunk_size, n_chunks : int
+        Points per task and number of tasks of this call.
+    n_workers : int
+        Worker processes the sweep ran on (1 for ``"serial"``).
+    where : str
+        ``"serial"``, ``"LocalCluster(k processes)"``, the scheduler address or
+        ``"client ADDRESS"``.
     status_code : int
         0 all points done and settled, 1 done but some runs failed, 2 interrupted.
+    message : str
+        One line saying what happened.
+    store : str or None
+        The HDF5 file, if any.
     """
 
     grid: Grid
@@ -91,7 +112,6 @@ class SweepResult:
     status_code: int
     message: str
     store: str | None = None
-    extra: dict = field(default_factory=dict)
 
     @property
     def success(self) -> bool:
@@ -125,12 +145,24 @@ def _ensure_warm(obs: Observable, settings: RunSettings) -> float:
 
 
 def compute_chunk(obs: Observable, settings: RunSettings, points: np.ndarray) -> dict:
-    """Evaluate ``obs`` at ``points`` (``(k, 2)`` array of eps, nu) in this process.
+    """Evaluate ``obs`` at ``points`` in this process (the body of one Dask task).
 
-    Returns a dict of per-point arrays ``value``, ``status``, ``n_rhs``, ``wall_s``,
-    ``cpu_s`` (CPU time of the calling thread, insensitive to other load) plus
-    ``warmup_s`` (compile time spent before the first point in this process) and
-    ``worker`` (the process id).
+    Parameters
+    ----------
+    obs : Observable
+        What to compute per point.
+    settings : RunSettings
+        Shared chain and integrator settings.
+    points : array_like, shape (k, 2)
+        ``(eps, nu)`` rows.
+
+    Returns
+    -------
+    dict
+        Per-point arrays ``value``, ``status`` (int8, clipped to [-127, 127]), ``n_rhs``,
+        ``wall_s``, ``cpu_s`` (CPU time of the calling thread, insensitive to other load),
+        plus ``warmup_s`` (compile/load time spent before the first point in this process,
+        0 after the first chunk) and ``worker`` (the process id).
     """
     warm = _ensure_warm(obs, settings)
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
@@ -175,7 +207,27 @@ def _check_scheduler(address: str) -> str:
 
 
 def connect(address: str, timeout: float = 5.0):
-    """A ``dask.distributed.Client`` for ``address``; ``ConnectionError`` after ``timeout`` s."""
+    """A ``dask.distributed.Client`` for a running scheduler.
+
+    Parameters
+    ----------
+    address : str
+        ``tcp://HOST:PORT`` (or ``HOST:PORT``; other Dask protocols accepted).
+    timeout : float
+        Seconds to wait for the scheduler, in (0, 600].
+
+    Returns
+    -------
+    distributed.Client
+        Not set as the default client; the caller closes it.
+
+    Raises
+    ------
+    ValueError
+        Malformed address or timeout (the message names ``--scheduler``/``connect_timeout``).
+    ConnectionError
+        No scheduler answered within ``timeout`` seconds.
+    """
     from distributed import Client
 
     address = _check_scheduler(address)

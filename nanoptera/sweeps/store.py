@@ -94,10 +94,6 @@ class SweepData:
     sessions: int
     attrs: dict
 
-    @property
-    def complete(self) -> bool:
-        return bool(self.done.all())
-
 
 class SweepStore:
     """An open sweep file; use :meth:`create`, :meth:`open` or :meth:`open_for_sweep`.
