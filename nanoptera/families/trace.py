@@ -490,7 +490,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                 break
             seg_opt = dataclasses.replace(opt, max_steps=steps_left,
                                           ds=math.copysign(min(max(ds_next, opt.ds_min), opt.ds_max), opt.ds))
-            state = {"rebox": False, "tail": False, "trivial": False}
+            state = {"rebox": False, "tail": False, "trivial": False, "stalled": False}
 
             done = [0]  # segment points already handled
 
@@ -519,6 +519,10 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                         continue
                     if max_tail is not None and rec["tail_amplitude"] > max_tail:
                         state["tail"] = True
+                        stop = True
+                    folds = [sp.param(param) for sp in merged.folds[-3:]]
+                    if len(folds) == 3 and max(folds) - min(folds) <= 1e-4 * max(abs(x) for x in folds):
+                        state["stalled"] = True  # the same fold again and again: going back and forth
                         stop = True
                     if u is not None and np.ptp(u) <= 1e-8 * np.max(np.abs(u)):
                         state["trivial"] = True  # R = const = c^4 (1 + nu)^2, uniform strain
@@ -572,7 +576,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
             # its last point: store it (and its special points) now
             on_point(seg)
             if seg.status in (Status.P_BOUND, Status.EVENT_STOP):
-                state["rebox"] = state["tail"] = state["trivial"] = False
+                state["rebox"] = state["tail"] = state["trivial"] = state["stalled"] = False
             status, message = seg.status, seg.message
             last_i = len(merged) - 1
             if status == Status.MAX_STEPS:
@@ -586,6 +590,11 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                 break
             if state["tail"]:
                 message = f"tail amplitude exceeded max_tail={max_tail:g} at point {len(merged) - 1}"
+                break
+            if state["stalled"]:
+                status = Status.STEP_TOO_SMALL
+                message = (f"stalled: the fold at {param}={merged.folds[-1].param(param):.12g} was located three "
+                           f"times in a row (within 1e-4: the parameter stays put while the wave changes -- the continuation goes back and forth there) at point {len(merged) - 1}")
                 break
             if state["trivial"]:
                 message = (f"the branch reached the uniform-strain solution R = c^4 (1 + nu)^2 (no core, "
