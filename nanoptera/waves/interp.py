@@ -15,12 +15,35 @@ import numpy as np
 from .fft import get_backend
 from .problem import hertz_force
 
-__all__ = ["coefficients", "evaluate", "shifted", "continuum_max", "real_space_residual", "full_profile"]
+__all__ = ["coefficients", "evaluate", "shifted", "continuum_max", "real_space_residual", "full_profile", "refine"]
 
 
 def coefficients(u: np.ndarray, backend="pyfftw") -> np.ndarray:
     """Cosine coefficients Y = dct1(u) (the rfft of the even extension)."""
     return get_backend(backend).dct1(u)
+
+
+def refine(u: np.ndarray, backend="pyfftw") -> np.ndarray:
+    """The half-grid profile on the grid of twice the points (N -> 2N), by spectral interpolation.
+
+    Zero-padding of the cosine coefficients: u_j = (1/N) sum_k w_k Y_k cos(pi j k/(n-1)) on
+    n = N/2 + 1 points is evaluated at the 2n - 1 points of the finer grid (the Nyquist
+    coefficient, counted once on the coarse grid, becomes an interior one and is halved).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.linspace(0.0, np.pi, 9)
+    >>> bool(np.allclose(refine(np.cos(2 * x)), np.cos(2 * np.linspace(0.0, np.pi, 17))))
+    True
+    """
+    fft = get_backend(backend)
+    n = u.shape[0]
+    Y = fft.dct1(u)
+    Yp = np.zeros(2 * n - 1)
+    Yp[:n] = Y
+    Yp[n - 1] *= 0.5
+    return fft.dct1(Yp) / (2 * (n - 1))
 
 
 def full_profile(u: np.ndarray) -> np.ndarray:

@@ -66,6 +66,12 @@ STATUS = {
     "tail_phase_failed": "the box could not be made to hold m + phi measured tail wavelengths "
                          "(phase_reference='tail')",
 }
+#: default grid: waves with tail/core above this are refined until the amplitude settles
+REFINE_TAIL_RATIO = 0.03
+#: default grid: relative change of the amplitude under halving dx that ends the refinement
+AMPLITUDE_GRID_RTOL = 1e-8
+#: default grid: at most this many halvings of dx
+MAX_REFINEMENTS = 3
 #: box phases referred to k0 (the pole of eqn7) or to the measured tail wavenumber
 PHASE_REFERENCES = ("k0", "tail")
 #: phase_reference="tail": stop when the box length changes by less than this (relative)
@@ -311,7 +317,10 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
         Box length instead of wavelengths (default: ~80 for nu > 0, 40 for nu = 0).
     dx : float, optional
         Grid spacing (default :data:`~nanoptera.waves.box.DEFAULT_DX`, at least 24 points
-        per tail wavelength); ``n_points`` sets N directly.
+        per tail wavelength); ``n_points`` sets N directly. With neither (and Newton), waves
+        whose tail exceeds :data:`REFINE_TAIL_RATIO` of the core are re-solved on finer grids
+        until the amplitude changes by <= :data:`AMPLITUDE_GRID_RTOL` (see
+        :func:`_refine_default_grid`), so the default amplitude is grid converged to 1e-8.
     tol : float in (0, 1)
         Relative residual target of the spectral system.
     rs_tol : float in (0, 1)
@@ -365,9 +374,13 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
         box = Box.make(nu, c, wavelengths=wavelengths, box_phase=box_phase, L=L, dx=dx, n_points=n_points,
                        warn=warn)
     nu, c, N, Lb = box.nu, box.c, box.N, box.L
+    refine = dx is None and n_points is None and method == "newton"
+    again = dict(wavelengths=wavelengths, box_phase=box_phase, L=L, tol=tol, rs_tol=rs_tol, homotopy=homotopy,
+                 options=options, backend=backend, warn=False, phase_reference=phase_reference)
     if phase_reference == "tail" and nu > 0:
-        return _solve_tail_referenced(box, t0, tol=tol, rs_tol=rs_tol, seed=seed, homotopy=homotopy,
+        wave = _solve_tail_referenced(box, t0, tol=tol, rs_tol=rs_tol, seed=seed, homotopy=homotopy,
                                       options=options, backend=backend)
+        return _refine_default_grid(wave, again, t0) if refine else wave
     p = {"nu": nu, "c": c}
     opts = options or NewtonOptions(tol=tol)
     if options is None or options.tol != tol:
@@ -402,7 +415,58 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
         status = newton_res.status
         resid = newton_res.residual
 
-    return _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0, work)
+    wave = _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0, work)
+    return _refine_default_grid(wave, again, t0) if refine else wave
+
+
+def _refine_default_grid(wave: Wave, kw: dict, t0: float) -> Wave:
+    """Default grid, large tails: halve dx until the amplitude changes by <= AMPLITUDE_GRID_RTOL.
+
+    The default dx = min(0.025, lambda0/24) converges the amplitude to 1e-8 only while the tail
+    is small: the kinks of R_+^{3/2} at the tail's zero crossings make the convergence algebraic,
+    with a constant that grows with the tail (measured at c = 1, errors against dx/8: tail/core
+    1.8e-2 (nu = 0.3): 5.5e-9; 4.8e-2 (nu = 0.2): 2.8e-8, dx/2: 8.2e-9). Waves with
+    tail/core > REFINE_TAIL_RATIO (converged, or under-resolved in the real-space residual)
+    are re-solved on grids of 2N, 4N, ... points (seeded by spectral interpolation,
+    :func:`~nanoptera.waves.interp.refine`) until two successive amplitudes agree to
+    AMPLITUDE_GRID_RTOL, at most MAX_REFINEMENTS times; the finest usable wave is returned,
+    ``path`` says what was done (and if the agreement was not reached).
+
+    Parameters
+    ----------
+    wave : Wave
+        The wave on the default grid.
+    kw : dict
+        The box and solver arguments of the :func:`solve_wave` call (no dx, n_points, seed).
+    t0 : float
+        ``time.perf_counter()`` at the start of the call (for ``wall_s``).
+
+    Returns
+    -------
+    Wave
+    """
+    usable = ("converged", "under_resolved")
+    if not (wave.status in usable and wave.kind == "nanopteron"
+            and wave.tail_amplitude > REFINE_TAIL_RATIO * wave.amplitude):
+        return wave
+    path = list(wave.path)
+    n_newton, n_krylov = wave.n_newton_total, wave.n_krylov_total
+    for _ in range(MAX_REFINEMENTS):
+        fine = solve_wave(wave.nu, wave.c, n_points=2 * wave.N, seed=interp.refine(wave.u), **kw)
+        n_newton += fine.n_newton_total
+        n_krylov += fine.n_krylov_total
+        if fine.status not in usable or fine.kind != "nanopteron":
+            path.append(f"grid refinement: N = {fine.N} {fine.status}; N = {wave.N} kept")
+            break
+        change = abs(fine.amplitude - wave.amplitude) / fine.amplitude
+        path.append(f"grid refinement: N = {wave.N} -> {fine.N}, amplitude change {change:.2e}")
+        wave = fine
+        if wave.converged and change <= AMPLITUDE_GRID_RTOL:
+            break
+    else:
+        path.append(f"grid refinement: amplitude change still above {AMPLITUDE_GRID_RTOL:g}")
+    return dataclasses.replace(wave, path=tuple(path), n_newton_total=n_newton, n_krylov_total=n_krylov,
+                               wall_s=time.perf_counter() - t0)
 
 
 def _solve_tail_referenced(box: Box, t0: float, *, tol, rs_tol, seed, homotopy, options, backend) -> Wave:

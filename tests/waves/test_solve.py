@@ -27,12 +27,19 @@ def test_nu0_default_grid_converged_to_1e8():
 
 
 def test_default_grid_amplitude_converged_nu_positive():
-    """Defaults: amplitude converged in the grid to 1e-8 relative (same box, dx halved twice)."""
-    for nu in (0.05, 0.2):
-        w = solve_wave(nu, 1.0, wavelengths=30)
-        fine = solve_wave(nu, 1.0, wavelengths=30, dx=w.dx / 4)
-        assert w.converged and fine.L == pytest.approx(w.L)
+    """Defaults (box and grid): amplitude converged in the grid to 1e-8 relative, against an
+    explicit dx = 0.025/8 in the same box. At nu = 0.2 (tail 4.8% of the core) dx = 0.025 alone
+    is off by 2.8e-8, so the default refines (measured after refinement: 8.7e-10)."""
+    ref = {}
+    for nu in (0.05, 0.2, 0.3):
+        w = solve_wave(nu, 1.0)
+        ref[nu] = fine = solve_wave(nu, 1.0, dx=0.025 / 8)
+        assert w.converged and fine.converged and fine.L == pytest.approx(w.L)
         assert abs(w.amplitude - fine.amplitude) / fine.amplitude < 1e-8
+        assert any("grid refinement" in s for s in w.path) == (nu == 0.2)
+    coarse = solve_wave(0.2, 1.0, dx=0.025)  # an explicit dx is never refined, and is not enough
+    assert not any("grid refinement" in s for s in coarse.path)
+    assert abs(coarse.amplitude - ref[0.2].amplitude) / ref[0.2].amplitude > 1e-8
 
 
 def test_amplitude_is_continuum_maximum():
