@@ -129,12 +129,12 @@ class NewtonResult(IterationRecord):
 
 def gmres(A, b, *, M=None, rtol=1e-6, restart=80, maxiter=400, x0=None):
     """Restarted right-preconditioned GMRES: the continuation package's solver
-    (``continuation._linalg.gmres``, modified Gram-Schmidt, Givens rotations) for callables.
+    (``continuation.gmres``, modified Gram-Schmidt, Givens rotations) for callables.
 
     Solves ``A x = b``; ``M`` approximates ``A^{-1}``. Returns ``(x, n_iter, rel_residual)``.
     """
-    from continuation._linalg import Operator
-    from continuation._linalg import gmres as _gmres
+    from continuation import Operator
+    from continuation import gmres as _gmres
 
     x, it, _, rel = _gmres(Operator(b.shape[0], A, M), b, rtol, maxiter, restart, x0=x0)
     return x, it, rel
