@@ -34,8 +34,9 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     x = p.add_argument_group("execution")
     x.add_argument("--scheduler", default=None,
                    help="tcp://HOST:PORT of a running Dask scheduler, or 'serial' (default: a local "
-                        "cluster of worker processes on all cores)")
-    x.add_argument("--workers", type=int, default=None, help="processes of the local cluster (default: all cores)")
+                        "cluster of worker processes on all usable cores)")
+    x.add_argument("--workers", type=int, default=None,
+                   help="processes of the local cluster (default: the usable cores, dask.system.CPU_COUNT)")
     x.add_argument("--chunk-size", type=int, default=None, help="points per Dask task (default: automatic)")
     x.add_argument("--connect-timeout", type=float, default=5.0,
                    help="seconds to wait for --scheduler (default %(default)s)")

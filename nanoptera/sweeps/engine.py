@@ -11,7 +11,9 @@ Where the work runs (``scheduler``):
 
 ``None`` (default)
     An embedded ``dask.distributed.LocalCluster`` of worker *processes*, one per
-    core, one thread each, started and stopped by the sweep.
+    usable core (``dask.system.CPU_COUNT``: CPU affinity and cgroup quotas, so a
+    2-core container on a large host gets 2), one thread each, started and stopped
+    by the sweep.
 ``"tcp://HOST:PORT"``
     An existing Dask scheduler (``dask scheduler`` + ``dask worker``, dask-jobqueue...);
     connection gives up after ``connect_timeout`` seconds with ``ConnectionError``.
@@ -206,8 +208,37 @@ def _check_scheduler(address: str) -> str:
     return a if "://" in a else "tcp://" + a
 
 
+async def _identity(address: str, timeout: float) -> dict:
+    """The scheduler's ``identity`` reply (one round trip on a fresh comm)."""
+    from distributed.comm import connect as comm_connect
+
+    comm = await comm_connect(address, timeout=timeout)
+    try:
+        await comm.write({"op": "identity", "reply": True})
+        return await comm.read()
+    finally:
+        comm.abort()
+
+
+def _probe_scheduler(address: str, timeout: float) -> dict:
+    """``_identity`` bounded by ``timeout`` as a whole, in a thread of its own (so that it also
+    works where an event loop is already running, e.g. Jupyter)."""
+    import asyncio
+    from concurrent.futures import ThreadPoolExecutor
+
+    def run():
+        return asyncio.run(asyncio.wait_for(_identity(address, timeout), timeout))
+
+    with ThreadPoolExecutor(1) as pool:
+        return pool.submit(run).result()
+
+
 def connect(address: str, timeout: float = 5.0):
     """A ``dask.distributed.Client`` for a running scheduler.
+
+    The scheduler is probed first with one ``identity`` round trip bounded by ``timeout``
+    as a whole: ``Client(timeout=...)`` alone waits forever on a port that accepts the
+    connection but never answers (another service, a proxy).
 
     Parameters
     ----------
@@ -226,17 +257,27 @@ def connect(address: str, timeout: float = 5.0):
     ValueError
         Malformed address or timeout (the message names ``--scheduler``/``connect_timeout``).
     ConnectionError
-        No scheduler answered within ``timeout`` seconds.
+        No Dask scheduler answered within ``timeout`` seconds.
     """
     from distributed import Client
 
     address = _check_scheduler(address)
     timeout = check_real("connect_timeout", timeout, 0.0, 600.0, lo_open=True)
+    def no_answer(exc):
+        return ConnectionError(f"--scheduler {address}: no Dask scheduler answered within "
+                               f"{timeout:g} s ({type(exc).__name__}: {exc})")
+
+    try:
+        ident = _probe_scheduler(address, timeout)
+    except (OSError, TimeoutError) as exc:  # distributed raises OSError("Timed out ...")
+        raise no_answer(exc) from None
+    if not isinstance(ident, dict) or ident.get("type") != "Scheduler":
+        raise ConnectionError(f"--scheduler {address}: the server there is not a Dask scheduler "
+                              f"(identity {str(ident)[:80]!r})")
     try:
         return Client(address, timeout=f"{timeout}s", set_as_default=False)
-    except (OSError, TimeoutError) as exc:  # distributed raises OSError("Timed out ...")
-        raise ConnectionError(f"--scheduler {address}: no Dask scheduler answered within "
-                              f"{timeout:g} s ({type(exc).__name__}: {exc})") from None
+    except (OSError, TimeoutError) as exc:
+        raise no_answer(exc) from None
 
 
 def _local_cluster(n_workers: int):
@@ -271,7 +312,8 @@ def run_sweep(grid: Grid, observable="v_last_max", settings: RunSettings | None 
         Run on this client (not closed afterwards).
     scheduler : str, optional
         ``"tcp://HOST:PORT"`` of a running scheduler, or ``"serial"``; default: an
-        embedded LocalCluster with ``n_workers`` processes (default: all cores).
+        embedded LocalCluster with ``n_workers`` processes (default: the usable cores,
+        ``dask.system.CPU_COUNT``).
     chunk_size : int, optional
         Points per task (default :func:`default_chunk_size`).
     connect_timeout : float
@@ -346,7 +388,9 @@ def run_sweep(grid: Grid, observable="v_last_max", settings: RunSettings | None 
                 client = own_client = connect(scheduler, connect_timeout)
                 where = scheduler
             elif client is None:
-                workers = n_workers or (os.cpu_count() or 1)
+                from dask.system import CPU_COUNT   # honours CPU affinity and cgroup quotas
+
+                workers = n_workers or CPU_COUNT
                 own_cluster, client = _local_cluster(workers)
                 own_client = client
                 where = f"LocalCluster({workers} processes)"

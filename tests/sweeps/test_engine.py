@@ -79,3 +79,17 @@ def test_unreachable_scheduler_fails_fast(capsys):
     err = capsys.readouterr().err
     assert rc == 3 and "no Dask scheduler answered" in err and "--scheduler" in err
     print(f"two unreachable-scheduler attempts took {time.perf_counter() - t0:.1f} s")
+
+
+@pytest.mark.timeout(60)
+def test_silent_port_is_not_a_scheduler():
+    """A port that accepts TCP connections but never speaks (another service, a proxy):
+    `Client(timeout=...)` alone waits there forever; the sweep gives up after connect_timeout."""
+    import socket
+
+    with socket.socket() as srv:
+        srv.bind(("127.0.0.1", 0))
+        srv.listen(8)                       # the kernel completes the handshakes; nobody answers
+        addr = f"tcp://127.0.0.1:{srv.getsockname()[1]}"
+        with pytest.raises(ConnectionError, match="no Dask scheduler answered within 2 s"):
+            run_sweep(Grid([0.1], [0.2]), TOY, scheduler=addr, connect_timeout=2)
