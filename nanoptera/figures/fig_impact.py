@@ -295,7 +295,7 @@ def make_fig22(out_dir: Path, quick: bool) -> list[Path]:
         r = res.records
         _space_time(ax, r["strain_t"], r["strain"], r"strain $\Delta_j$")
         ax.set_xlabel(r"time $\tau$ (original scale, eq. 29)")
-        ax.set_title(f"({lab}) nu={nu:g}")
+        ax.set_title(rf"({lab}) $\nu$={nu:g}")
     fig.suptitle(rf"Fig. 22: moving breathers, case (iii): $\varepsilon$={FIG22_EPS}, V0={FIG22_V0:g} "
                  rf"($\tilde\varepsilon$={eps_t:.2f}), N=125, beads 1-40 plain")
     out = Path(out_dir) / "fig22.png"
