@@ -23,7 +23,7 @@ from continuation import Branch, ContinuationOptions, PseudoArclength, continue_
 
 from .._validation import check_int, check_real
 from ..waves import symbol
-from .trace import (BoxOptions, TraceResult, TAIL_NOISE_FLOOR, default_options, tail_minimum_event,
+from .trace import (BoxOptions, TraceResult, default_options, tail_minimum_event,
                     trace, _Monitors)
 
 __all__ = ["nu_formula", "AntiresonanceResult", "locate_antiresonance", "CurveResult",
@@ -32,8 +32,17 @@ __all__ = ["nu_formula", "AntiresonanceResult", "locate_antiresonance", "CurveRe
 #: the search window, in units of nu_n(c) (the formula only brackets the minimum)
 WINDOW = (0.7, 1.4)
 #: an anti-resonance is sought only if the tail somewhere in the window exceeds this fraction
-#: of the amplitude (100x the round-off level of the fitted tail)
-RESOLVABLE = 1e-15
+#: of the amplitude (~10x the round-off level of the fitted tail, 1e-18..1e-17: the n = 2 tail
+#: at c = 1 peaks at 3e-12 in its window and is located to ~1e-5; the n = 3 one stays < 1e-17)
+RESOLVABLE = 5e-17
+#: below this largest tail/amplitude in the window the location is round-off limited (~1e-5
+#: relative for n = 2 at c = 1, whose tail reaches 3e-12 of the amplitude in the window,
+#: against ~1e-13 for n = 1, whose tail reaches 2e-5)
+ROUND_OFF_LIMITED = 1e-10
+#: an extremum of the signed tail t whose |t| is below this fraction of the window's largest
+#: tail is a minimum of |t| whatever the sign of t there (near round-off, t dips through zero
+#: around the double zero and the minimum of |t| is met as an extremum of either sign)
+NEAR_ZERO = 0.05
 
 
 def nu_formula(n: int, c: float) -> float:
@@ -108,31 +117,43 @@ def locate_antiresonance(n: int = 1, c: float = 1.0, *, box: BoxOptions | None =
     nf = nu_formula(n, c)
     w0 = check_real("window[0]", window[0], 0.0, 1.0, lo_open=True, hi_open=True)
     w1 = check_real("window[1]", window[1], 1.0, 10.0, lo_open=True)
-    step = (w1 - w0) * nf / 60.0  # ~60 points across the window (arclength ~ nu here)
-    opt = options or default_options(ds=step, ds_max=step, ds_min=1e-6 * step, max_steps=400)
+    step = (w1 - w0) * nf / 60.0  # ~60 points across the window at least
+    # the arclength counts |du| too (at n = 2, c = 1: d nu ~ ds/18), so ds may grow to 20 steps;
+    # the minimum is located by the event, not by the step
+    opt = options or default_options(ds=step, ds_max=20 * step, ds_min=1e-6 * step, max_steps=400)
     res = trace("nu", w0 * nf, w1 * nf, c=c, box=box, options=opt)
     rec = res.branch.records
     rel_tail = rec["tail_amplitude"] / np.abs(rec["amplitude"]) if len(res.branch) else np.array([np.nan])
     max_tail = float(np.nanmax(rec["tail_amplitude"])) if len(res.branch) else math.nan
-    maxima = [sp.param("nu") for sp in res.branch.events if sp.name == "tail_maximum"]
-    evs = [sp for sp in res.branch.events if sp.name == "tail_minimum"
-           # a maximum and a minimum within 1e-3 nu of each other are a round-off wiggle
-           and not any(abs(sp.param("nu") - x) < 1e-3 * sp.param("nu") for x in maxima)]
-    if not np.nanmax(rel_tail) > RESOLVABLE:
+    max_rel = float(np.nanmax(rel_tail))
+
+    def rel(sp):
+        return sp.data["monitors"]["tail_amplitude"] / abs(sp.data["monitors"]["amplitude"])
+
+    tails = [sp for sp in res.branch.events if sp.name in ("tail_minimum", "tail_maximum")]
+    # a tail_maximum near zero is the minimum of |t| met from the other side of zero; two tail
+    # extrema within 1e-3 nu of each other are a round-off wiggle (neither is kept)
+    evs = [sp for sp in tails if (sp.name == "tail_minimum" or rel(sp) < NEAR_ZERO * max_rel)
+           and not any(o is not sp and abs(sp.param("nu") - o.param("nu")) < 1e-3 * sp.param("nu")
+                       for o in tails)]
+    if not max_rel > RESOLVABLE:
         evs = []  # the tail never rises clear of round-off in the window: nothing to locate
     if not evs:
         status = 1 if res.branch.status >= 0 else res.branch.status
         msg = (f"no minimum of the tail amplitude above the round-off floor "
-               f"({TAIL_NOISE_FLOOR:g} of the amplitude) in nu in [{w0 * nf:.6g}, {w1 * nf:.6g}]; "
+               f"({RESOLVABLE:g} of the amplitude) in nu in [{w0 * nf:.6g}, {w1 * nf:.6g}]; "
                f"largest tail/amplitude there {np.nanmax(rel_tail):.3g}; branch: {res.branch.message}")
         return AntiresonanceResult(n, c, math.nan, math.nan, math.nan, nf, math.nan, False, False, status,
                                    msg, max_tail, res, time.perf_counter() - t0)
-    best = min(evs, key=lambda sp: sp.data["monitors"]["tail_amplitude"] / abs(sp.data["monitors"]["amplitude"]))
+    best = min(evs, key=rel)
     m = best.data["monitors"]
     nu = best.param("nu")
+    msg = f"minimum of the computed tail located at nu = {nu:.12g}"
+    if max_rel < ROUND_OFF_LIMITED:
+        msg += (f" (round-off limited: the tail peaks at {max_rel:.2g} of the amplitude in the window, "
+                f"the round-off floor is ~1e-17: expect a relative accuracy of ~1e-5, not ~1e-13)")
     return AntiresonanceResult(n, c, nu, m["tail_amplitude"], m["amplitude"], nf, (nu - nf) / nf, True,
-                               bool(best.tolerance_reached), 0,
-                               f"minimum of the computed tail located at nu = {nu:.12g}", max_tail, res,
+                               bool(best.tolerance_reached), 0, msg, max_tail, res,
                                time.perf_counter() - t0)
 
 
@@ -188,7 +209,8 @@ def antiresonance_curve(n: int = 1, c0: float = 1.0, c_stop: float = 0.6, *, box
     start = start or locate_antiresonance(n, c0, box=box)
     if not start.found:
         raise RuntimeError(f"no anti-resonance to continue: {start.message}")
-    sp = next(s for s in start.trace.branch.events if s.name == "tail_minimum" and s.param("nu") == start.nu)
+    sp = next(s for s in start.trace.branch.events
+              if s.name in ("tail_minimum", "tail_maximum") and s.param("nu") == start.nu)
     box = box or BoxOptions()
     fam = box.problem(sp.params, "nu", int(round(sp.data["monitors"]["wavelengths"])))
     mon = _Monitors()

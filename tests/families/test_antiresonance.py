@@ -21,6 +21,17 @@ def test_n1_at_c1_located_as_event():
     assert r.max_tail_in_window > 1e-6
 
 
+def test_n2_at_c1_round_off_limited():
+    # the n = 2 tail peaks at ~3e-12 of the amplitude in its window and dips through the
+    # round-off level at the double zero: located (was "not found") to the ~1e-5 that allows
+    r = locate_antiresonance(2, 1.0)
+    assert r.found and r.status == 0, r.message
+    assert r.formula == pytest.approx(1.0 / (16 * np.pi ** 2 - 1), rel=1e-15)
+    assert abs(r.relative_error) < 5e-5   # achieved 6.5e-6 (default box)
+    assert "round-off limited" in r.message
+    assert 1e-13 < r.max_tail_in_window / r.amplitude < 1e-10
+
+
 @pytest.mark.slow
 def test_n3_at_c1_is_below_round_off():
     # the tail of the c = 1 wave near k0 = 6 pi is below 1e-17 of the amplitude everywhere:
