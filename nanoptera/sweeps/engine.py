@@ -283,8 +283,10 @@ def connect(address: str, timeout: float = 5.0):
 def _local_cluster(n_workers: int):
     from distributed import Client, LocalCluster
 
+    # dashboard_address=None still binds the scheduler's HTTP server to :8787 (a second sweep on
+    # the machine then warns and moves); a random loopback port collides with nothing
     cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
+                           dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
     return cluster, Client(cluster, set_as_default=False)
 
 

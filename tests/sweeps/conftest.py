@@ -64,7 +64,7 @@ def dask_two_workers(tmp_path):
         logs.append(log)
         procs.append(subprocess.Popen(
             [sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1",
-             "--port", str(port), "--no-dashboard"],
+             "--port", str(port), "--no-dashboard", "--dashboard-address", "127.0.0.1:0"],
             stdout=log, stderr=subprocess.STDOUT, env=env))
         for k in range(2):
             log = open(tmp_path / f"worker{k}.log", "w")
