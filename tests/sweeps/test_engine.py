@@ -93,3 +93,34 @@ def test_silent_port_is_not_a_scheduler():
         addr = f"tcp://127.0.0.1:{srv.getsockname()[1]}"
         with pytest.raises(ConnectionError, match="no Dask scheduler answered within 2 s"):
             run_sweep(Grid([0.1], [0.2]), TOY, scheduler=addr, connect_timeout=2)
+
+
+def test_progress_bar_shows_rate_and_eta_unless_quiet(capsys):
+    argv = ["sweep", "--eps", "0.1", "--nu", "0.2,0.3,0.4", "--n-beads", "8", "--n-plain", "4",
+            "--scheduler", "serial", "--chunk-size", "1"]
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "3/3" in err and ("run/s" in err or "s/run" in err) and "<" in err   # count, rate, ETA
+    assert "3 points done" in err
+    assert main(argv + ["--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_interrupted_sweep_keeps_stored_chunks_and_resumes(tmp_path):
+    """Ctrl-C (KeyboardInterrupt) after two chunks: status 2, both chunks stored, resume adds the rest."""
+    g = Grid([0.1, 0.2], [0.3, 0.4, 0.5])
+    seen = []
+
+    def progress(n):
+        seen.append(n)
+        if len(seen) == 2:
+            raise KeyboardInterrupt
+
+    p = tmp_path / "i.h5"
+    r = run_sweep(g, TOY, store=p, scheduler="serial", chunk_size=1, progress=progress)
+    assert r.status_code == 2 and "interrupted: 2 of 6" in r.message and r.done.sum() == 2
+    assert load(p).done.sum() == 2
+    r2 = run_sweep(g, TOY, store=p, resume=True, scheduler="serial")
+    assert r2.success and (r2.n_skipped, r2.n_computed) == (2, 4)
+    np.testing.assert_array_equal(r2.values, _expected(g))
+    assert (load(p).attempts == 1).all()
