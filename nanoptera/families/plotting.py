@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .store import list_branches, read_branch
+from .store import check_out_path, list_branches, read_branch
 
 __all__ = ["plot_family"]
 
@@ -16,6 +16,9 @@ _MARKERS = {"fold": ("o", "k"), "tail_minimum": ("v", "tab:red"), "tail_maximum"
 def plot_family(path, out, *, name: str | None = None) -> Path:
     """Amplitude and tail amplitude along the branch(es) of ``path`` (log scale), special
     points marked; written to ``out`` (PNG)."""
+    out = check_out_path("out", out)
+    if not Path(path).is_file():
+        raise ValueError(f"path must be an existing family file (.h5); got {str(path)!r}")
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -47,7 +50,6 @@ def plot_family(path, out, *, name: str | None = None) -> Path:
     fixed = ", ".join(f"{k} = {v:g}" for k, v in b.attrs.get("fixed", {}).items())
     axes[0].set_title(f"nanopteron family in {b.param} ({fixed})")
     fig.tight_layout()
-    out = Path(out)
     fig.savefig(out, dpi=120)
     plt.close(fig)
     return out

@@ -50,7 +50,7 @@ from nanoptera._version import __version__
 __all__ = [
     "SCHEMA", "StoredBranch", "BranchWriter", "BranchExistsError", "write_branch",
     "read_branch", "list_branches", "repair", "compact", "branch_to_stored", "stored_to_branch",
-    "save_branch", "load_branch", "encode_json", "decode_json", "special_row",
+    "save_branch", "load_branch", "encode_json", "decode_json", "special_row", "check_out_path",
 ]
 
 SCHEMA = "nanoptera.families/1"
@@ -199,6 +199,8 @@ def _get_attrs(group: h5py.Group) -> dict[str, Any]:
 
 def _open_read(path) -> h5py.File:
     """Open for reading, also a file whose writer is running or was killed."""
+    if not h5py.is_hdf5(path):
+        raise ValueError(f"path must be an HDF5 family file; {str(path)!r} is not HDF5")
     try:
         return h5py.File(path, "r")
     except OSError:
@@ -246,8 +248,10 @@ def read_branch(path, name: str | None = None) -> StoredBranch:
     Raises
     ------
     ValueError
-        If the file holds no branch called ``name`` (the message lists those it holds).
+        If ``path`` is no file, or holds no branch called ``name`` (the message lists those it holds).
     """
+    if not Path(path).is_file():
+        raise ValueError(f"path must be an existing family file (.h5); got {str(path)!r}")
     with _open_read(path) as f:
         names = sorted(f["branches"].keys()) if "branches" in f else []
         if name is None:
@@ -283,6 +287,17 @@ def read_branch(path, name: str | None = None) -> StoredBranch:
 
 
 # --------------------------------------------------------------------------- writing
+def check_out_path(name: str, path) -> Path:
+    """``path`` as a file to write: not a directory, its directory existing (a ``ValueError``
+    naming ``name`` otherwise), checked before any computation."""
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{name} must be a file path, not a directory; got {str(path)!r}")
+    if not path.parent.is_dir():
+        raise ValueError(f"{name} must be in an existing directory; {str(path.parent)!r} does not exist")
+    return path
+
+
 def _can_open_for_write(path) -> bool:
     try:
         with h5py.File(path, "a", libver="latest"):

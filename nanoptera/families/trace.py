@@ -31,7 +31,7 @@ from continuation import (Branch, ContinuationOptions, Event, NewtonOptions, Pse
 from .._validation import check_choice, check_int, check_real
 from .._version import __version__
 from .problem import PARAMETERS, TAIL_START, FamilyProblem, box_for
-from .store import BranchWriter, list_branches, load_branch, read_branch, special_row
+from .store import BranchWriter, check_out_path, list_branches, load_branch, read_branch, special_row
 
 __all__ = ["BoxOptions", "TraceResult", "trace", "default_options", "tail_events", "tail_minimum_event",
            "classify_tail_event", "TAIL_EVENT_NAMES",
@@ -390,6 +390,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
     opt = options or default_options()
     if not isinstance(opt, ContinuationOptions):
         raise ValueError(f"options must be a ContinuationOptions; got {type(opt).__name__}")
+    check_int("options.max_steps", opt.max_steps, 1)
     profile_stride = check_int("profile_stride", profile_stride, 1)
     canonical_every = check_int("canonical_every", canonical_every, 0)
     if max_tail is not None:
@@ -398,7 +399,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
     opt = dataclasses.replace(opt, p_min=min(start, stop), p_max=max(start, stop),
                               ds=direction * abs(opt.ds), save_solutions=True)
     name = name or (f"{param}_{other}={fixed_val:g}")
-    path = None if out is None else Path(out)
+    path = None if out is None else check_out_path("out", out)
     if resume and path is None:
         raise ValueError("resume needs out (the family file to continue)")
 

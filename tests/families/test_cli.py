@@ -63,14 +63,22 @@ def test_antiresonance_json(capsys):
     (["trace", "--param", "nu", "--start", "0.1", "--stop", "0.2", "--nu", "0.1"], "continuation parameter"),
     (["trace", "--param", "nu", "--start", "0.1", "--stop", "0.2", "--c", "1", "--n-points", "101"],
      "n_points must be"),
+    (["trace", "--param", "nu", "--start", "0.1", "--stop", "0.2", "--c", "1", "--max-steps", "0"],
+     "max_steps must be"),
+    (["trace", "--param", "nu", "--start", "0.1", "--stop", "0.2", "--c", "1", "--out", "/nonexistent-dir/f.h5"],
+     "out must be in an existing directory"),
     (["antiresonance", "--n", "0"], "n must be"),
-    (["verify", "missing.h5"], ""),
+    (["verify", "missing.h5"], "path must be an existing family file"),
+    (["verify", "{not_hdf5}"], "is not HDF5"),
+    (["plot", "missing.h5", "--out", "f.png"], "path must be an existing family file"),
+    (["plot", "{not_hdf5}", "--out", "/nonexistent-dir/f.png"], "out must be in an existing directory"),
 ])
-def test_bad_input_message(argv, match, capsys):
-    if argv[0] == "verify":
-        with pytest.raises((OSError, FileNotFoundError)):
-            main(argv)
-        return
+def test_bad_input_message(argv, match, capsys, tmp_path):
+    # each is refused before any computation, with a message naming the option (was a traceback
+    # for the missing/non-HDF5 file, the missing directory and --max-steps 0)
+    bad = tmp_path / "text.h5"
+    bad.write_text("not an HDF5 file")
+    argv = [str(bad) if a == "{not_hdf5}" else a for a in argv]
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "error:" in err and match in err
