@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import time
 
 import h5py
 import numpy as np
@@ -120,13 +121,14 @@ def test_sigkill_mid_write_leaves_every_earlier_point(tmp_path):
     for trial, delay in enumerate((0.0, 0.2, 0.5)):
         name = f"killed{trial}"
         proc = subprocess.Popen([sys.executable, "-c", _WRITER, str(path), name], stdout=subprocess.PIPE)
-        assert proc.stdout.readline().strip() == b"ready"
-        if delay:
-            proc.stdout.close()
-            import time
+        try:
+            assert proc.stdout.readline().strip() == b"ready"
             time.sleep(delay)
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait()
+            assert proc.poll() is None  # still appending when killed
+        finally:
+            os.kill(proc.pid, signal.SIGKILL)  # never left running (it appends forever)
+            proc.wait()
+            proc.stdout.close()
         b = read_branch(path, name)  # readable although the writer died holding the file
         n = b.n_points
         counts.append(n)

@@ -73,7 +73,8 @@ def test_box_transfer_and_tail_fit():
     m0, m1 = fam.monitors(u, p), other.monitors(r.u, p)
     assert abs(m1["amplitude"] - m0["amplitude"]) < 1e-5 * m0["amplitude"]
     assert abs(m1["tail_amplitude"] - m0["tail_amplitude"]) < 1e-3 * m0["tail_amplitude"]
-    assert m0["real_space_residual"] if "real_space_residual" in m0 else fam.real_space_residual(u, p) < 1e-6
+    # (was `assert m0[...] if ... else ... < 1e-6`: true for any nonzero residual)
+    assert fam.real_space_residual(u, p) < 1e-6
     xi = np.linspace(0, 30, 601)
     A, ph, d, t = fit_tail(xi, 0.1 + 2e-3 * np.cos(3.0 * xi - 0.4), 3.0, 10.0, L=30.0)
     assert abs(A - 2e-3) < 1e-15 and abs(ph - 0.4) < 1e-12
@@ -122,20 +123,29 @@ def test_sigkill_during_trace_then_resume(tmp_path):
     path = tmp_path / "killed.h5"
     proc = subprocess.Popen([sys.executable, "-c", _TRACER, str(path)])
     n = 0
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        time.sleep(0.05)
-        if path.exists():
-            try:
-                n = read_branch(path).n_points
-            except (OSError, KeyError, ValueError):
-                continue
-            if n >= 8:
-                break
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
+    seen = []  # every read while the writer runs must succeed and see a prefix that only grows
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+            if path.exists():
+                try:
+                    b = read_branch(path)
+                except (OSError, KeyError, ValueError):
+                    continue  # the file is being created
+                n = b.n_points
+                seen.append(b.records["nu"].copy())
+                if n >= 8:
+                    break
+        assert proc.poll() is None, "the tracer ended before it was killed"
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    for a, b in zip(seen, seen[1:]):
+        np.testing.assert_array_equal(b[:len(a)], a)
     st = read_branch(path)
     assert st.n_points >= 8 and not st.complete and "interrupted" in st.message
+    np.testing.assert_array_equal(st.records["nu"][:len(seen[-1])], seen[-1])
     resumed = _short(path, 30, resume=True)
     assert resumed.status >= 0
     full = _short(tmp_path / "full.h5", 30).branch
