@@ -444,8 +444,10 @@ def run_sweep(grid: Grid, observable="v_last_max", settings: RunSettings | None 
                     futures.append(fut)
                     index_of[fut.key] = idx
                 try:
-                    for fut, out in as_completed(futures, with_results=True, loop=client.loop):
-                        absorb(index_of[fut.key], out)
+                    # results fetched here, not by as_completed in the background: a Ctrl-C then
+                    # leaves no gather in flight to fail noisily while the cluster shuts down
+                    for fut in as_completed(futures, loop=client.loop):
+                        absorb(index_of[fut.key], fut.result())
                         fut.release()
                 finally:
                     client.cancel(futures)
