@@ -30,6 +30,7 @@ from continuation import (Branch, ContinuationOptions, Event, NewtonOptions, Pse
 
 from .._validation import check_choice, check_int, check_real
 from .._version import __version__
+from ..waves.solve import PERIODIC_RATIO as _PERIODIC_RATIO
 from .problem import PARAMETERS, TAIL_START, FamilyProblem, box_for
 from .store import BranchWriter, check_out_path, list_branches, load_branch, read_branch, special_row
 
@@ -272,6 +273,11 @@ def _next_ds(ds: float, n_newton: float, opt: ContinuationOptions) -> float:
     return ds
 
 
+#: the branch ends when the tail amplitude reaches this fraction of the amplitude: the wave is then
+#: "periodic" by :func:`nanoptera.waves.classify` (its far field a train as large as half the core),
+#: no longer a nanopteron; past it the c = 1 branch wandered through ~10 box-made folds and its
+#: stored points failed the wave check or the release (``nanoptera verify``)
+PERIODIC_RATIO = _PERIODIC_RATIO
 #: no re-boxing while the tail amplitude exceeds this fraction of the amplitude (unless L leaves
 #: the window widened by HOLD_SLACK * L_target on both sides)
 REBOX_MAX_TAIL = 1e-2
@@ -491,7 +497,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                 break
             seg_opt = dataclasses.replace(opt, max_steps=steps_left,
                                           ds=math.copysign(min(max(ds_next, opt.ds_min), opt.ds_max), opt.ds))
-            state = {"rebox": False, "tail": False, "trivial": False, "stalled": False}
+            state = {"rebox": False, "tail": False, "trivial": False, "stalled": False, "periodic": False}
 
             done = [0]  # segment points already handled
 
@@ -520,6 +526,9 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                         continue
                     if max_tail is not None and rec["tail_amplitude"] > max_tail:
                         state["tail"] = True
+                        stop = True
+                    if rec["tail_amplitude"] >= PERIODIC_RATIO * abs(rec["amplitude"]):
+                        state["periodic"] = True  # no longer a nanopteron (waves.classify: "periodic")
                         stop = True
                     folds = [sp.param(param) for sp in merged.folds[-3:]]
                     if len(folds) == 3 and max(folds) - min(folds) <= 1e-4 * max(abs(x) for x in folds):
@@ -577,7 +586,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
             # its last point: store it (and its special points) now
             on_point(seg)
             if seg.status in (Status.P_BOUND, Status.EVENT_STOP):
-                state["rebox"] = state["tail"] = state["trivial"] = state["stalled"] = False
+                state["rebox"] = state["tail"] = state["trivial"] = state["stalled"] = state["periodic"] = False
             status, message = seg.status, seg.message
             last_i = len(merged) - 1
             if status == Status.MAX_STEPS:
@@ -591,6 +600,11 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                 break
             if state["tail"]:
                 message = f"tail amplitude exceeded max_tail={max_tail:g} at point {len(merged) - 1}"
+                break
+            if state["periodic"]:
+                message = (f"the tail reached {PERIODIC_RATIO:g} of the amplitude at point {len(merged) - 1} "
+                           f"({param}={merged.records[param][-1]:.12g}): the wave is periodic, no longer a "
+                           f"nanopteron (nanoptera.waves.classify; its release fails), so the branch ends")
                 break
             if state["stalled"]:
                 status = Status.STEP_TOO_SMALL

@@ -225,3 +225,19 @@ def test_uniform_strain_solution_ends_the_branch(small_box):
     res = trace("nu", 0.2, 0.3, c=1.0, box=small_box, start_solution=(fam, u),
                 options=default_options(max_steps=5))
     assert len(res.branch) == 1 and "uniform-strain" in res.message
+
+
+def test_branch_ends_where_the_wave_becomes_periodic(nu_branch):
+    # past its fold the c = 1 branch's tail grows to the core's size; there the branch ends (it
+    # used to wander on through ~10 box-made folds, its points failing the wave check)
+    from nanoptera.families.release import stored_wave
+
+    res, path = nu_branch
+    b = res.branch
+    assert "periodic" in b.message and len(b.folds) == 1
+    ratio = b["tail_amplitude"] / b["amplitude"]
+    assert ratio[-1] >= 0.5 and np.all(ratio[:-1] < 0.5)
+    # the waves module's own tail fit and classification agree, on the stored solutions
+    st = read_branch(path)
+    kinds = [stored_wave(st, j)[2].kind for j in (len(st.solutions["point"]) - 1, 0)]
+    assert kinds == ["periodic", "nanopteron"]
