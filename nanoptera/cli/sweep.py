@@ -165,6 +165,9 @@ def _cmd_attenuation(args) -> int:
         raise ValueError("--resume needs --store FILE.h5")
     n = check_int("--n", args.n, 2, 10_000)
     grid = Grid.from_ranges(args.eps or f"0.01:1:{n}", args.nu or f"0.01:1:{n}")  # = map_grid(n)
+    for option, axis in (("--eps", grid.eps), ("--nu", grid.nu)):
+        if axis.size < 2:
+            raise ValueError(f"{option}: a contour map needs at least 2 points per axis; got {axis.size}")
     try:
         res = _run(args, grid, "v_last_max", settings, args.store, "attenuation map")
     except ConnectionError as exc:

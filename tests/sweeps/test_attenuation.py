@@ -78,3 +78,6 @@ def test_attenuation_map_command_checks_out_before_running(tmp_path, capsys):
         assert "--out" in err and fragment in err
     assert _main_quiet(["attenuation-map", "--out", str(tmp_path / "f.png"), "--n", "1"]) == 2
     assert "--n" in capsys.readouterr().err
+    assert _main_quiet(["attenuation-map", "--out", str(tmp_path / "f.png"), "--eps", "0.05"]) == 2
+    assert "--eps: a contour map needs at least 2 points" in capsys.readouterr().err
+    assert not (tmp_path / "f.png").exists()
