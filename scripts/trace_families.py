@@ -48,20 +48,20 @@ def _decimated(make, dst: Path, every: int = 10, stride: int = 2) -> None:
     print(f"wrote {dst} ({dst.stat().st_size / 1e6:.2f} MB)", flush=True)
 
 
-def nu_branch(path: Path) -> None:
+def _branch(path: Path, label: str, param: str, start: float, stop: float, name: str, **fixed) -> None:
     t = time.perf_counter()
-    r = trace("nu", 0.005, 0.3, c=1.0, box=BOX, options=default_options(max_steps=600, ds_max=0.01), max_tail=0.8,
-              out=path, name="nu_c=1", command=COMMAND)
-    print("nu-branch:", {k: v for k, v in r.summary().items() if k != "events"}, f"{time.perf_counter() - t:.1f} s")
+    r = trace(param, start, stop, **fixed, box=BOX, options=default_options(max_steps=600, ds_max=0.01),
+              max_tail=0.8, out=path, name=name, command=COMMAND)
+    print(f"{label}:", {k: v for k, v in r.summary().items() if k != "events"}, f"{time.perf_counter() - t:.1f} s")
     print("  events:", [(e["type"], round(e["value"], 12)) for e in r.summary()["events"]], flush=True)
+
+
+def nu_branch(path: Path) -> None:
+    _branch(path, "nu-branch", "nu", 0.005, 0.3, "nu_c=1", c=1.0)
 
 
 def c_branch(path: Path) -> None:
-    t = time.perf_counter()
-    r = trace("c", 0.6, 1.6, nu=0.05, box=BOX, options=default_options(max_steps=600, ds_max=0.01), max_tail=0.8,
-              out=path, name="c_nu=0.05", command=COMMAND)
-    print("c-branch:", {k: v for k, v in r.summary().items() if k != "events"}, f"{time.perf_counter() - t:.1f} s")
-    print("  events:", [(e["type"], round(e["value"], 12)) for e in r.summary()["events"]], flush=True)
+    _branch(path, "c-branch", "c", 0.6, 1.6, "c_nu=0.05", nu=0.05)
 
 
 def curve(path: Path) -> None:
@@ -103,13 +103,7 @@ def main(argv=None) -> int:
     DATA.mkdir(exist_ok=True)
     for key in args.only or list(JOBS):
         fname, make = JOBS[key]
-        if key == "reference":  # small enough to keep whole (the test compares every point)
-            dst = DATA / fname
-            if dst.exists():
-                dst.unlink()
-            make(dst)
-            print(f"wrote {dst} ({dst.stat().st_size / 1e6:.2f} MB)")
-        elif key == "curve":
+        if key in ("reference", "curve"):  # small enough to keep whole (the test compares every point)
             dst = DATA / fname
             if dst.exists():
                 dst.unlink()
