@@ -444,7 +444,10 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
         last = len(merged) - 1
         resumed_from = last
         rec = merged.records
-        if merged.status in (Status.P_BOUND, Status.EVENT_STOP) and not merged.message.startswith("interrupted"):
+        # a branch that ended for good (bound, event, or one of our stops: tail, periodic, uniform
+        # strain, stalled) is returned as it is (resuming it used to append one more point per run)
+        if (merged.status in (Status.P_BOUND, Status.EVENT_STOP, Status.CALLBACK_STOP)
+                and not merged.message.startswith("interrupted")):
             return TraceResult(merged, path, name, time.perf_counter() - t0, 1, last)
         p_cur = merged.point_params(last)
         fam = box.problem(p_cur, param, int(rec["wavelengths"][last]))

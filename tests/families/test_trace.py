@@ -241,3 +241,17 @@ def test_branch_ends_where_the_wave_becomes_periodic(nu_branch):
     st = read_branch(path)
     kinds = [stored_wave(st, j)[2].kind for j in (len(st.solutions["point"]) - 1, 0)]
     assert kinds == ["periodic", "nanopteron"]
+
+
+def test_resume_of_a_finished_branch_adds_nothing(nu_branch, tmp_path):
+    # the branch ended by our own stop (tail = 1/2 amplitude); each resume used to append a point
+    import shutil
+
+    res, path = nu_branch
+    copy = tmp_path / "copy.h5"
+    shutil.copy(path, copy)
+    for _ in range(2):
+        again = trace("nu", 0.02, 0.3, c=1.0, box=BoxOptions(n_points=384, L_target=30.0),
+                      options=default_options(max_steps=70), out=copy, resume=True)
+        assert len(again.branch) == len(res.branch)
+    assert load_branch(copy) == res.branch
