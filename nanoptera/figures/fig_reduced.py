@@ -104,9 +104,18 @@ def plot_attachment(c, path: Path, contacts=FIG20_CONTACTS) -> Path:
         ax.plot(tj[m], attachment_response_numeric(tj[m], Ae[j], c.eps, c.nu, ansatz="exact"), "C2:",
                 label="oscillator driven by exact profile")
         ax.set_xlim(-10, 60)
+        vals = [np.abs(np.asarray(ln.get_ydata(), float))[(np.asarray(ln.get_xdata(), float) >= -10)
+                                                          & (np.asarray(ln.get_xdata(), float) <= 60)]
+                for ln in ax.get_lines()]
+        vals = np.concatenate(vals) if vals else np.array([])
+        top = 1.1 * float(np.nanmax(vals)) if vals.size and np.any(np.isfinite(vals)) else 0.0
+        if np.isfinite(top) and top > 0:
+            ax.set_ylim(-top, top)
         ax.set_title(f"$d_{{{j}}}(t)$, contact {j} from the interface", fontsize=10)
         ax.set_xlabel(r"local time $t_j$ (0 at the lattice's primary peak)")
-    axes.flat[0].legend(fontsize=8)
+        ax.set_ylabel(f"attachment strain $d_{{{j}}}$")
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=9)
     fig.suptitle(r"Fig. 20: attachment response, $\nu=\tilde\varepsilon=0.05$")
     return _save(plt, fig, path)
 
@@ -126,7 +135,7 @@ def plot_amplitudes(comparisons, path: Path, n_show: int = 10,
         ax.set_title(f"{label}: $\\tilde\\varepsilon$={c.eps:g}, $\\nu$={c.nu:g} "
                      f"(Region 2 = {c.region2_length} contacts, grey line)", fontsize=9)
         ax.set_xlabel("contact from the interface")
-        ax.set_ylabel("primary peak strain")
+        ax.set_ylabel(r"primary peak strain $A_j$ of $\Delta_j$")
     axes.flat[0].legend(fontsize=8)
     fig.suptitle(r"Fig. 21: primary amplitude decay, $\tilde\varepsilon=0.1$")
     return _save(plt, fig, path)
