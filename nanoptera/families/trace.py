@@ -288,6 +288,20 @@ HOLD_SLACK = 1.25
 REBOX_TOL = (1e-2, 5e-2)
 
 
+def _needs_rebox(box: BoxOptions, rec: Mapping[str, float]) -> bool:
+    """Re-box after the point ``rec``: L outside the window -- but not while turning at a fold
+    (|dp/ds| small) nor while the tail is large (there the box changes the wave by more than
+    REBOX_TOL: the branch stays in its box), unless L is well outside the window. The same rule
+    serves a running trace and a resumed one (which must continue as the run would have)."""
+    turning = abs(rec.get("fold_test", 1.0)) < 0.05
+    large_tail = rec["tail_amplitude"] > REBOX_MAX_TAIL * abs(rec["amplitude"])
+    slack = 0.1 if turning else 0.0
+    if large_tail:
+        slack = max(slack, HOLD_SLACK)
+    hold = turning or large_tail
+    return not box.in_window(rec["L"]) and (not hold or not box.in_window(rec["L"], slack=slack))
+
+
 def _rebox(box: BoxOptions, fam: FamilyProblem, u, p, param, newton_options):
     """Carry the solution ``u`` at ``p`` to the box of ``box`` closest to L_target (or a
     neighbouring wavelength count) and re-converge it there; -> (problem, u, why)."""
@@ -457,8 +471,9 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
         else:
             row = (np.zeros_like(u_cur), math.copysign(1.0, rec["fold_test"][last]) if rec["fold_test"][last] else direction)
         ds_next = _next_ds(rec["ds"][last], rec["n_newton"][last], opt) if last else abs(opt.ds)
-        if not box.in_window(float(rec["L"][last])):
+        if _needs_rebox(box, {k: float(v[last]) for k, v in rec.items()}):
             # killed between the last point and its re-boxing: re-box as the run would have
+            # (the same rule: a point outside the window held in its box stays there)
             new, u_new, why = _rebox(box, fam, u_cur, p_cur, param, opt.newton)
             if new is None:
                 raise ValueError(f"cannot resume {name!r}: re-boxing its last point failed: {why}")
@@ -540,15 +555,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                     if u is not None and np.ptp(u) <= 1e-8 * np.max(np.abs(u)):
                         state["trivial"] = True  # R = const = c^4 (1 + nu)^2, uniform strain
                         stop = True
-                    # re-box outside the window -- but not while turning at a fold (|dp/ds| small)
-                    # nor while the tail is large (there the box changes the wave by more than
-                    # REBOX_TOL: the branch stays in its box), unless L is well outside the window
-                    hold = (abs(rec.get("fold_test", 1.0)) < 0.05
-                            or rec["tail_amplitude"] > REBOX_MAX_TAIL * abs(rec["amplitude"]))
-                    slack = 0.1 if abs(rec.get("fold_test", 1.0)) < 0.05 else 0.0
-                    if rec["tail_amplitude"] > REBOX_MAX_TAIL * abs(rec["amplitude"]):
-                        slack = max(slack, HOLD_SLACK)
-                    if not box.in_window(rec["L"]) and (not hold or not box.in_window(rec["L"], slack=slack)):
+                    if _needs_rebox(box, rec):
                         state["rebox"] = True
                         stop = True
                 return stop

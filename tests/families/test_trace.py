@@ -255,3 +255,29 @@ def test_resume_of_a_finished_branch_adds_nothing(nu_branch, tmp_path):
                       options=default_options(max_steps=70), out=copy, resume=True)
         assert len(again.branch) == len(res.branch)
     assert load_branch(copy) == res.branch
+
+
+def test_resume_from_a_point_held_outside_the_window(tmp_path):
+    # c-branch at nu = 0.05, default box: points 70.. lie outside the L window but are held in
+    # their box (tail > 1 % of the amplitude). A resume from one of them re-boxed it anyway (the
+    # window test alone) and went on in another box: c differed by 3e-3 from the uninterrupted run
+    from nanoptera.families.trace import _needs_rebox
+
+    full = trace("c", 0.6, 1.6, nu=0.05, out=tmp_path / "full.h5").branch
+    box = BoxOptions()
+    rec = full.records
+    held = [i for i in range(len(full)) if not box.in_window(rec["L"][i])
+            and not _needs_rebox(box, {k: v[i] for k, v in rec.items()})]
+    assert held, "no held point: the test would not test anything"
+    k = held[0]
+    part = trace("c", 0.6, 1.6, nu=0.05, out=tmp_path / "part.h5", options=default_options(max_steps=k))
+    assert len(part.branch) == k + 1
+    resumed = trace("c", 0.6, 1.6, nu=0.05, out=tmp_path / "part.h5", resume=True).branch
+    np.testing.assert_array_equal(resumed["wavelengths"], full["wavelengths"])
+    _compare_c(resumed, full)
+
+
+def _compare_c(a, b, rtol=1e-7):
+    assert len(a) == len(b)
+    for key in ("c", "amplitude", "tail_amplitude", "L"):
+        np.testing.assert_allclose(a[key], b[key], rtol=rtol, atol=1e-14, err_msg=key)
