@@ -81,12 +81,11 @@ def plot_release(release, axes):
         ins.legend(fontsize=5, loc="center right", frameon=False, handlelength=1.2)
         # left inset: initial and final profiles
         ins2 = ax.inset_axes([0.06, 0.64, 0.35, 0.27])
-        ins2.plot(i, f[0], "b-", lw=0.6, label=f"$t={t[0]:g}$")
-        ins2.plot(i, f[-1], "r-", lw=0.6, label=f"$t={t[-1]:g}$")
-        ins2.set_title(rf"${sym}_i$ initial / final", fontsize=7, pad=2)
+        ins2.plot(i, f[0], "b-", lw=0.6)
+        ins2.plot(i, f[-1], "r-", lw=0.6)
+        ins2.set_title(rf"${sym}_i$ at $t={t[0]:g}$ (blue), $t={t[-1]:g}$ (red)", fontsize=7, pad=2)
         ins2.set_xlabel("$i$", fontsize=6, labelpad=1)
         ins2.tick_params(labelsize=5, pad=1)
-        ins2.legend(fontsize=5, loc="upper right", frameon=False, handlelength=1.2)
         ax = axes[1][col]
         m = ax.pcolormesh(i, t, np.log10(np.abs(f) + 1e-16), shading="auto", vmin=-8)
         ax.figure.colorbar(m, ax=ax, label=rf"$\log_{{10}}|{sym}_i(t)|$")
