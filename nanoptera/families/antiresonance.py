@@ -117,10 +117,11 @@ def locate_antiresonance(n: int = 1, c: float = 1.0, *, box: BoxOptions | None =
     nf = nu_formula(n, c)
     w0 = check_real("window[0]", window[0], 0.0, 1.0, lo_open=True, hi_open=True)
     w1 = check_real("window[1]", window[1], 1.0, 10.0, lo_open=True)
-    step = (w1 - w0) * nf / 60.0  # ~60 points across the window at least
-    # the arclength counts |du| too (at n = 2, c = 1: d nu ~ ds/18), so ds may grow to 20 steps;
-    # the minimum is located by the event, not by the step
-    opt = options or default_options(ds=step, ds_max=20 * step, ds_min=1e-6 * step, max_steps=400)
+    step = (w1 - w0) * nf / 60.0  # ~60 points across the window if the arclength were ~nu
+    # the arclength counts |du| too (at n = 2, c = 1: d nu ~ ds/18), hence up to 2000 steps to
+    # cross the window; larger steps are cheaper but miss the round-off-level minimum of n = 2 at
+    # c = 0.5 (ds_max = 20 step) or locate n = 1 less well (1.5e-11 at 4 step, 6e-14 at 1 step)
+    opt = options or default_options(ds=step, ds_max=step, ds_min=1e-6 * step, max_steps=2000)
     res = trace("nu", w0 * nf, w1 * nf, c=c, box=box, options=opt)
     rec = res.branch.records
     rel_tail = rec["tail_amplitude"] / np.abs(rec["amplitude"]) if len(res.branch) else np.array([np.nan])
