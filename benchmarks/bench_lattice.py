@@ -138,7 +138,9 @@ def default_accuracy(quick):
 
 
 def cheapest(rows, name, goal=GOAL_ERR):
-    ok = [r for r in rows if r[0] == name and r[2] <= goal]
+    """Cheapest row with error <= goal among rows whose integrator is ``name`` (or in ``name``)."""
+    names = {name} if isinstance(name, str) else set(name)
+    ok = [r for r in rows if r[0] in names and r[2] <= goal]
     return min(ok, key=lambda r: r[3]) if ok else None
 
 
@@ -244,6 +246,7 @@ def main(argv=None):
     ours = cheapest(rows, "dop853")
     ours_stop = cheapest(rows, "dop853 + LastBeadSettled")
     base = cheapest(rows, "scipy solve_ivp DOP853 (numpy rhs)")
+    ours_any = cheapest(rows, ("dop853", "verlet", "yoshida4", "yoshida6"))
     nsb = ns_per_bead(quick)
     rhs_ns = rhs_only(quick)
     acc = default_accuracy(quick)
@@ -276,11 +279,13 @@ def main(argv=None):
         L.append(f"| {name} | {setting} | {err:.1e} | {wall * 1e3:.1f} | {nf} | {wall / nf * 1e6:.2f} |")
     L += ["", f"Cheapest run with error <= {GOAL_ERR:g}:", ""]
     for label, r in (("ours (dop853, to t_end)", ours), ("ours (dop853 + LastBeadSettled)", ours_stop),
+                     ("ours (best of all our integrators, to t_end)", ours_any),
                      ("scipy solve_ivp DOP853", base)):
-        L.append(f"- {label}: " + (f"{r[1]}, error {r[2]:.1e}, {r[3] * 1e3:.1f} ms" if r else "none"))
+        L.append(f"- {label}: " + (f"{r[0]} {r[1]}, error {r[2]:.1e}, {r[3] * 1e3:.1f} ms" if r else "none"))
     if ours and base:
-        L.append(f"- **speed-up at equal error <= {GOAL_ERR:g}: {base[3] / ours[3]:.0f}x** (both to t_end), "
-                 f"{base[3] / ours_stop[3]:.0f}x with the stop event (goal >= 50x)")
+        L.append(f"- **speed-up at equal error <= {GOAL_ERR:g}: DOP853 {base[3] / ours[3]:.0f}x** (both to t_end, "
+                 f"same algorithm), best of our integrators ({ours_any[0]}) {base[3] / ours_any[3]:.0f}x, "
+                 f"DOP853 with the stop event {base[3] / ours_stop[3]:.0f}x (goal >= 50x)")
     same = [(r, q) for r in rows if r[0] == "dop853"
             for q in rows if q[0].startswith("scipy") and q[1] == r[1]]
     if same:
