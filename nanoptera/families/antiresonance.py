@@ -117,11 +117,20 @@ def locate_antiresonance(n: int = 1, c: float = 1.0, *, box: BoxOptions | None =
     nf = nu_formula(n, c)
     w0 = check_real("window[0]", window[0], 0.0, 1.0, lo_open=True, hi_open=True)
     w1 = check_real("window[1]", window[1], 1.0, 10.0, lo_open=True)
-    step = (w1 - w0) * nf / 60.0  # ~60 points across the window if the arclength were ~nu
-    # the arclength counts |du| too (at n = 2, c = 1: d nu ~ ds/18), hence up to 2000 steps to
-    # cross the window; larger steps are cheaper but miss the round-off-level minimum of n = 2 at
-    # c = 0.5 (ds_max = 20 step) or locate n = 1 less well (1.5e-11 at 4 step, 6e-14 at 1 step)
-    opt = options or default_options(ds=step, ds_max=step, ds_min=1e-6 * step, max_steps=2000)
+    if options is None:
+        # ~240 points across the window in nu (160..240 in practice). The arclength counts |du|
+        # too, and d nu/ds varies from ~1 to ~1/30 (n = 2 at c = 0.5 vs n = 1 at c = 1.6):
+        # measured on a 3-step probe. A fixed ds (window/60) took up to 2000 steps (10 s for
+        # n = 1 at c = 1.6, 70 s for n = 3); ~10 points stepped over the round-off-level minimum
+        # of n = 2 at c = 0.5; ~80 located n = 1 at c = 1 to 6e-13 instead of 5e-14.
+        step = (w1 - w0) * nf / 60.0
+        probe = trace("nu", w0 * nf, w1 * nf, c=c, box=box, with_tail_events=False,
+                      options=default_options(ds=step, ds_max=step, ds_min=1e-6 * step, max_steps=3))
+        nus = probe.branch["nu"]
+        rate = abs(nus[-1] - nus[0]) / (step * (len(nus) - 1)) if len(nus) > 1 else 1.0
+        ds = 0.25 * step * min(max(1.0 / max(rate, 1e-12), 1.0), 50.0)
+        options = default_options(ds=ds, ds_max=ds, ds_min=1e-6 * ds, max_steps=600)
+    opt = options
     res = trace("nu", w0 * nf, w1 * nf, c=c, box=box, options=opt)
     rec = res.branch.records
     rel_tail = rec["tail_amplitude"] / np.abs(rec["amplitude"]) if len(res.branch) else np.array([np.nan])

@@ -27,17 +27,17 @@ def test_n2_at_c1_round_off_limited():
     r = locate_antiresonance(2, 1.0)
     assert r.found and r.status == 0, r.message
     assert r.formula == pytest.approx(1.0 / (16 * np.pi ** 2 - 1), rel=1e-15)
-    assert abs(r.relative_error) < 5e-5   # achieved 1.2e-5 (default box)
+    assert abs(r.relative_error) < 5e-5   # achieved 8e-8..1.2e-5 (default box, various steps)
     assert "round-off limited" in r.message
     assert 1e-13 < r.max_tail_in_window / r.amplitude < 1e-10
 
 
 def test_n2_at_c05_found():
-    # nu_2(0.5) = nu_1(1); with steps allowed to grow (tried while fixing n = 2 at c = 1) this
-    # round-off-level minimum was stepped over
+    # nu_2(0.5) = nu_1(1); with ~10 points across the window (ds allowed to grow 20x, tried
+    # while fixing n = 2 at c = 1) this round-off-level minimum was stepped over
     r = locate_antiresonance(2, 0.5)
     assert r.found, r.message
-    assert abs(r.nu - 1.0 / (4 * np.pi ** 2 - 1)) / r.nu < 1e-5   # achieved 9.7e-8
+    assert abs(r.nu - 1.0 / (4 * np.pi ** 2 - 1)) / r.nu < 1e-5   # achieved 4e-7
 
 
 @pytest.mark.slow
