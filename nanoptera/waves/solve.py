@@ -34,7 +34,7 @@ import numpy as np
 
 from .._validation import check_array, check_choice, check_tolerance
 from . import interp, symbol
-from .box import Box, NearResonanceWarning
+from .box import DEFAULT_DX, Box, NearResonanceWarning
 from .newton import NewtonOptions, NewtonResult, newton_krylov
 from .pego_english import pego_english
 from .problem import WaveProblem
@@ -221,12 +221,30 @@ def classify(amplitude: float, tail_amplitude: float, c: float, max_abs: float, 
     return "nanopteron"
 
 
+#: the seed is iterated on the coarsest grid N / 2^k with spacing <= SEED_DX (the nu = 0 core is
+#: ~5 sites wide; at dx = 0.025 its amplitude is converged to 1e-8) and interpolated spectrally
+SEED_DX = DEFAULT_DX
+#: Pego-English tolerance of the seed: it only starts Newton at nu > 0 (an O(nu) distance away)
+SEED_TOL = 1e-8
+
+
 def _solitary_seed(N: int, L: float, c: float, backend) -> np.ndarray:
-    """The nu = 0 Hertz solitary wave of speed c on the grid (Petviashvili iteration)."""
-    prob = WaveProblem(N, L=L, backend=backend)
+    """The nu = 0 Hertz solitary wave of speed c on the grid (Petviashvili iteration).
+
+    Iterated to ``SEED_TOL`` on the coarsest grid N/2^k (N/2^k even) with L/(N/2^k) <= SEED_DX,
+    then refined to N points by spectral interpolation (:func:`~nanoptera.waves.interp.refine`).
+    """
+    n_c, levels = N, 0
+    while n_c % 4 == 0 and n_c // 2 >= 8 and L / (n_c // 2) <= SEED_DX:
+        n_c //= 2
+        levels += 1
+    prob = WaveProblem(n_c, L=L, backend=backend)
     p = {"nu": 0.0, "c": c}
     x = prob.grid(p)
-    return pego_english(prob, 1.5 * c ** 4 * np.exp(-x * x / 4.0), p, tol=1e-12, max_iter=2000).u
+    u = pego_english(prob, 1.5 * c ** 4 * np.exp(-x * x / 4.0), p, tol=SEED_TOL, max_iter=2000).u
+    for _ in range(levels):
+        u = interp.refine(u, backend)
+    return u
 
 
 class _Work:
