@@ -130,7 +130,7 @@ class NewtonResult(IterationRecord):
 
 def gmres(A, b, *, M=None, rtol=1e-6, restart=80, maxiter=400, x0=None):
     """Restarted right-preconditioned GMRES for callables (modified Gram-Schmidt, Givens
-    rotations; the algorithm of ``continuation.gmres``, in place on one preallocated basis).
+    rotations; the algorithm of ``continuation.gmres``, without its per-iteration copies).
 
     Solves ``A x = b``; ``M`` approximates ``A^{-1}``. Returns ``(x, n_iter, rel_residual)``
     (Euclidean, relative to ``||b||``). A cycle that reaches ``rtol`` by its Givens estimate
@@ -151,9 +151,6 @@ def gmres(A, b, *, M=None, rtol=1e-6, restart=80, maxiter=400, x0=None):
         r = b - A(x)
     beta = math.sqrt(float(np.dot(r, r)))
     it = 0
-    m_max = max(1, min(restart, maxiter))
-    V = np.empty((m_max + 1, n))
-    Z = None if M is None else np.empty((m_max, n))
     while True:
         if beta <= target or not math.isfinite(beta):
             return x, it, beta / bnorm
@@ -165,14 +162,15 @@ def gmres(A, b, *, M=None, rtol=1e-6, restart=80, maxiter=400, x0=None):
         sn = np.zeros(m)
         g = np.zeros(m + 1)
         g[0] = beta
-        np.multiply(r, 1.0 / beta, out=V[0])
+        V = [r / beta]  # Krylov basis, grown one vector per iteration
+        Z = None if M is None else []  # preconditioned basis: x = x0 + sum y_k Z_k
         k_done = 0
         converged = False
         for k in range(m):
             if Z is None:
                 w = np.array(A(V[k]), dtype=float)
             else:
-                Z[k] = M(V[k])
+                Z.append(np.asarray(M(V[k]), dtype=float))
                 w = np.array(A(Z[k]), dtype=float)
             for j in range(k + 1):
                 h = float(np.dot(w, V[j]))
@@ -183,9 +181,8 @@ def gmres(A, b, *, M=None, rtol=1e-6, restart=80, maxiter=400, x0=None):
                 return np.full(n, np.nan), it, math.nan
             H[k + 1, k] = hn
             if hn > 0:
-                np.multiply(w, 1.0 / hn, out=V[k + 1])
-            else:
-                V[k + 1] = w
+                w *= 1.0 / hn
+            V.append(w)
             for j in range(k):
                 t = cs[j] * H[j, k] + sn[j] * H[j + 1, k]
                 H[j + 1, k] = -sn[j] * H[j, k] + cs[j] * H[j + 1, k]
@@ -214,7 +211,8 @@ def gmres(A, b, *, M=None, rtol=1e-6, restart=80, maxiter=400, x0=None):
             else:
                 y = np.linalg.lstsq(Hk, g[:k_done], rcond=None)[0]
         basis = V if Z is None else Z
-        x += y @ basis[:k_done]
+        for k in range(k_done):
+            x += y[k] * basis[k]
         if converged:  # the Givens estimate is the residual of the minimizer (no extra A application)
             return x, it, abs(g[k_done]) / bnorm
         r = b - A(x)
