@@ -2,8 +2,9 @@
 
 Pipeline (cold start):
 
-1. seed: the nu = 0 (monatomic Hertz) solitary wave of speed c on the target grid,
-   from the Petviashvili-stabilized Pego-English iteration (always converges there);
+1. seed: the nu = 0 (monatomic Hertz) solitary wave of speed c, from the
+   Petviashvili-stabilized Pego-English iteration (always converges there) to 1e-8 on a
+   coarse grid N/2^k (dx <= 0.025), spectrally interpolated to the target grid;
 2. Newton-Krylov at the target (nu, c, box);
 3. if that fails (e.g. nu = 0.2, c = 1, L = 120, dx = 0.01, where the seed iteration
    alone collapses to a small periodic wave and Newton from the seed stalls), a
