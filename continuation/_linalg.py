@@ -33,6 +33,7 @@ class Operator:
     def __init__(self, n: int, matvec: Callable, psolve: Callable | None = None):
         self.n = int(n)
         self.matvec = matvec
+        self.preconditioned = psolve is not None
         self.psolve = psolve if psolve is not None else (lambda r: r)
 
 
@@ -107,45 +108,65 @@ def bordered(K: Operator, b: np.ndarray, c: Callable, d) -> Operator:
 
 
 def gmres(A: Operator, rhs: np.ndarray, rtol: float, maxiter: int, restart: int,
-          x0: np.ndarray | None = None):
+          x0: np.ndarray | None = None, *, verify_residual: bool = True):
     """Right-preconditioned restarted GMRES (modified Gram–Schmidt, Givens rotations).
 
     Returns ``(x, iterations, converged, relative_residual)``; the residual is Euclidean and
-    relative to ``||rhs||``.
+    relative to ``||rhs||``. Each cycle ends by recomputing the true residual ``rhs - A x`` and
+    restarts while it is above ``rtol`` (the Givens estimate can be optimistic in roundoff, which
+    matters for the bordered solves that locate special points). With ``verify_residual=False``
+    a cycle that reaches ``rtol`` by its Givens estimate returns that estimate without the
+    extra ``A`` application (for callers whose Newton iteration checks the residual anyway).
+    Non-finite operator or preconditioner values give ``x`` all NaN and a NaN residual.
     """
+    rhs = np.asarray(rhs, dtype=float)
     n = rhs.size
-    bnorm = float(np.linalg.norm(rhs))
+    bnorm = math.sqrt(float(np.dot(rhs, rhs)))
     if bnorm == 0.0:
         return np.zeros(n), 0, True, 0.0
-    x = np.zeros(n) if x0 is None else np.array(x0, dtype=float)
     target = rtol * bnorm
+    if x0 is None:
+        x = np.zeros(n)
+        r = rhs.copy()
+    else:
+        x = np.array(x0, dtype=float)
+        r = rhs - A.matvec(x)
+    beta = math.sqrt(float(np.dot(r, r)))
     it = 0
-    r = rhs - A.matvec(x) if x0 is not None else rhs.copy()
-    beta = float(np.linalg.norm(r))
     while True:
         if beta <= target or not math.isfinite(beta):
             return x, it, beta <= target, beta / bnorm
         if it >= maxiter:
             return x, it, False, beta / bnorm
         m = min(restart, maxiter - it)
-        V = [r / beta]          # Krylov basis, grown one vector per iteration (no m x n block)
-        Z = []                  # preconditioned basis: x = x0 + sum y_k Z_k
         H = np.zeros((m + 1, m))
         cs = np.zeros(m)
         sn = np.zeros(m)
         g = np.zeros(m + 1)
         g[0] = beta
+        V = [r / beta]       # Krylov basis, grown one vector per iteration (no m x n block)
+        Z = [] if A.preconditioned else None   # preconditioned basis: x = x0 + sum y_k Z_k
         k_done = 0
+        converged = False
         for k in range(m):
-            Z.append(np.asarray(A.psolve(V[k]), dtype=float))
-            w = np.array(A.matvec(Z[k]), dtype=float)
-            if not np.all(np.isfinite(w)):     # non-finite operator or preconditioner values
-                return np.full(n, np.nan), it, False, math.nan
+            if Z is None:
+                w = np.array(A.matvec(V[k]), dtype=float)
+            else:
+                Z.append(np.asarray(A.psolve(V[k]), dtype=float))
+                w = np.array(A.matvec(Z[k]), dtype=float)
             for j in range(k + 1):
-                H[j, k] = float(np.dot(w, V[j]))
-                w -= H[j, k] * V[j]
-            H[k + 1, k] = float(np.linalg.norm(w))
-            V.append(w / H[k + 1, k] if H[k + 1, k] > 0 else w)
+                h = float(np.dot(w, V[j]))
+                if not math.isfinite(h):   # non-finite operator or preconditioner values
+                    return np.full(n, np.nan), it, False, math.nan
+                H[j, k] = h
+                w -= h * V[j]
+            hn = math.sqrt(float(np.dot(w, w)))
+            if not math.isfinite(hn):
+                return np.full(n, np.nan), it, False, math.nan
+            H[k + 1, k] = hn
+            if hn > 0:
+                w *= 1.0 / hn
+            V.append(w)
             for j in range(k):
                 t = cs[j] * H[j, k] + sn[j] * H[j + 1, k]
                 H[j + 1, k] = -sn[j] * H[j, k] + cs[j] * H[j + 1, k]
@@ -161,20 +182,25 @@ def gmres(A: Operator, rhs: np.ndarray, rtol: float, maxiter: int, restart: int,
             g[k] = cs[k] * g[k]
             it += 1
             k_done = k + 1
-            if abs(g[k + 1]) <= target or H[k, k] == 0.0:
+            if abs(g[k + 1]) <= target:
+                converged = True
+                break
+            if H[k, k] == 0.0:
                 break
         y = np.zeros(k_done)
         if k_done:
             Hk = H[:k_done, :k_done]
-            diag_ok = np.all(np.abs(np.diag(Hk)) > 0)
-            if diag_ok:
+            if np.all(np.abs(np.diag(Hk)) > 0):
                 y = sla.solve_triangular(Hk, g[:k_done])
             else:
                 y = np.linalg.lstsq(Hk, g[:k_done], rcond=None)[0]
+        basis = V if Z is None else Z
         for k in range(k_done):
-            x += y[k] * Z[k]
+            x += y[k] * basis[k]
+        if converged and not verify_residual:
+            return x, it, True, abs(g[k_done]) / bnorm
         r = rhs - A.matvec(x)
-        beta_new = float(np.linalg.norm(r))
+        beta_new = math.sqrt(float(np.dot(r, r)))
         if k_done == 0 or beta_new > 0.9 * beta:   # breakdown or stagnation (roundoff floor)
             return x, it, beta_new <= target, beta_new / bnorm
         beta = beta_new

@@ -129,97 +129,21 @@ class NewtonResult(IterationRecord):
 
 
 def gmres(A, b, *, M=None, rtol=1e-6, restart=80, maxiter=400, x0=None):
-    """Restarted right-preconditioned GMRES for callables (modified Gram-Schmidt, Givens
-    rotations; the algorithm of ``continuation.gmres``, without its per-iteration copies).
+    """Restarted right-preconditioned GMRES for callables: ``continuation.gmres``
+    (modified Gram-Schmidt, Givens rotations).
 
     Solves ``A x = b``; ``M`` approximates ``A^{-1}``. Returns ``(x, n_iter, rel_residual)``
     (Euclidean, relative to ``||b||``). A cycle that reaches ``rtol`` by its Givens estimate
-    returns that estimate without a further ``A`` application; a cycle that stops short
-    (iteration limit, breakdown) recomputes the true residual before restarting.
+    returns that estimate without a further ``A`` application.
     """
+    from continuation import Operator
+    from continuation import gmres as _gmres
+
     b = np.asarray(b, dtype=float)
-    n = b.shape[0]
-    bnorm = math.sqrt(float(np.dot(b, b)))
-    if bnorm == 0.0:
-        return np.zeros(n), 0, 0.0
-    target = rtol * bnorm
-    if x0 is None:
-        x = np.zeros(n)
-        r = b.copy()
-    else:
-        x = np.array(x0, dtype=float)
-        r = b - A(x)
-    beta = math.sqrt(float(np.dot(r, r)))
-    it = 0
-    while True:
-        if beta <= target or not math.isfinite(beta):
-            return x, it, beta / bnorm
-        if it >= maxiter:
-            return x, it, beta / bnorm
-        m = min(restart, maxiter - it)
-        H = np.zeros((m + 1, m))
-        cs = np.zeros(m)
-        sn = np.zeros(m)
-        g = np.zeros(m + 1)
-        g[0] = beta
-        V = [r / beta]  # Krylov basis, grown one vector per iteration
-        Z = None if M is None else []  # preconditioned basis: x = x0 + sum y_k Z_k
-        k_done = 0
-        converged = False
-        for k in range(m):
-            if Z is None:
-                w = np.array(A(V[k]), dtype=float)
-            else:
-                Z.append(np.asarray(M(V[k]), dtype=float))
-                w = np.array(A(Z[k]), dtype=float)
-            for j in range(k + 1):
-                h = float(np.dot(w, V[j]))
-                H[j, k] = h
-                w -= h * V[j]
-            hn = math.sqrt(float(np.dot(w, w)))
-            if not (math.isfinite(hn) and np.all(np.isfinite(H[:k + 1, k]))):  # non-finite operator values
-                return np.full(n, np.nan), it, math.nan
-            H[k + 1, k] = hn
-            if hn > 0:
-                w *= 1.0 / hn
-            V.append(w)
-            for j in range(k):
-                t = cs[j] * H[j, k] + sn[j] * H[j + 1, k]
-                H[j + 1, k] = -sn[j] * H[j, k] + cs[j] * H[j + 1, k]
-                H[j, k] = t
-            den = math.hypot(H[k, k], H[k + 1, k])
-            if den == 0.0:
-                cs[k], sn[k] = 1.0, 0.0
-            else:
-                cs[k], sn[k] = H[k, k] / den, H[k + 1, k] / den
-            H[k, k] = den
-            H[k + 1, k] = 0.0
-            g[k + 1] = -sn[k] * g[k]
-            g[k] = cs[k] * g[k]
-            it += 1
-            k_done = k + 1
-            if abs(g[k + 1]) <= target:
-                converged = True
-                break
-            if H[k, k] == 0.0:
-                break
-        y = np.zeros(k_done)
-        if k_done:
-            Hk = H[:k_done, :k_done]
-            if np.all(np.abs(np.diag(Hk)) > 0):
-                y = sla.solve_triangular(Hk, g[:k_done])
-            else:
-                y = np.linalg.lstsq(Hk, g[:k_done], rcond=None)[0]
-        basis = V if Z is None else Z
-        for k in range(k_done):
-            x += y[k] * basis[k]
-        if converged:  # the Givens estimate is the residual of the minimizer (no extra A application)
-            return x, it, abs(g[k_done]) / bnorm
-        r = b - A(x)
-        beta_new = math.sqrt(float(np.dot(r, r)))
-        if k_done == 0 or beta_new > 0.9 * beta:  # breakdown or stagnation (roundoff floor)
-            return x, it, beta_new / bnorm
-        beta = beta_new
+    # Newton checks the true residual of every step, so GMRES need not verify its estimate
+    x, it, _, rel = _gmres(Operator(b.shape[0], A, M), b, rtol, maxiter, restart, x0=x0,
+                           verify_residual=False)
+    return x, it, rel
 
 
 def _relnorm(r, u) -> float:
