@@ -26,7 +26,6 @@ import math
 import time
 
 import numpy as np
-import scipy.linalg as sla
 
 from .._validation import check_choice, check_int, check_tolerance
 
