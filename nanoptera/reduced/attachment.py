@@ -113,6 +113,11 @@ def attachment_response_numeric(t, A: float, eps: float, nu: float, *, ansatz="c
     -------
     ndarray
         ``d(t)`` (``= omega0 int sin(omega0 (t - tau)) Delta(tau) dtau``).
+
+    Raises
+    ------
+    RuntimeError
+        If the integrator fails (its message is quoted).
     """
     from scipy.integrate import solve_ivp
 
@@ -134,6 +139,8 @@ def attachment_response_numeric(t, A: float, eps: float, nu: float, *, ansatz="c
     if np.any(m):
         sol = solve_ivp(rhs, (-T, max(ts[-1], -T)), [0.0, 0.0], method="DOP853", rtol=rtol,
                         atol=1e-13 * max(amp, 1.0), dense_output=True, max_step=T / 50)
+        if not sol.success:   # the dense output past the failure would be extrapolated garbage
+            raise RuntimeError(f"attachment_response_numeric: DOP853 failed: {sol.message}")
         vals = np.zeros(ts.size)
         vals[m] = sol.sol(ts[m])[0]
         out[order] = vals
