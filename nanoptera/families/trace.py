@@ -32,7 +32,8 @@ from .._validation import check_choice, check_int, check_real
 from .._version import __version__
 from ..waves.solve import PERIODIC_RATIO as _PERIODIC_RATIO
 from .problem import PARAMETERS, TAIL_START, FamilyProblem, box_for
-from .store import BranchWriter, check_out_path, list_branches, load_branch, read_branch, special_row
+from .store import (BranchWriter, check_out_path, list_branches, read_branch, special_row,
+                    stored_to_branch)
 
 __all__ = ["BoxOptions", "TraceResult", "trace", "default_options", "tail_events", "tail_minimum_event",
            "classify_tail_event", "TAIL_EVENT_NAMES",
@@ -445,8 +446,9 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
     if resume:
         if name not in list_branches(path):
             raise ValueError(f"name must be one of {list_branches(path)} to resume in {path}; got {name!r}")
-        merged = load_branch(path, name)
-        stored_box = read_branch(path, name).attrs.get("options", {}).get("box")
+        stored = read_branch(path, name)   # one read: the branch and its stored options
+        merged = stored_to_branch(stored)
+        stored_box = stored.attrs.get("options", {}).get("box")
         if stored_box is not None:
             box = BoxOptions(**stored_box)
         if merged.param != param:
