@@ -71,9 +71,11 @@ def run(args: argparse.Namespace) -> int:
         preds = predict(peak0, args.eps, args.nu, args.contacts)
     out["peak0"] = peak0
     out["predictions"] = {k: {"description": REDUCTIONS[k], **v.as_dict()} for k, v in preds.items()}
+    # a failed lattice run (status < 0) is reported in the output and in the exit code
+    exit_code = 1 if args.compare and cmp.status < 0 else 0
     if args.json:
         emit_json(out)
-        return 0
+        return exit_code
     a = out["ansatz"]
     print(f"cos4 ansatz: B = {a['B']:.6f}  alpha = {a['alpha']:.6f}  f1 = {a['f1']:.6f}  "
           f"f2 = {a['f2']:.6f}  f3 = {a['f3']:.6f}  g1000 = {a['g1000']:.6f}")
@@ -89,4 +91,6 @@ def run(args: argparse.Namespace) -> int:
               + ("" if cmp.region2_ended else " (did not end)"))
         for n, s in cmp.summary.items():
             print(f"  {n:11s} max |err| = {s['max']:.4f}  mean |err| = {s['mean']:.4f}")
-    return 0
+        if exit_code:
+            print(f"lattice run failed: {cmp.message}")
+    return exit_code

@@ -470,12 +470,14 @@ def _refine_default_grid(wave: Wave, kw: dict, t0: float) -> Wave:
         return wave
     path = list(wave.path)
     n_newton, n_krylov = wave.n_newton_total, wave.n_krylov_total
+    unsettled = None   # why the amplitude is not known to be grid-converged, if it is not
     for _ in range(MAX_REFINEMENTS):
         fine = solve_wave(wave.nu, wave.c, n_points=2 * wave.N, seed=interp.refine(wave.u), **kw)
         n_newton += fine.n_newton_total
         n_krylov += fine.n_krylov_total
         if fine.status not in usable or fine.kind != "nanopteron":
-            path.append(f"grid refinement: N = {fine.N} {fine.status}; N = {wave.N} kept")
+            unsettled = f"grid refinement: N = {fine.N} {fine.status}; N = {wave.N} kept"
+            path.append(unsettled)
             break
         change = abs(fine.amplitude - wave.amplitude) / fine.amplitude
         path.append(f"grid refinement: N = {wave.N} -> {fine.N}, amplitude change {change:.2e}")
@@ -483,9 +485,12 @@ def _refine_default_grid(wave: Wave, kw: dict, t0: float) -> Wave:
         if wave.converged and change <= AMPLITUDE_GRID_RTOL:
             break
     else:
-        path.append(f"grid refinement: amplitude change still above {AMPLITUDE_GRID_RTOL:g}")
+        unsettled = (f"grid refinement: amplitude change {change:.2e} still above "
+                     f"{AMPLITUDE_GRID_RTOL:g} after {MAX_REFINEMENTS} doublings")
+        path.append(unsettled)
+    message = wave.message if unsettled is None else f"{wave.message}; amplitude not grid-converged ({unsettled})"
     return dataclasses.replace(wave, path=tuple(path), n_newton_total=n_newton, n_krylov_total=n_krylov,
-                               wall_s=time.perf_counter() - t0)
+                               message=message, wall_s=time.perf_counter() - t0)
 
 
 def _solve_tail_referenced(box: Box, t0: float, *, tol, rs_tol, seed, homotopy, options, backend) -> Wave:
