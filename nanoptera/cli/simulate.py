@@ -95,9 +95,8 @@ def run(args) -> int:
 
 
 def _plot(path, rec, chain, v0, field="strain"):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from nanoptera.figures._pyplot import pyplot
+    plt = pyplot()
     import numpy as np
 
     if field == "strain":

@@ -19,9 +19,8 @@ def plot_family(path, out, *, name: str | None = None) -> Path:
     out = check_out_path("out", out)
     if not Path(path).is_file():
         raise ValueError(f"path must be an existing family file (.h5); got {str(path)!r}")
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from nanoptera.figures._pyplot import pyplot
+    plt = pyplot()
 
     names = [name] if name else list_branches(path)
     if not names:

@@ -33,10 +33,9 @@ def plot_attenuation_map(amap: AttenuationMap, out, *, title: str | None = None)
     The efficient regions are outlined by the white dashed contour at the lowest tenth
     of the normalized range; the paper's two stated regions (Sec. IV C) are crossed.
     """
-    import matplotlib
+    from ._pyplot import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     out = Path(out)
     fig, ax = plt.subplots(figsize=(6.4, 5.2), constrained_layout=True)

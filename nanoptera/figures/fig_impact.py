@@ -12,13 +12,7 @@ from pathlib import Path
 import numpy as np
 
 
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+from ._pyplot import pyplot as _plt  # noqa: E402
 
 
 def _run(n_beads, n_plain, eps, nu, t_end, record, v0=1.0, rtol=1e-9, atol=1e-12):

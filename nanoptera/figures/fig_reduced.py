@@ -29,13 +29,7 @@ STYLES = {
 }
 
 
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+from ._pyplot import pyplot as _plt  # noqa: E402
 
 
 def _save(plt, fig, path: Path) -> Path:

@@ -96,10 +96,9 @@ def plot_release(release, axes):
 
 def plot_wave(wave, release, path) -> Path:
     """Both figures for one wave in one PNG (``nanoptera wave --plot``)."""
-    import matplotlib
+    from ._pyplot import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, axes = plt.subplots(3, 2, figsize=(11, 12))
     plot_profiles(wave, axes[0][0], axes[0][1])
@@ -112,10 +111,9 @@ def plot_wave(wave, release, path) -> Path:
 
 
 def _fig1(out_dir: Path, quick: bool) -> list[Path]:
-    import matplotlib
+    from ._pyplot import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     from nanoptera.waves import solve_wave
 
@@ -131,10 +129,9 @@ def _fig1(out_dir: Path, quick: bool) -> list[Path]:
 
 
 def _fig2(out_dir: Path, quick: bool) -> list[Path]:
-    import matplotlib
+    from ._pyplot import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     from nanoptera.waves import solve_wave, verify
 
