@@ -7,6 +7,7 @@ contacts j joining beads j and j+1); arrays are 0-based.
 """
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -46,7 +47,9 @@ def _space_time(ax, t, field, label, cmap="RdBu_r", index_label="contact $j$"):
 FIG3 = dict(n_beads=125, n_plain=40, eps=0.05, nu=0.128)
 
 
+@functools.lru_cache(maxsize=2)
 def _fig3_run(quick: bool):
+    """The Fig. 3 impact run, shared by Figs. 3 and 4 (computed once per mode; read-only)."""
     from nanoptera.lattice import PrimaryPeaks, StrainSamples
 
     return _run(**FIG3, t_end=230.0, record=(PrimaryPeaks(max_peaks=4),
