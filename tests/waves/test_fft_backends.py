@@ -37,22 +37,33 @@ def test_plans_cached_per_size_and_kind():
 
 
 def test_wisdom_saved_and_loaded(tmp_path):
+    """A plan's wisdom goes to the file, and a new backend imports it: after the import, FFTW
+    can build the same plan with FFTW_WISDOM_ONLY, which it refuses without wisdom.  (The bytes
+    of ``export_wisdom`` are not compared: FFTW may list the same entries in another order.)"""
     import pickle
 
     import pyfftw
 
+    def wisdom_only_plan():
+        a = pyfftw.empty_aligned(77, dtype="float64")
+        return pyfftw.FFTW(a, pyfftw.empty_aligned(77, dtype="float64"), direction="FFTW_REDFT00",
+                           flags=("FFTW_MEASURE", "FFTW_WISDOM_ONLY"), threads=1)
+
     path = str(tmp_path / "wisdom.pkl")
     pyfftw.forget_wisdom()
-    b = PyFFTWBackend(planner="FFTW_MEASURE", wisdom_path=path)
+    with pytest.raises(RuntimeError):
+        wisdom_only_plan()  # no wisdom yet: FFTW refuses
+    b = PyFFTWBackend(threads=1, planner="FFTW_MEASURE", wisdom_path=path)
     b.dct1(np.ones(77))
     b.save_wisdom()
     with open(path, "rb") as fh:
         saved = pickle.load(fh)
-    assert saved == pyfftw.export_wisdom() and len(saved[0]) > 0  # the plan's wisdom is in the file
+    assert len(saved[0]) > 0  # double-precision wisdom is in the file
     pyfftw.forget_wisdom()
-    assert pyfftw.export_wisdom() != saved
-    b2 = PyFFTWBackend(planner="FFTW_MEASURE", wisdom_path=path)  # a new run imports it
-    assert pyfftw.export_wisdom() == saved
+    with pytest.raises(RuntimeError):
+        wisdom_only_plan()
+    b2 = PyFFTWBackend(threads=1, planner="FFTW_MEASURE", wisdom_path=path)  # a new run imports it
+    wisdom_only_plan()  # now known
     assert np.allclose(b2.dct1(np.ones(77)), b.dct1(np.ones(77)))
 
 
