@@ -128,9 +128,6 @@ class FamilyProblem:
     def inner(self, a, b):
         return self.wave.inner(a, b)
 
-    def precondition(self, u, p, r):
-        return self.wave.precondition(u, p, r)
-
     # -- geometry ---------------------------------------------------------------------------
     def L(self, p) -> float:
         return self.wave.L(p)

@@ -178,13 +178,3 @@ class WaveProblem:
 
     def norm(self, a) -> float:
         return math.sqrt(max(self.inner(a, a), 0.0))
-
-    def precondition(self, u, p, r):
-        """Approximate inverse of dG/du: the inverse of its linear part, which is the identity.
-
-        At a solution dG/du = I - M_R diag((3/2) R_+^{1/2}) is the identity plus a
-        perturbation whose large part is localized in the core and of low rank in Fourier
-        space, so unpreconditioned GMRES converges in a few tens of iterations independent of
-        N (measured in docs/waves.md); the linear part of the operator is returned.
-        """
-        return r
