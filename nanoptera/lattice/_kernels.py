@@ -375,12 +375,23 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
                N, M, ridx, rpos, eps, nu, p, hertz, iobs, fobs,
                peak_amp, peak_time, peak_count,
                s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
-               e_t, e_val, snap_t, snap_val, stats):
+               e_t, e_val, snap_t, snap_val, stats,
+               beta=0.0, safety=0.9, min_factor=0.2, max_factor=10.0):
     """Integrate with DOP853 (Hairer's step control as scipy's) from t0 to t_end in place.
 
     ``fixed_h > 0`` takes fixed steps of (about) that size without error control
     (used for convergence-order tests).  ``stats`` (float64[5]) receives
     [t_final, n_steps, n_rejected, n_rhs, status].
+
+    Step control (Hairer's DOP853 code, Hairer, Norsett & Wanner I, Sect. IV.2): after an
+    accepted step with error ``err`` (and ``err_old`` of the previous accepted step,
+    floored at 1e-4) the next step is ``h * min(max_factor, max(min_factor, safety
+    err^-(1/8 - beta/5) err_old^beta))``, not larger than h right after a rejection; a
+    rejected step is retried with ``h * max(min_factor, safety err^-(1/8 - beta/5))``.
+    ``beta = 0`` with the defaults (0.9, 0.2, 10) is scipy's controller (what
+    :class:`~nanoptera.lattice.DOP853` runs); ``beta > 0`` is the PI (Gustafsson)
+    controller, kept as keyword arguments for the controller study in
+    ``benchmarks/bench_lattice.py`` (it was not adopted: docs/lattice.md).
     """
     n = y.shape[0]
     inv_nu = 1.0 / nu
@@ -391,10 +402,8 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
     tmp = np.empty(n)
     fw = np.empty(max(N - 1, 1))
     F = np.zeros((7, n))
-    SAFETY = 0.9
-    MIN_FACTOR = 0.2
-    MAX_FACTOR = 10.0
-    expo = -1.0 / 8.0
+    expo = 1.0 / 8.0 - 0.2 * beta
+    err_old = 1e-4
     n_rhs = 0
     n_steps = 0
     n_rej = 0
@@ -445,21 +454,23 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
             # ---- error estimate (scipy's DOP853 norm combining E5 and E3)
             err = _st.error_norm(y, y_new, K, h, rtol, atol)
             if not math.isfinite(err):
-                h_abs *= MIN_FACTOR
+                h_abs *= min_factor
                 rejected = True
                 n_rej += 1
                 continue
             if err < 1.0:
                 if err == 0.0:
-                    factor = MAX_FACTOR
+                    factor = max_factor
                 else:
-                    factor = min(MAX_FACTOR, SAFETY * err ** expo)
+                    factor = min(max_factor, max(min_factor,
+                                                 safety * err ** (-expo) * err_old ** beta))
                 if rejected:
                     factor = min(1.0, factor)
                 h_abs = h * factor
+                err_old = max(err, 1e-4)
                 accepted = True
             else:
-                h_abs = h * max(MIN_FACTOR, SAFETY * err ** expo)
+                h_abs = h * max(min_factor, safety * err ** (-expo))
                 rejected = True
                 n_rej += 1
         if status != RUNNING:
