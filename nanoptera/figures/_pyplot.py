@@ -1,7 +1,8 @@
-"""One way to get ``matplotlib.pyplot`` for writing figure files."""
+"""One way to get ``matplotlib.pyplot`` for writing figure files, and one way to write them."""
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 
 def pyplot():
@@ -17,3 +18,11 @@ def pyplot():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def save(fig, path, dpi: int = 110) -> Path:
+    """Write ``fig`` to ``path``, close it (a batch of figures must not pile up open) and return the path."""
+    path = Path(path)
+    fig.savefig(path, dpi=dpi)
+    pyplot().close(fig)
+    return path

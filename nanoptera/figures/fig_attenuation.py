@@ -33,7 +33,7 @@ def plot_attenuation_map(amap: AttenuationMap, out, *, title: str | None = None)
     The efficient regions are outlined by the white dashed contour at the lowest tenth
     of the normalized range; the paper's two stated regions (Sec. IV C) are crossed.
     """
-    from ._pyplot import pyplot
+    from ._pyplot import pyplot, save
 
     plt = pyplot()
 
@@ -65,9 +65,7 @@ def plot_attenuation_map(amap: AttenuationMap, out, *, title: str | None = None)
                            f"$V_0$={amap.settings.v0:g}, {amap.eps.size}x{amap.nu.size} runs"),
                  fontsize=10)
     ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
-    fig.savefig(out, dpi=130)
-    plt.close(fig)
-    return out
+    return save(fig, out, dpi=130)
 
 
 def make_fig5(out_dir: Path, quick: bool) -> list[Path]:

@@ -14,6 +14,7 @@ import numpy as np
 
 
 from ._pyplot import pyplot as _plt  # noqa: E402
+from ._pyplot import save as _save  # noqa: E402
 
 
 def _run(n_beads, n_plain, eps, nu, t_end, record, v0=1.0, rtol=1e-9, atol=1e-12):
@@ -87,9 +88,7 @@ def make_fig3(out_dir: Path, quick: bool) -> list[Path]:
     fig.suptitle(rf"Fig. 3: $\tilde\varepsilon$={FIG3['eps']}, $\nu$={FIG3['nu']}, N={chain.n_beads}, "
                  f"beads 1-{chain.n_plain} plain, V0=1; Region 2 = contacts "
                  f"{chain.n_plain + 1}-{end} (single-humped decay)")
-    out = Path(out_dir) / "fig3.png"
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
+    out = _save(fig, Path(out_dir) / "fig3.png", dpi=120)
     return [out]
 
 
@@ -123,9 +122,7 @@ def make_fig4(out_dir: Path, quick: bool) -> list[Path]:
                  rf"$\nu$={FIG3['nu']} (contacts {lo + 1}-{hi + 1}, every 2nd, labelled)" "\n"
                  f"the secondary hump overtakes the primary one at contact {end + 1}", fontsize=10)
     ax.legend()
-    out = Path(out_dir) / "fig4.png"
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
+    out = _save(fig, Path(out_dir) / "fig4.png", dpi=120)
     return [out]
 
 
@@ -158,9 +155,7 @@ def make_fig6(out_dir: Path, quick: bool) -> list[Path]:
         ax.set_title(rf"$\tilde\varepsilon$={p['eps']}, $\nu$={p['nu']}")
         ax.legend(fontsize=7)
     fig.suptitle("Fig. 6: solitary-like pulses in Region 3 at contacts 92-102 (outer solid, inner dashed)")
-    out = Path(out_dir) / "fig6.png"
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
+    out = _save(fig, Path(out_dir) / "fig6.png", dpi=120)
     return [out]
 
 
@@ -256,9 +251,7 @@ def _make_fig16(name, out_dir: Path, quick: bool) -> list[Path]:
                      rf"inner velocity $\tilde x_{{{site},\tau}}$")
     ax_o.set_title(rf"site {site}, outer: measured tail $\omega$={wo:.4f}", fontsize=9)
     ax_i.set_title(rf"site {site}, inner: measured tail $\omega$={wi:.4f}", fontsize=9)
-    out = Path(out_dir) / f"{name}.png"
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    out = _save(fig, Path(out_dir) / f"{name}.png", dpi=110)
     (Path(out_dir) / f"{name}.txt").write_text(
         f"omega_tail predicted sqrt(eps(1+1/nu)) = {chain.omega_tail:.6f}; fitted on the tail at site "
         f"{FIG16_SITES[0]}: outer {wo:.6f}, inner {wi:.6f}\n")
@@ -295,9 +288,7 @@ def make_fig22(out_dir: Path, quick: bool) -> list[Path]:
         ax.set_title(rf"({lab}) $\nu$={nu:g}")
     fig.suptitle(rf"Fig. 22: moving breathers, case (iii): $\varepsilon$={FIG22_EPS}, V0={FIG22_V0:g} "
                  rf"($\tilde\varepsilon$={eps_t:.2f}), N=125, beads 1-40 plain")
-    out = Path(out_dir) / "fig22.png"
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    out = _save(fig, Path(out_dir) / "fig22.png", dpi=110)
     return [out]
 
 

@@ -30,12 +30,7 @@ STYLES = {
 
 
 from ._pyplot import pyplot as _plt  # noqa: E402
-
-
-def _save(plt, fig, path: Path) -> Path:
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+from ._pyplot import save  # noqa: E402
 
 
 def run_set(eps: float, nu: float, quick: bool, n_contacts: int = 60, inner: bool = False):
@@ -75,7 +70,7 @@ def plot_histories(comparisons, path: Path, title: str,
         ax.set_ylim(0, 1.05 * np.nanmax(c.lattice_peak))
     axes.flat[0].legend(fontsize=8, loc="upper right")
     fig.suptitle(title)
-    return _save(plt, fig, path)
+    return save(fig, path)
 
 
 def plot_attachment(c, path: Path, contacts=FIG20_CONTACTS) -> Path:
@@ -111,7 +106,7 @@ def plot_attachment(c, path: Path, contacts=FIG20_CONTACTS) -> Path:
     handles, labels = axes.flat[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=9)
     fig.suptitle(r"Fig. 20: attachment response, $\nu=\tilde\varepsilon=0.05$")
-    return _save(plt, fig, path)
+    return save(fig, path)
 
 
 def plot_amplitudes(comparisons, path: Path, n_show: int = 10,
@@ -132,7 +127,7 @@ def plot_amplitudes(comparisons, path: Path, n_show: int = 10,
         ax.set_ylabel(r"primary peak strain $A_j$ of $\Delta_j$")
     axes.flat[0].legend(fontsize=8)
     fig.suptitle(r"Fig. 21: primary amplitude decay, $\tilde\varepsilon=0.1$")
-    return _save(plt, fig, path)
+    return save(fig, path)
 
 
 def _labelled(sets, quick, **kw):

@@ -96,7 +96,7 @@ def plot_release(release, axes):
 
 def plot_wave(wave, release, path) -> Path:
     """Both figures for one wave in one PNG (``nanoptera wave --plot``)."""
-    from ._pyplot import pyplot
+    from ._pyplot import pyplot, save
 
     plt = pyplot()
 
@@ -104,14 +104,11 @@ def plot_wave(wave, release, path) -> Path:
     plot_profiles(wave, axes[0][0], axes[0][1])
     plot_release(release, axes[1:])
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path)
 
 
 def _fig1(out_dir: Path, quick: bool) -> list[Path]:
-    from ._pyplot import pyplot
+    from ._pyplot import pyplot, save
 
     plt = pyplot()
 
@@ -122,14 +119,11 @@ def _fig1(out_dir: Path, quick: bool) -> list[Path]:
     plot_profiles(wave, axes[0], axes[1])
     fig.suptitle(r"Fig. 1: nanopteron $R$, $S$ of $\nu=0.05$, $c=1$ ($\kappa=1$)", fontsize=11)
     fig.tight_layout()
-    path = Path(out_dir) / "fig1.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
+    return [save(fig, Path(out_dir) / "fig1.png")]
 
 
 def _fig2(out_dir: Path, quick: bool) -> list[Path]:
-    from ._pyplot import pyplot
+    from ._pyplot import pyplot, save
 
     plt = pyplot()
 
@@ -142,10 +136,7 @@ def _fig2(out_dir: Path, quick: bool) -> list[Path]:
     fig.suptitle(rf"Fig. 2: the nanopteron of $\nu=0.05$, $c=1$ released on the lattice: "
                  f"measured speed {rel.speed:.8f}, amplitude drift {rel.amplitude_drift:.2g}", fontsize=10)
     fig.tight_layout()
-    path = Path(out_dir) / "fig2.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
+    return [save(fig, Path(out_dir) / "fig2.png")]
 
 
 FIGURES = {"fig1": _fig1, "fig2": _fig2}
