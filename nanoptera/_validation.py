@@ -6,11 +6,17 @@ the allowed range, e.g. ``nu must be in (0, inf); got -1``.
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["check_finite", "check_real", "check_int", "check_array", "check_tolerance", "check_choice"]
+__all__ = ["check_finite", "check_real", "check_int", "check_array", "check_tolerance", "check_choice",
+           "check_out_path", "check_out_dir"]
+
+#: how to ask for an existing output file to be replaced (said when one is refused)
+OVERWRITE_HINT = "pass --overwrite (overwrite=True) to replace it"
 
 
 def _fmt_interval(lo: float, hi: float, lo_open: bool, hi_open: bool) -> str:
@@ -83,3 +89,81 @@ def check_choice(name: str, value: Any, choices) -> Any:
     if value not in choices:
         raise ValueError(f"{name} must be one of {sorted(map(str, choices))}; got {value!r}")
     return value
+
+
+def check_out_path(name: str, path: Any, *, exist_ok: bool = False, hint: str = OVERWRITE_HINT,
+                   suffix: str | None = None) -> Path:
+    """Return ``path`` as a file that may be written, checked before any computation.
+
+    The one output-path check of the package: the file must not be a directory, must
+    end in ``suffix`` (if given, case-insensitive), and must not exist unless
+    ``exist_ok`` (the caller then appends to it, or replaces it because the user asked);
+    missing parent directories are created.
+
+    Parameters
+    ----------
+    name : str
+        The parameter, first word of every message (the command line turns it into its
+        option, e.g. ``--out``).
+    path : str or path-like
+    exist_ok : bool
+        Accept an existing file (default False: an existing output is never truncated).
+    hint : str
+        How to ask for an existing file to be used, appended to that message
+        (default :data:`OVERWRITE_HINT`; a resumable store says ``--resume``).
+    suffix : str, optional
+        Required extension, e.g. ``".png"``.
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``: wrong suffix, a directory, an existing file without
+        ``exist_ok``, or a directory that cannot be created or written.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> d = tempfile.mkdtemp()
+    >>> check_out_path("out", os.path.join(d, "new", "f.png"), suffix=".png").parent.is_dir()
+    True
+    """
+    if not isinstance(path, (str, os.PathLike)) or not os.fspath(path):
+        raise ValueError(f"{name} must be a file path; got {path!r}")
+    p = Path(path)
+    if p.is_dir():
+        raise ValueError(f"{name} must be a file path, not a directory; got {str(path)!r}")
+    if suffix is not None and p.suffix.lower() != suffix.lower():
+        raise ValueError(f"{name} must name a {suffix} file; got {str(path)!r}")
+    if p.exists() and not exist_ok:
+        raise ValueError(f"{name} {str(path)!r} already exists; {hint}")
+    _make_dir(name, path, p.parent)
+    return p
+
+
+def check_out_dir(name: str, path: Any) -> Path:
+    """Return ``path`` as a directory to write files into, created (with its parents) if missing.
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``, if the directory cannot be created (a file in the way, no
+        permission) or written.
+    """
+    if not isinstance(path, (str, os.PathLike)) or not os.fspath(path):
+        raise ValueError(f"{name} must be a directory path; got {path!r}")
+    p = Path(path)
+    _make_dir(name, path, p)
+    return p
+
+
+def _make_dir(name: str, path: Any, directory: Path) -> None:
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        raise ValueError(f"{name} {str(path)!r}: cannot create directory {str(directory)!r} "
+                         f"(a file is in the way)") from None
+    except OSError as exc:
+        raise ValueError(f"{name} {str(path)!r}: cannot create directory {str(directory)!r} "
+                         f"({exc.strerror or exc})") from None
+    if not os.access(directory, os.W_OK | os.X_OK):
+        raise ValueError(f"{name} {str(path)!r}: directory {str(directory)!r} is not writable")

@@ -3,7 +3,11 @@
 Each capability contributes its subcommands from its own module in this
 package: a module ``nanoptera.cli.<name>`` defines ``register(subparsers)``,
 which adds one or more parsers and sets ``func`` (a callable taking the parsed
-arguments and returning an exit code).
+arguments and returning an exit code). A ``ValueError`` raised by ``func`` is
+printed as one line, its leading parameter name told as the option the user typed
+(see :func:`nanoptera.cli._common.name_the_option`; a parser adds names that are not
+its options' ``dest`` with ``set_defaults(option_of={"n_beads": "--beads"})``), and
+exits with code 2.
 """
 from __future__ import annotations
 
@@ -32,6 +36,10 @@ def build_parser() -> argparse.ArgumentParser:
                 continue
             raise
         module.register(sub)
+    from ._common import option_names
+
+    for p in sub.choices.values():  # each subcommand's names for its error messages
+        p.set_defaults(option_of={**option_names(p), **(p.get_default("option_of") or {})})
     return parser
 
 
@@ -43,8 +51,11 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except ValueError as exc:  # bad input: one clear line, exit code 2
-        print(f"nanoptera {args.command}: error: {exc}", file=sys.stderr)
+    except ValueError as exc:  # bad input: one clear line naming the option, exit code 2
+        from ._common import name_the_option
+
+        msg = name_the_option(str(exc), getattr(args, "option_of", None) or {})
+        print(f"nanoptera {args.command}: error: {msg}", file=sys.stderr)
         return 2
 
 

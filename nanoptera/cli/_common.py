@@ -1,33 +1,52 @@
-"""Helpers shared by the subcommands: JSON output and range parsing."""
+"""Helpers shared by the subcommands: JSON output and errors that name the option."""
 from __future__ import annotations
 
+import argparse
 import json
-import math
 import sys
 
-import numpy as np
+from nanoptera._json import to_jsonable
 
-
-def to_jsonable(obj):
-    """Convert numpy scalars/arrays (and NaN/inf, as null) into plain JSON values."""
-    if isinstance(obj, dict):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return to_jsonable(obj.tolist())
-    if isinstance(obj, (np.bool_, bool)):
-        return bool(obj)
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, (np.floating, float)):
-        x = float(obj)
-        return x if math.isfinite(x) else None
-    return obj
+__all__ = ["emit_json", "to_jsonable", "option_names", "name_the_option"]
 
 
 def emit_json(obj, stream=None) -> None:
-    """Print one JSON object on one line."""
+    """Print one JSON object on one line (numpy values made plain, NaN and inf as null)."""
     stream = stream or sys.stdout
-    stream.write(json.dumps(to_jsonable(obj)) + "\n")
+    stream.write(json.dumps(to_jsonable(obj), allow_nan=False) + "\n")
     stream.flush()
+
+
+def option_names(parser: argparse.ArgumentParser) -> dict[str, str]:
+    """Parameter name -> command-line option, for every option of ``parser`` (``t_end`` -> ``--t-end``).
+
+    A subcommand whose errors use other names (an API parameter that is not the
+    option's ``dest``) adds them with ``set_defaults(option_of={...})``.
+    """
+    names = {}
+    for action in parser._actions:
+        long = [s for s in action.option_strings if s.startswith("--")]
+        if long and action.dest not in ("help", argparse.SUPPRESS):
+            names[action.dest] = long[0]
+    return names
+
+
+def name_the_option(message: str, names: dict[str, str]) -> str:
+    """``message`` with its leading parameter name told as the option the user typed.
+
+    ``"nu must be in (0, inf)"`` -> ``"--nu must be in (0, inf)"``;
+    ``"t_end must be in (0, inf)"`` -> ``"--t-end: t_end must be in (0, inf)"`` (the
+    parameter stays, so the message still matches the API's). Other messages are unchanged.
+
+    Examples
+    --------
+    >>> name_the_option("n_beads must be an integer in [2, inf); got 1", {"n_beads": "--beads"})
+    '--beads: n_beads must be an integer in [2, inf); got 1'
+    """
+    word, sep, rest = message.partition(" ")
+    option = names.get(word)
+    if option is None:
+        return message
+    if option == "--" + word:
+        return option + sep + rest
+    return f"{option}: {message}"

@@ -22,10 +22,9 @@ def _figure_key(name: str):
 
 def run_figures(out_dir, quick: bool = False, only=None, log=None) -> dict:
     """Make every discovered figure in ``out_dir``; return a report (made, failed, files, seconds)."""
+    from nanoptera._validation import check_out_dir
     from nanoptera.figures import discover
 
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     figures, captions = discover()
     names = sorted(figures, key=_figure_key)
     if only:
@@ -33,6 +32,7 @@ def run_figures(out_dir, quick: bool = False, only=None, log=None) -> dict:
         if unknown:
             raise ValueError(f"--only: unknown figure(s) {unknown}; available: {names}")
         names = [n for n in names if n in set(only)]
+    out_dir = check_out_dir("out", out_dir)
     report = {"out": str(out_dir), "quick": bool(quick), "made": [], "failed": {}, "files": {},
               "seconds": {}, "missing_files": {}}
     for name in names:
@@ -100,7 +100,8 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("figures", help="regenerate the paper's figures as PNG files",
                               description="Run every figure maker of nanoptera.figures and write "
                                           "DIR/<fig>.png plus DIR/captions.md.")
-    p.add_argument("--out", required=True, help="output directory (created)")
+    p.add_argument("--out", required=True,
+                   help="output directory (created; a rerun redraws the figures in it)")
     p.add_argument("--quick", action="store_true", help="coarse versions of every figure (CI)")
     p.add_argument("--only", default=None, help="comma-separated figure names, e.g. fig3,fig5")
     p.add_argument("--json", action="store_true", help="print the report as JSON")

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import argparse
 
+from nanoptera.lattice import METHOD_NAMES
+
 _HELP = """Simulate the impact of bead 1 (X_1'(0) = V0, eq. 291) on the locally resonant chain
 (eq. 29): beads 1..K plain, K+1..N with a resonator (eps = kappa~, mass ratio nu).
 Records the first strain peak of every contact and the largest velocity of the last
@@ -25,7 +27,7 @@ def register(subparsers) -> None:
     p.add_argument("--p", type=float, default=1.5, dest="p", help="contact exponent (default 1.5)")
     p.add_argument("--v0", type=float, default=1.0, help="impulse velocity of bead 1 (default 1)")
     p.add_argument("--t-end", type=float, default=400.0, help="final time (> 0; default 400)")
-    p.add_argument("--method", default="dop853", choices=["dop853", "verlet", "yoshida4", "yoshida6"],
+    p.add_argument("--method", default="dop853", choices=METHOD_NAMES,
                    help="integrator (default dop853)")
     p.add_argument("--rtol", type=float, default=None, help="DOP853 relative tolerance (default 1e-12)")
     p.add_argument("--atol", type=float, default=None, help="DOP853 absolute tolerance (default 1e-14)")
@@ -37,14 +39,15 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FILE.png", default=None,
                    help="draw the space-time plot of the strains (Fig. 3) or velocities (Fig. 16a)")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --plot file")
     p.add_argument("--plot-field", choices=["strain", "velocity"], default="strain",
                    help="field of the space-time plot (default strain)")
     p.add_argument("--plot-every", type=float, default=0.25, help="sampling interval of the plot")
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, option_of={"n_beads": "--beads", "n_plain": "--plain"})
 
 
 def run(args) -> int:
-    from nanoptera._validation import check_real
+    from nanoptera._validation import check_out_path, check_real
     from nanoptera.cli._common import emit_json
     from nanoptera.lattice import (BeadVelocities, Chain, InitialState, LastBeadMaxVelocity,
                                    LastBeadSettled, PrimaryPeaks, StrainSamples, simulate)
@@ -53,6 +56,7 @@ def run(args) -> int:
     v0 = check_real("v0", args.v0, 0.0, float("inf"), lo_open=True, hi_open=True)
     record = [PrimaryPeaks(), LastBeadMaxVelocity()]
     if args.plot:
+        check_out_path("plot", args.plot, exist_ok=args.overwrite)
         every = check_real("plot_every", args.plot_every, 0.0, float("inf"), lo_open=True, hi_open=True)
         sampler = StrainSamples if args.plot_field == "strain" else BeadVelocities
         record.append(sampler(None, every=every))
@@ -95,7 +99,7 @@ def run(args) -> int:
 
 
 def _plot(path, rec, chain, v0, field="strain"):
-    from nanoptera.figures._pyplot import pyplot
+    from nanoptera.figures._pyplot import pyplot, save
     plt = pyplot()
     import numpy as np
 
@@ -116,5 +120,4 @@ def _plot(path, rec, chain, v0, field="strain"):
                  rf"$\varepsilon={chain.eps:g}$, $\nu={chain.nu:g}$, $V_0={v0:g}$")
     fig.colorbar(im, ax=ax, label=label)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path, dpi=120)

@@ -19,11 +19,12 @@ from ._common import emit_json
 
 
 def _add_run_options(p: argparse.ArgumentParser) -> None:
-    from nanoptera.sweeps.observables import METHODS, RunSettings
+    from nanoptera.lattice import METHOD_NAMES
+    from nanoptera.sweeps.observables import RunSettings
 
     d = RunSettings()
     g = p.add_argument_group("runs")
-    g.add_argument("--method", default=d.method, choices=METHODS, help="lattice integrator (default %(default)s)")
+    g.add_argument("--method", default=d.method, choices=METHOD_NAMES, help="lattice integrator (default %(default)s)")
     g.add_argument("--rtol", type=float, default=None, help=f"relative tolerance (default {d.rtol:g})")
     g.add_argument("--atol", type=float, default=None, help=f"absolute tolerance (default {d.atol:g})")
     g.add_argument("--dt", type=float, default=None, help="step of the fixed-step methods")
@@ -43,34 +44,14 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     x.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
-#: API parameter -> command-line option, for error messages
-_OPTION_OF = {"n_beads": "--n-beads", "n_plain": "--n-plain", "v0": "--v0", "method": "--method",
-              "rtol": "--rtol", "atol": "--atol", "dt": "--dt", "t_max": "--t-max",
-              "chunk_size": "--chunk-size", "n_workers": "--workers",
-              "connect_timeout": "--connect-timeout"}
-
-
-def _as_option_error(exc: ValueError) -> ValueError:
-    """The same error with a leading API parameter name replaced by its option."""
-    msg = str(exc)
-    name = msg.split(" ", 1)[0]
-    if name in _OPTION_OF:
-        msg = _OPTION_OF[name] + msg[len(name):]
-    return ValueError(msg)
-
-
 def _settings(args, *, rtol=None, atol=None):
     from nanoptera.sweeps.observables import RunSettings
 
     d = RunSettings()
-    kw = dict(n_beads=args.n_beads, n_plain=args.n_plain, v0=args.v0, method=args.method,
-              rtol=args.rtol if args.rtol is not None else (rtol or d.rtol),
-              atol=args.atol if args.atol is not None else (atol or d.atol),
-              dt=args.dt, t_max=args.t_max)
-    try:
-        return RunSettings(**kw)
-    except ValueError as exc:  # name the option, not the field
-        raise _as_option_error(exc) from None
+    return RunSettings(n_beads=args.n_beads, n_plain=args.n_plain, v0=args.v0, method=args.method,
+                       rtol=args.rtol if args.rtol is not None else (rtol or d.rtol),
+                       atol=args.atol if args.atol is not None else (atol or d.atol),
+                       dt=args.dt, t_max=args.t_max)
 
 
 class _Progress:
@@ -109,8 +90,6 @@ def _run(args, grid, observable, settings, store, desc):
                          scheduler=args.scheduler, n_workers=args.workers,
                          chunk_size=args.chunk_size, connect_timeout=args.connect_timeout,
                          progress=bar.update, on_start=bar.start)
-    except ValueError as exc:
-        raise _as_option_error(exc) from None
     finally:
         bar.close()
 
@@ -119,10 +98,7 @@ def _cmd_sweep(args) -> int:
     from nanoptera.sweeps import Grid, get_observable
 
     grid = Grid.from_ranges(args.eps, args.nu)
-    try:
-        obs = get_observable(args.observable)
-    except ValueError as exc:
-        raise ValueError("--" + str(exc)) from None
+    obs = get_observable(args.observable)
     settings = _settings(args)
     if args.resume and args.out is None:
         raise ValueError("--resume needs --out FILE.h5")
@@ -144,22 +120,12 @@ def _cmd_sweep(args) -> int:
     return 0 if res.status_code in (0, 1) else 1
 
 
-def _check_out_png(path: str) -> None:
-    """``--out`` must be a ``.png`` in an existing directory (checked before any run)."""
-    from pathlib import Path
-
-    out = Path(path)
-    if out.suffix.lower() != ".png":
-        raise ValueError(f"--out must name a .png file; got {path!r}")
-    if not out.parent.is_dir():
-        raise ValueError(f"--out {path}: directory {out.parent} does not exist")
-
-
 def _cmd_attenuation(args) -> int:
-    from nanoptera._validation import check_int
+    from nanoptera._validation import check_int, check_out_path
     from nanoptera.sweeps import Grid, attenuation
 
-    _check_out_png(args.out)
+    # --resume continues the same job: its map is redrawn from the (kept) store
+    check_out_path("out", args.out, suffix=".png", exist_ok=args.overwrite or args.resume)
     settings = _settings(args, rtol=attenuation.MAP_RTOL, atol=attenuation.MAP_ATOL)
     if args.resume and args.store is None:
         raise ValueError("--resume needs --store FILE.h5")
@@ -205,13 +171,14 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true",
                    help="print eps, nu and values (flattened, nu varying fastest) as JSON")
     _add_run_options(p)
-    p.set_defaults(func=_cmd_sweep)
+    p.set_defaults(func=_cmd_sweep, option_of={"store": "--out", "n_workers": "--workers"})
 
     a = subparsers.add_parser(
         "attenuation-map", help="Fig. 5: V_N(eps~, nu) normalized, minima located",
         description="The attenuation map of Fig. 5: V_N over 0 < eps~, nu <= 1 for N = 125, "
                     "beads 1-40 plain, V0 = 1, normalized by its maximum, drawn as contours.")
-    a.add_argument("--out", required=True, help="PNG file")
+    a.add_argument("--out", required=True, help="PNG file (created with its directory)")
+    a.add_argument("--overwrite", action="store_true", help="replace an existing --out file (--resume does too)")
     a.add_argument("--n", type=int, default=100, help="points per axis on 0.01..1 (default %(default)s)")
     a.add_argument("--eps", default=None, help="override the eps~ range (start:stop:count)")
     a.add_argument("--nu", default=None, help="override the nu range (start:stop:count)")
@@ -219,4 +186,4 @@ def register(subparsers) -> None:
     a.add_argument("--resume", action="store_true", help="continue --store, skipping stored points")
     a.add_argument("--json", action="store_true", help="print the minima and comparison as JSON")
     _add_run_options(a)
-    a.set_defaults(func=_cmd_attenuation)
+    a.set_defaults(func=_cmd_attenuation, option_of={"n_workers": "--workers"})

@@ -33,17 +33,20 @@ def register(subparsers) -> None:
     p.add_argument("--t-end", type=float, default=200.0, help="release run time (default 200)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.add_argument("--plot", metavar="FILE.png", default=None, help="draw Figs. 1 and 2 for this wave")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --plot file")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    from nanoptera._validation import check_real
+    from nanoptera._validation import check_out_path, check_real
     from nanoptera.cli._common import emit_json
     from nanoptera.waves import canonical_tail, solve_wave
 
     t0 = time.perf_counter()
-    if args.verify or args.plot:  # fail on a bad --t-end before the solve, not after it
+    if args.verify or args.plot:  # fail on a bad --t-end or --plot before the solve, not after it
         check_real("t_end", args.t_end, 0.0, math.inf, lo_open=True, hi_open=True)
+    if args.plot:
+        check_out_path("plot", args.plot, exist_ok=args.overwrite)
     wave = solve_wave(args.nu, args.c, wavelengths=args.wavelengths, box_phase=args.box_phase, L=args.L,
                       dx=args.dx, tol=args.tol, backend=args.backend, phase_reference=args.phase_reference)
     out = wave.summary()

@@ -2,22 +2,72 @@
 
 Public names: :class:`Chain`, :class:`InitialState`, :func:`simulate`,
 :class:`SimulationResult`, :func:`rescale_impulse`, the integrators
-(:class:`DOP853`, :class:`Verlet`, :class:`Yoshida4`, :class:`Yoshida6`), the observers
+(:class:`DOP853`, :class:`Verlet`, :class:`Yoshida4`, :class:`Yoshida6`; their names
+in :data:`METHOD_NAMES`, the classes by name in :data:`METHODS`), the observers
 (:class:`PrimaryPeaks`, :class:`StrainSamples`, :class:`BeadVelocities`,
 :class:`LastBeadMaxVelocity`, :class:`EnergyCheckpoints`, :class:`Snapshots`) and the
 stop event :class:`LastBeadSettled`.  Post-processing lives in
 :mod:`nanoptera.lattice.diagnostics`.
+
+Names are imported lazily: ``from nanoptera.lattice import METHOD_NAMES`` (what a
+command-line parser needs for ``--method``) does not load numba.
 """
-from .chain import Chain
-from .dop853 import DOP853
-from .observers import (BeadVelocities, EnergyCheckpoints, LastBeadMaxVelocity, LastBeadSettled,
-                        PrimaryPeaks, Snapshots, StrainSamples)
-from .scaling import rescale_impulse
-from .simulate import METHODS, SimulationResult, simulate
-from .state import InitialState
-from .symplectic import SymplecticIntegrator, Verlet, Yoshida4, Yoshida6
+from __future__ import annotations
+
+import importlib
+import sys
+import types
+
+#: The integrators of :func:`simulate` (``method=``), by name: the one list of them.
+METHOD_NAMES = ("dop853", "verlet", "yoshida4", "yoshida6")
+
+# public name -> submodule that defines it
+_LAZY = {
+    "Chain": "chain", "DOP853": "dop853", "InitialState": "state", "rescale_impulse": "scaling",
+    "METHODS": "simulate", "SimulationResult": "simulate", "simulate": "simulate",
+    "SymplecticIntegrator": "symplectic", "Verlet": "symplectic", "Yoshida4": "symplectic",
+    "Yoshida6": "symplectic",
+    **{name: "observers" for name in ("BeadVelocities", "EnergyCheckpoints", "LastBeadMaxVelocity",
+                                      "LastBeadSettled", "PrimaryPeaks", "Snapshots", "StrainSamples")},
+}
 
 __all__ = ["Chain", "InitialState", "simulate", "SimulationResult", "rescale_impulse",
-           "DOP853", "Verlet", "Yoshida4", "Yoshida6", "SymplecticIntegrator", "METHODS",
+           "DOP853", "Verlet", "Yoshida4", "Yoshida6", "SymplecticIntegrator", "METHODS", "METHOD_NAMES",
            "PrimaryPeaks", "StrainSamples", "BeadVelocities", "LastBeadMaxVelocity",
            "EnergyCheckpoints", "Snapshots", "LastBeadSettled"]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+    elif not name.startswith("__"):  # a submodule, e.g. nanoptera.lattice.diagnostics
+        try:
+            value = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{__name__}.{name}":
+                raise
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
+
+class _Package(types.ModuleType):
+    """The package module: ``simulate`` stays the function when its submodule is imported.
+
+    Importing ``nanoptera.lattice.simulate`` makes Python set the package attribute
+    ``simulate`` to that submodule; the public name is the function it defines.
+    """
+
+    def __setattr__(self, name, value):
+        if name == "simulate" and isinstance(value, types.ModuleType):
+            value = value.simulate
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import check_choice, check_real
+from . import METHOD_NAMES
 from . import _kernels as _k
 from .chain import Chain
 from .dop853 import DOP853
@@ -19,7 +20,8 @@ from .symplectic import SymplecticIntegrator, Verlet, Yoshida4, Yoshida6
 
 __all__ = ["simulate", "SimulationResult", "METHODS"]
 
-METHODS = {"dop853": DOP853, "verlet": Verlet, "yoshida4": Yoshida4, "yoshida6": Yoshida6}
+#: The integrator classes by name (the names are :data:`nanoptera.lattice.METHOD_NAMES`).
+METHODS = dict(zip(METHOD_NAMES, (DOP853, Verlet, Yoshida4, Yoshida6)))
 
 _MESSAGES = {
     0: "reached t_end",

@@ -34,13 +34,12 @@ from typing import Callable
 import numpy as np
 
 from nanoptera._validation import check_choice, check_int, check_real, check_tolerance
+from nanoptera.lattice import METHOD_NAMES
 
 __all__ = [
     "RunSettings", "PointResult", "Observable", "OBSERVABLES",
     "register_observable", "get_observable",
 ]
-
-METHODS = ("dop853", "verlet", "yoshida4", "yoshida6")
 
 
 @dataclass(frozen=True)
@@ -55,8 +54,8 @@ class RunSettings:
         Beads 1..n_plain carry no resonator (eq. 29: 40, the interface is bead 41).
     v0 : float
         Impulse ``X_1'(0)`` of eq. (291); with ``v0 = 1`` the swept ``eps`` is eps~ of eq. (30).
-    method : {"dop853", "verlet", "yoshida4", "yoshida6"}
-        Lattice integrator.
+    method : str
+        Lattice integrator, one of :data:`nanoptera.lattice.METHOD_NAMES`.
     rtol, atol : float
         Tolerances of the adaptive method (ignored by fixed-step methods).
     dt : float or None
@@ -78,7 +77,7 @@ class RunSettings:
         check_int("n_beads", self.n_beads, 2, 1_000_000)
         check_int("n_plain", self.n_plain, 0, self.n_beads - 1)
         check_real("v0", self.v0, 0.0, math.inf, lo_open=True, hi_open=True)
-        check_choice("method", self.method, METHODS)
+        check_choice("method", self.method, METHOD_NAMES)
         check_tolerance("rtol", self.rtol)
         check_tolerance("atol", self.atol)
         if self.dt is not None:

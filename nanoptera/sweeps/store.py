@@ -38,12 +38,16 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from nanoptera._validation import check_out_path
 from nanoptera._version import __version__
 
 from .grid import Grid
 from .observables import RunSettings
 
 __all__ = ["SweepStore", "SweepData", "load"]
+
+#: how to ask for an existing file to be continued (said when one is refused)
+_RESUME_HINT = "pass --resume (resume=True) to continue it"
 
 FORMAT = "nanoptera-sweep"
 FORMAT_VERSION = 1
@@ -124,12 +128,8 @@ class SweepStore:
     @classmethod
     def create(cls, path, grid: Grid, observable: str, settings: RunSettings,
                description: str = "") -> "SweepStore":
-        """Create a new file; refuses to touch an existing one."""
-        path = Path(path)
-        if path.exists():
-            raise ValueError(f"out file {path} already exists; pass --resume (resume=True) to continue it")
-        if path.parent and not path.parent.exists():
-            raise ValueError(f"out file {path}: directory {path.parent} does not exist")
+        """Create a new file (and its directory); refuses to touch an existing one."""
+        path = check_out_path("store", path, hint=_RESUME_HINT)
         tmp = path.with_name(path.name + f".creating-{os.getpid()}")
         with h5py.File(tmp, "w") as f:
             f.attrs["format"] = FORMAT
@@ -167,11 +167,9 @@ class SweepStore:
     def open_for_sweep(cls, path, grid: Grid, observable: str, settings: RunSettings, *,
                        resume: bool, description: str = "") -> "SweepStore":
         """Create ``path``, or (``resume=True``) reopen it after checking it is the same sweep."""
-        path = Path(path)
+        path = check_out_path("store", path, exist_ok=resume, hint=_RESUME_HINT)
         if not path.exists():
             return cls.create(path, grid, observable, settings, description)
-        if not resume:
-            raise ValueError(f"out file {path} already exists; pass --resume (resume=True) to continue it")
         st = cls.open(path, mode="r+")
         try:
             st._check_same(grid, observable, settings)

@@ -60,6 +60,10 @@ def test_attenuation_map_command(tmp_path, capsys):
     assert rec["paper"]["global_minimum"]["value"] == v.min() / v.max()
     assert (rec["paper"]["global_minimum"]["eps"], rec["paper"]["global_minimum"]["nu"]) == \
         (amap.eps[i], amap.nu[j])
+    before = png.read_bytes()
+    assert main(argv) == 2  # a second run without --resume/--overwrite keeps the map and the store
+    err = capsys.readouterr().err
+    assert "--out" in err and "already exists" in err and "--overwrite" in err and png.read_bytes() == before
     assert main(argv + ["--resume"]) == 0
     rec2 = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert rec2["n_computed"] == 0 and rec2["n_skipped"] == 9 and rec2["v_n_min"] == rec["v_n_min"]
@@ -72,7 +76,8 @@ def _main_quiet(argv):
 
 
 def test_attenuation_map_command_checks_out_before_running(tmp_path, capsys):
-    for out, fragment in [(tmp_path / "missing" / "f.png", "does not exist"), (tmp_path / "f.pdf", ".png")]:
+    (tmp_path / "afile").write_text("")
+    for out, fragment in [(tmp_path / "afile" / "f.png", "a file is in the way"), (tmp_path / "f.pdf", ".png")]:
         assert _main_quiet(["attenuation-map", "--out", str(out), "--n", "2"]) == 2
         err = capsys.readouterr().err
         assert "--out" in err and fragment in err
