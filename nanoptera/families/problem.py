@@ -18,8 +18,10 @@ point (:meth:`FamilyProblem.monitors`):
 ``L``, ``k0``, ``wavelengths``
     the box.
 
-On request (``extra=True``): ``real_space_residual`` (eqn5/eqn6 evaluated with R, S and
-their trigonometric interpolants at xi +- 1, relative to max R).
+On request (``extra=True``): ``real_space_residual`` (eqn5/eqn6 off the grid, relative to
+max R_+^{3/2}: the number :attr:`nanoptera.waves.Wave.real_space_residual` reports) and
+``grid_residual`` (eqn5/eqn6 on the grid with trigonometric interpolants for xi +- 1,
+relative to max R; before it was called ``real_space_residual`` here).
 """
 from __future__ import annotations
 
@@ -181,6 +183,7 @@ class FamilyProblem:
         }
         if extra:
             out["real_space_residual"] = self.real_space_residual(u, p)
+            out["grid_residual"] = self.grid_residual(u, p)
         return out
 
     def canonical_tail(self, p) -> dict[str, float]:
@@ -203,15 +206,32 @@ class FamilyProblem:
         return {"xi": self.grid(p)[s], "R": np.asarray(u)[s], "S": self.S(u, p)[s]}
 
     def real_space_residual(self, u, p) -> float:
-        """max |eqn5| + max |eqn6| on the grid, relative to max R.
+        """eqn5/eqn6 off the grid, relative to max R_+^{3/2}: the number
+        :attr:`nanoptera.waves.Wave.real_space_residual` reports
+        (:func:`nanoptera.waves.interp.real_space_residual`)."""
+        from ..waves.interp import real_space_residual
+
+        return real_space_residual(np.asarray(u, dtype=float), self.S(u, p), float(p["nu"]), float(p["c"]),
+                                   self.L(p), backend=self.backend)
+
+    def grid_residual(self, u, p) -> float:
+        """max |eqn5| + max |eqn6| *on the grid*, relative to max R (:meth:`grid_residual_at`).
+
+        This is the number that ``real_space_residual`` meant here before it was made the
+        waves module's off-grid residual (it is smaller: on the grid nodes the spectral system
+        holds to its residual; the kinks of R_+^{3/2} show between them)."""
+        return self.grid_residual_at(u, self.S(u, p), float(p["nu"]), float(p["c"]), self.L(p))
+
+    @staticmethod
+    def grid_residual_at(u, S, nu: float, c: float, L: float) -> float:
+        """max |eqn5| + max |eqn6| on the grid of a box of length L, relative to max R.
 
         Second derivatives and the shifts xi -> xi +- 1 are taken from the trigonometric
         interpolants of R, S and F = R_+^{3/2} on the full periodic grid, i.e. eqn5/eqn6 are
         evaluated in real space rather than through the combined multiplier of eqn7.
         """
-        nu, c = float(p["nu"]), float(p["c"])
-        L, N = self.L(p), self.N
-        S = self.S(u, p)
+        u = np.asarray(u, dtype=float)
+        N = 2 * (u.size - 1)
 
         def full(f):  # even extension to the full periodic grid 0..N-1
             return np.concatenate([f, f[-2:0:-1]])

@@ -23,10 +23,14 @@ def stored_wave(stored, index: int):
     params = dict(stored.attrs.get("params", {}))
     params[stored.param] = rec[stored.param]
     grid = stored.attrs.get("grid", {})
+    tail = grid.get("box_reference") == "tail"  # U = (R on the half grid, s = L/L0)
+    if tail:
+        u = u[:-1]
     N = int(grid.get("n_points", 2 * (u.size - 1)))
     return point, rec, solve_wave(float(params["nu"]), float(params["c"]), wavelengths=int(rec["wavelengths"]),
                                   box_phase=float(stored.attrs.get("box_phase", 0.5)), n_points=N, seed=u,
-                                  homotopy=False, warn=False)
+                                  homotopy=False, warn=False,
+                                  phase_reference="tail" if tail and rec.get("tail_hold", 0.0) else "k0")
 
 
 def verify_family(path, *, name: str | None = None, every: int = 10, t_end: float = 100.0) -> dict:

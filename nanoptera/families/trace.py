@@ -32,6 +32,7 @@ from .._validation import check_choice, check_int, check_real
 from .._version import __version__
 from ..waves.solve import PERIODIC_RATIO as _PERIODIC_RATIO
 from .problem import PARAMETERS, TAIL_START, FamilyProblem, box_for
+from .tailbox import TAIL_HOLD_MIN, TailBoxProblem, window_start
 from .store import (BranchWriter, check_out_path, list_branches, read_branch, special_row,
                     stored_to_branch)
 
@@ -51,6 +52,10 @@ SLOPE_NOISE_FLOOR = 1e-15
 #: monitors recorded at every point
 MONITORS = ("amplitude", "tail_amplitude", "tail_signed", "tail_phase", "residual", "L", "k0",
             "wavelengths")
+#: monitors added with ``box_reference="tail"`` (:class:`~nanoptera.families.tailbox.TailBoxProblem`)
+TAIL_BOX_MONITORS = ("box_scale", "tail_wavenumber", "tail_hold", "tail_window")
+#: what a family box is sized by: the pole k0 of eqn7 or the measured tail wavenumber
+BOX_REFERENCES = ("k0", "tail")
 
 
 @dataclass(frozen=True)
@@ -70,6 +75,11 @@ class BoxOptions:
         Start of the far-field window of the tail fit (< L_target * L_min_ratio / 2).
     backend : str
         FFT backend (``"pyfftw"``, ``"scipy"``, ``"numpy"``).
+    box_reference : {"k0", "tail"}
+        ``"k0"``: the box holds m + phi wavelengths 2 pi/k0 (:class:`FamilyProblem`);
+        ``"tail"``: m + phi wavelengths of the measured tail, L an unknown of the continuation
+        (:class:`~nanoptera.families.tailbox.TailBoxProblem`; held at k0 until the tail exceeds
+        ``TAIL_HOLD_MIN`` of the amplitude).
     """
 
     n_points: int = 1024
@@ -79,6 +89,7 @@ class BoxOptions:
     box_phase: float = 0.5
     tail_start: float = TAIL_START
     backend: str = "pyfftw"
+    box_reference: str = "k0"
 
     def __post_init__(self):
         n = check_int("n_points", self.n_points, 64)
@@ -91,11 +102,27 @@ class BoxOptions:
         hi = 0.5 * self.L_target * self.L_min_ratio - 1.0
         check_real("tail_start", self.tail_start, 0.0, hi, hi_open=True)
         check_choice("backend", self.backend, ("pyfftw", "scipy", "numpy"))
+        check_choice("box_reference", self.box_reference, BOX_REFERENCES)
 
-    def problem(self, p: Mapping[str, float], param: str, wavelengths: int | None = None) -> FamilyProblem:
+    def problem(self, p: Mapping[str, float], param: str, wavelengths: int | None = None, *,
+                hold: str = "k0", window: int | None = None):
+        """The family problem of a box of ``wavelengths`` (default: L closest to L_target) at p:
+        a :class:`FamilyProblem` (``box_reference="k0"``) or a
+        :class:`~nanoptera.families.tailbox.TailBoxProblem` with the given ``hold`` and fit
+        ``window`` (default :func:`~nanoptera.families.tailbox.window_start` of the k0 box at p)."""
         m = box_for(p, self.L_target, self.box_phase) if wavelengths is None else int(wavelengths)
-        return FamilyProblem(self.n_points, m, box_phase=self.box_phase, param=param,
-                             tail_start=self.tail_start, backend=self.backend)
+        fam = FamilyProblem(self.n_points, m, box_phase=self.box_phase, param=param,
+                            tail_start=self.tail_start, backend=self.backend)
+        if self.box_reference == "k0":
+            return fam
+        if window is None:
+            window = window_start(fam.L(p), self.n_points)
+        return TailBoxProblem(self.n_points, m, window=int(window), box_phase=self.box_phase, hold=hold,
+                              param=param, tail_start=self.tail_start, backend=self.backend)
+
+    def monitors(self) -> tuple:
+        """The monitor columns of a branch in this box."""
+        return MONITORS + (TAIL_BOX_MONITORS if self.box_reference == "tail" else ())
 
     def in_window(self, L: float, slack: float = 0.0) -> bool:
         """L inside [L_min_ratio - slack, L_max_ratio + slack] * L_target."""
@@ -247,7 +274,7 @@ def solve_start(box: BoxOptions, p: Mapping[str, float], param: str,
     from ..waves.problem import WaveProblem
 
     nu, c = float(p["nu"]), float(p["c"])
-    fam = box.problem(p, param)
+    fam = dataclasses.replace(box, box_reference="k0").problem(p, param)
     L = fam.L(p)
     solitary = WaveProblem(box.n_points, L=max(L, 16.0), backend=box.backend)
     q0 = {"nu": 0.0, "c": c}
@@ -262,6 +289,15 @@ def solve_start(box: BoxOptions, p: Mapping[str, float], param: str,
     r = newton_solve(fam, u, p, dataclasses.replace(opts, max_iter=40))
     if not r.converged or not np.max(r.u) > 0.5 * np.max(r0.u):
         raise RuntimeError(f"Newton at the start nu = {nu:g}, c = {c:g} failed: {r.message}")
+    if box.box_reference == "tail":  # held at k0 (s = 1) while the tail is small, else to the tail
+        tb = box.problem(p, param, fam.wavelengths, hold="k0")
+        U = tb.lift(r.u)
+        if _needs_tail_hold(box, tb, tb.monitors(U, p)):
+            new, U_new, why = _switch_hold(tb, U, p, dataclasses.replace(opts, max_iter=40))
+            if new is None:
+                raise RuntimeError(f"the start nu = {nu:g}, c = {c:g} could not be held to its tail: {why}")
+            return new, U_new
+        return tb, U
     return fam, r.u
 
 
@@ -314,7 +350,7 @@ def _rebox(box: BoxOptions, fam: FamilyProblem, u, p, param, newton_options):
     for m in (best, best + 1, best - 1):
         if m < 1 or m == fam.wavelengths:
             continue
-        new = fam.with_wavelengths(m)
+        new = box.problem(p, param, m, hold=getattr(fam, "hold", "k0"))
         r = newton(new, fam.transfer(u, p, new), p, newton_options)
         if not r.converged:
             why = f"Newton did not converge in the box of {m} wavelengths: {r.message}"
@@ -331,10 +367,39 @@ def _rebox(box: BoxOptions, fam: FamilyProblem, u, p, param, newton_options):
     return None, None, why
 
 
-def _transfer_direction(src: FamilyProblem, dst: FamilyProblem, p, tu: np.ndarray) -> np.ndarray:
+def _transfer_direction(src, dst, p, tu: np.ndarray) -> np.ndarray:
     """A tangent (or secant) carried to another box like a solution: core interpolated, far
-    field continued by its fitted tail (the tail of du/ds has the tail's shape)."""
+    field continued by its fitted tail (the tail of du/ds has the tail's shape). For a
+    :class:`~nanoptera.families.tailbox.TailBoxProblem` only the parameter component orients the
+    new segment (zero u row: re-boxing does not happen at folds, where it would not suffice)."""
+    if isinstance(src, TailBoxProblem):
+        return np.zeros(dst.n)
     return src.transfer(np.asarray(tu, dtype=float), p, dst)
+
+
+def _needs_tail_hold(box: BoxOptions, fam, rec: Mapping[str, float]) -> bool:
+    """``box_reference="tail"``: switch a segment held at k0 to the tail hold after the point
+    ``rec`` once its tail exceeds TAIL_HOLD_MIN of the amplitude."""
+    return (box.box_reference == "tail" and getattr(fam, "hold", None) == "k0"
+            and rec["tail_amplitude"] > TAIL_HOLD_MIN * abs(rec["amplitude"]))
+
+
+def _switch_hold(fam: TailBoxProblem, U, p, newton_options):
+    """The point ``U`` re-converged in the same box held to the measured tail; -> (problem, U, why)
+    (None, None, why) if Newton fails or lands on another solution (REBOX_TOL)."""
+    from continuation import newton
+
+    new = fam.with_hold("tail")
+    r = newton(new, U, p, newton_options)
+    if not r.converged:
+        return None, None, f"Newton did not converge with the box held to the tail: {r.message}"
+    m0, m1 = fam.monitors(U, p), new.monitors(r.u, p)
+    da = abs(m1["amplitude"] - m0["amplitude"]) / abs(m0["amplitude"])
+    dt = abs(m1["tail_amplitude"] - m0["tail_amplitude"]) / max(m0["tail_amplitude"], 1e-9 * abs(m0["amplitude"]))
+    if da <= REBOX_TOL[0] and dt <= REBOX_TOL[1]:
+        return new, r.u, ""
+    return None, None, (f"with the box held to the tail Newton converged to another solution (amplitude "
+                        f"{m1['amplitude']:.6g} vs {m0['amplitude']:.6g})")
 
 
 def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: float | None = None,
@@ -428,7 +493,8 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
     evs = list(events)
     if with_tail_events:
         evs.extend(tail_events(mon))
-    monitors = {k: mon.column(k) for k in MONITORS}
+    columns = box.monitors()
+    monitors = {k: mon.column(k) for k in columns}
 
     merged: Branch
     resumed_from = None
@@ -451,6 +517,8 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
         stored_box = stored.attrs.get("options", {}).get("box")
         if stored_box is not None:
             box = BoxOptions(**stored_box)
+            columns = box.monitors()
+            monitors = {k: mon.column(k) for k in columns}
         if merged.param != param:
             raise ValueError(f"param must be {merged.param!r} to resume {name!r}; got {param!r}")
         if not math.isclose(merged.params[other], fixed_val, rel_tol=1e-12):
@@ -466,7 +534,11 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                 and not merged.message.startswith("interrupted")):
             return TraceResult(merged, path, name, time.perf_counter() - t0, 1, last)
         p_cur = merged.point_params(last)
-        fam = box.problem(p_cur, param, int(rec["wavelengths"][last]))
+        if box.box_reference == "tail":
+            fam = box.problem(p_cur, param, int(rec["wavelengths"][last]),
+                              hold="tail" if rec["tail_hold"][last] else "k0", window=int(rec["tail_window"][last]))
+        else:
+            fam = box.problem(p_cur, param, int(rec["wavelengths"][last]))
         u_cur = merged.solution(last)
         if last >= 1 and rec["wavelengths"][last - 1] == rec["wavelengths"][last] and (last - 1) in merged.solutions:
             row = (u_cur - merged.solution(last - 1), rec[param][last] - rec[param][last - 1])
@@ -482,7 +554,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
             row = (_transfer_direction(fam, new, p_cur, row[0]), row[1])
             fam, u_cur = new, u_new
         writer = BranchWriter(path, name, param=param, attrs=attrs, resume=True,
-                              special_columns=[other, *MONITORS], special_solutions=True)
+                              special_columns=[other, *columns], special_solutions=True)
         merged.special_points = list(merged.special_points)
     else:
         p_cur = {param: start, other: fixed_val}
@@ -498,7 +570,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
             attrs.update(fam.attrs())
             attrs["params"] = dict(p_cur)
             writer = BranchWriter(path, name, param=param, attrs=attrs, overwrite=overwrite,
-                                  special_columns=[other, *MONITORS], special_solutions=True)
+                                  special_columns=[other, *columns], special_solutions=True)
 
     # -- segments -----------------------------------------------------------------------------
     n_segments = 0
@@ -517,7 +589,8 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                 break
             seg_opt = dataclasses.replace(opt, max_steps=steps_left,
                                           ds=math.copysign(min(max(ds_next, opt.ds_min), opt.ds_max), opt.ds))
-            state = {"rebox": False, "tail": False, "trivial": False, "stalled": False, "periodic": False}
+            state = {"rebox": False, "tail": False, "trivial": False, "stalled": False, "periodic": False,
+                     "hold": False}
 
             done = [0]  # segment points already handled
 
@@ -557,7 +630,10 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                     if u is not None and np.ptp(u) <= 1e-8 * np.max(np.abs(u)):
                         state["trivial"] = True  # R = const = c^4 (1 + nu)^2, uniform strain
                         stop = True
-                    if _needs_rebox(box, rec):
+                    if _needs_tail_hold(box, fam, rec):
+                        state["hold"] = True
+                        stop = True
+                    elif _needs_rebox(box, rec):
                         state["rebox"] = True
                         stop = True
                 return stop
@@ -599,6 +675,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
             on_point(seg)
             if seg.status in (Status.P_BOUND, Status.EVENT_STOP):
                 state["rebox"] = state["tail"] = state["trivial"] = state["stalled"] = state["periodic"] = False
+                state["hold"] = False
             status, message = seg.status, seg.message
             last_i = len(merged) - 1
             if status == Status.MAX_STEPS:
@@ -627,6 +704,20 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                 message = (f"the branch reached the uniform-strain solution R = c^4 (1 + nu)^2 (no core, "
                            f"no tail) at point {len(merged) - 1}")
                 break
+            if state["hold"]:
+                # -- same box, its length now held to the measured tail (a new unknown's equation)
+                j = len(seg) - 1
+                p_cur = seg.point_params(j)
+                tu, tl = seg.info.get("last_tangent_u"), seg.info.get("last_tangent_p")
+                new, u_cur, why = _switch_hold(fam, seg.solution(j), p_cur, opt.newton)
+                if new is None:
+                    status = Status.START_FAILED
+                    message = f"switching the box to the tail hold failed at {param}={p_cur[param]:.12g}: {why}"
+                    break
+                row = (np.zeros(new.n), tl) if tu is not None else None
+                ds_next = _next_ds(seg.records["ds"][j], seg.records["n_newton"][j], opt)
+                fam = new
+                continue
             if not state["rebox"]:
                 break
             # -- re-box: same point, a box of m' wavelengths with L close to L_target

@@ -1,0 +1,198 @@
+"""The tail-referenced family box (TailBoxProblem): exact jvp, the solution of
+solve_wave(phase_reference="tail"), box independence, no box-made fold, bad input."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from continuation import NewtonOptions, newton
+from nanoptera.families import BoxOptions, TailBoxProblem, default_options, tail_wavenumber, trace
+from nanoptera.families.tailbox import window_start
+from nanoptera.waves import solve_wave
+
+C = 1.0
+TIGHT = NewtonOptions(tol=1e-12, max_iter=20, krylov_rtol=1e-13, krylov_maxiter=400, krylov_restart=80)
+
+
+def _tail_wave(nu, m, N):
+    w = solve_wave(nu, C, wavelengths=m, box_phase=0.5, n_points=N, phase_reference="tail", warn=False)
+    assert w.converged and "holds" in w.path[-1]
+    return w
+
+
+@pytest.fixture(scope="module")
+def point():
+    """(problem, U, p, wave): the solve_wave tail-referenced wave at nu = 0.12 (m = 11, N = 512,
+    L ~ 22, dx ~ 0.043) as the unknown U = (u, s) of the tail-box problem."""
+    nu, m, N = 0.12, 11, 512
+    w = _tail_wave(nu, m, N)
+    p = {"nu": nu, "c": C}
+    prob = TailBoxProblem(N, m, window=window_start(w.L, N))
+    return prob, prob.join(w.u, w.L / prob.L0(p)), p, w
+
+
+@pytest.mark.parametrize("hold", ["tail", "k0"])
+def test_jvp_against_central_difference(point, hold):
+    prob, U, p, _ = point
+    prob = prob.with_hold(hold)
+    rng = np.random.default_rng(3)
+    V = rng.standard_normal(U.size)
+    V[-1] = 0.7
+    jv = prob.jvp(U, p, V)
+    h = 1e-6
+    fd = (prob.residual(U + h * V, p) - prob.residual(U - h * V, p)) / (2 * h)
+    # measured 5e-10 (u block) and 2e-10 (phase row); the difference quotient's own error is O(h^2)
+    assert np.max(np.abs(fd - jv)[:-1]) < 1e-7 * np.max(np.abs(jv[:-1]))
+    assert abs(fd[-1] - jv[-1]) < 1e-7 * max(abs(jv[-1]), 1.0)
+    for name in ("nu", "c"):
+        q1, q0 = {**p, name: p[name] + h}, {**p, name: p[name] - h}
+        fdp = (prob.residual(U, q1) - prob.residual(U, q0)) / (2 * h)
+        assert np.max(np.abs(fdp - prob.dres_dp(U, p, name))) < 1e-7 * np.max(np.abs(fdp))
+
+
+def test_tail_wavenumber_of_a_pure_sinusoid():
+    N, j0 = 512, 100
+    t = np.arange(N // 2 + 1) / N
+    u = 0.3 + 0.02 * np.cos(131.7 * t - 0.4)
+    kap, grad = tail_wavenumber(u, j0, N, 130.0, gradient=True)
+    assert abs(kap - 131.7) < 1e-11
+    assert np.all(grad[:j0] == 0.0)
+    # kappa does not see an offset, nor a change of the amplitude
+    assert abs(np.dot(grad, np.ones_like(u))) < 1e-8 and abs(np.dot(grad, u - 0.3)) < 1e-6
+
+
+def test_solution_is_the_solve_wave_tail_box(point):
+    """Newton on (u, s) from the k0 box lands on solve_wave(phase_reference="tail") (its secant
+    iteration on L stops at |2 pi (m + phi)/k_tail - L| <= 1e-10 L)."""
+    prob, U_ref, p, w = point
+    k0_wave = solve_wave(p["nu"], C, wavelengths=prob.wavelengths, box_phase=0.5, n_points=prob.N, warn=False)
+    r = newton(prob, prob.lift(k0_wave.u), p, TIGHT)
+    assert r.converged and r.n_newton <= 6
+    u, s = prob.split(r.u)
+    assert abs(prob.L_of(p, s) / w.L - 1) < 1e-8            # measured 1e-9 (N = 1024)
+    assert np.max(np.abs(u - w.u)) < 1e-7 * np.max(u)
+    mo = prob.monitors(r.u, p)
+    assert abs(mo["tail_wavenumber"] * mo["L"] - 2 * math.pi * (prob.wavelengths + 0.5)) < 1e-9
+    assert abs(mo["tail_wavenumber"] / w.tail.wavenumber - 1) < 1e-8
+    assert s < 1.0  # the measured tail is shorter than 2 pi/k0 (k_tail > k0)
+
+
+@pytest.mark.parametrize("nu, amp_tol, tail_tol", [(0.10, 5e-6, 1e-4), (0.14, 1e-4, 1e-3)])
+def test_box_independence(nu, amp_tol, tail_tol):
+    """m and 2m + 1 wavelengths (same dx) give the same wave; the k0 box does not (its tail phase drifts).
+
+    Measured (m = 11 / 23, L ~ 22 / 45): amplitude 2.2e-6, tail 3.9e-5 at nu = 0.1; 4.0e-5, 4.6e-4
+    at nu = 0.14; the k0 boxes of the same m: 9.2e-4 and 1.8e-2."""
+    p = {"nu": nu, "c": C}
+    out = {}
+    for m, N in ((11, 512), (23, 1024)):
+        w = solve_wave(nu, C, wavelengths=m, box_phase=0.5, n_points=N, warn=False)  # k0 box
+        prob = TailBoxProblem(N, m, window=window_start(w.L, N))
+        r = newton(prob, prob.lift(w.u), p, TIGHT)
+        assert r.converged
+        mo = prob.monitors(r.u, p)
+        out[m] = (mo["amplitude"], mo["tail_amplitude"], w.amplitude)
+    (a1, t1, k1), (a2, t2, k2) = out[11], out[23]
+    assert abs(a2 / a1 - 1) < amp_tol and abs(t2 / t1 - 1) < tail_tol
+    assert abs(k2 / k1 - 1) > 100 * abs(a2 / a1 - 1)   # the k0 boxes differ by much more
+
+
+@pytest.fixture(scope="module")
+def tail_branch():
+    box = BoxOptions(n_points=512, L_target=30.0, box_reference="tail")
+    return trace("nu", 0.1, 0.2, c=C, box=box, options=default_options(max_steps=60))
+
+
+def test_tail_box_branch_has_no_fold_where_the_k0_box_folds(tail_branch):
+    """N = 512, L_target = 30: the k0 box folds at nu = 0.166 (0.1555 from nu = 0.02); held to the
+    measured tail the branch runs on to the bound nu = 0.2 without a fold."""
+    res = tail_branch
+    assert res.status == 1 and "bound" in res.message, res.message
+    assert res.summary()["folds"] == []
+    rec = res.branch.records
+    assert np.all(np.diff(rec["nu"]) > 0)
+    assert np.all(rec["tail_hold"] == 1.0)          # the tail is large from the start: held to it
+    kap = np.asarray(rec["tail_wavenumber"]) * np.asarray(rec["L"])
+    assert np.max(np.abs(kap - 2 * math.pi * (np.asarray(rec["wavelengths"]) + 0.5))) < 1e-8
+    k0box = trace("nu", 0.1, 0.2, c=C, box=BoxOptions(n_points=512, L_target=30.0),
+                  options=default_options(max_steps=60), with_tail_events=False)
+    folds = k0box.summary()["folds"]
+    assert folds and 0.15 < folds[0] < 0.17   # measured 0.16596 (from nu = 0.1; 0.15553 from 0.02)
+
+
+def test_tail_box_hold_switch_and_store(tmp_path):
+    """From a small tail the branch is held at k0 (s = 1) and switched to the tail once the tail
+    exceeds TAIL_HOLD_MIN of the amplitude; the store keeps U = (u, s) and resume continues it."""
+    box = BoxOptions(n_points=384, L_target=30.0, box_reference="tail")
+    path = tmp_path / "t.h5"
+    res = trace("nu", 0.04, 0.2, c=C, box=box, options=default_options(max_steps=5), out=path,
+                with_tail_events=False)
+    rec = res.branch.records
+    hold = np.asarray(rec["tail_hold"])
+    assert hold[0] == 0.0 and hold[-1] == 1.0 and rec["box_scale"][0] == 1.0
+    i = int(np.argmax(hold))
+    assert rec["tail_amplitude"][i - 1] > 1e-4 * rec["amplitude"][i - 1]
+    from nanoptera.families import read_branch
+    st = read_branch(path, res.name)
+    assert st.solutions["u"].shape[1] == 384 // 2 + 2 and st.attrs["grid"]["box_reference"] == "tail"
+    more = trace("nu", 0.04, 0.2, c=C, box=box, options=default_options(max_steps=9), out=path,
+                 resume=True, with_tail_events=False)
+    assert len(more.branch) > len(res.branch) and np.all(np.asarray(more.branch.records["tail_hold"])[i:] == 1.0)
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(hold="L"), "hold must be one of"),
+    (dict(window=0), "window must be"),
+    (dict(window=10_000), "window must be"),
+    (dict(wavelengths=0), "wavelengths must be"),
+])
+def test_bad_input(kw, match):
+    args = dict(n_points=256, wavelengths=5, window=40)
+    args.update(kw)
+    with pytest.raises(ValueError, match=match):
+        TailBoxProblem(args.pop("n_points"), args.pop("wavelengths"), **args)
+
+
+def test_bad_box_reference():
+    with pytest.raises(ValueError, match="box_reference must be one of"):
+        BoxOptions(box_reference="pole")
+
+
+def test_residual_is_nan_outside_the_admissible_scale(point):
+    prob, U, p, _ = point
+    V = U.copy()
+    V[-1] = 3.0
+    assert np.all(np.isnan(prob.residual(V, p)))
+
+
+def test_real_space_residual_is_the_waves_one():
+    """FamilyProblem.real_space_residual is Wave.real_space_residual (off the grid, relative to
+    max R_+^{3/2}); the on-grid number it used to be is grid_residual (smaller)."""
+    from nanoptera.families import FamilyProblem
+
+    nu, m, N = 0.05, 20, 512
+    w = solve_wave(nu, C, wavelengths=m, box_phase=0.5, n_points=N, warn=False)
+    fam = FamilyProblem(N, m)
+    p = {"nu": nu, "c": C}
+    assert abs(fam.L(p) / w.L - 1) < 1e-14
+    rs = fam.real_space_residual(w.u, p)
+    assert abs(rs / w.real_space_residual - 1) < 1e-6
+    assert fam.grid_residual(w.u, p) < rs
+    mo = fam.monitors(w.u, p, extra=True)
+    assert mo["real_space_residual"] == rs and "grid_residual" in mo
+
+
+def test_cli_box_reference(capsys):
+    import json
+
+    from nanoptera.cli import main
+
+    argv = ["trace", "--param", "nu", "--start", "0.1", "--stop", "0.12", "--c", "1", "--max-steps", "4",
+            "--n-points", "384", "--L-target", "30", "--json"]
+    assert main([*argv, "--box-reference", "tail"]) == 0
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert s["points"] >= 2 and s["folds"] == []
+    assert main([*argv, "--box-reference", "pole"]) == 2
+    assert "box_reference must be one of" in capsys.readouterr().err
