@@ -8,7 +8,7 @@ from .options import NewtonOptions, ContinuationOptions
 from .algorithms import Natural, PseudoArclength
 from .events import Event
 from .branch import Branch, SpecialPoint, Status
-from .newton import NewtonResult, newton
+from .newton import NewtonKrylov, NewtonResult, NewtonStatus, newton
 from .driver import continuation
 from .switching import switch_branch
 from .twoparam import FoldProblem, EventCurveProblem, continue_fold, continue_event
@@ -17,5 +17,5 @@ from ._linalg import Operator, gmres
 
 __all__ = ["Problem", "Params", "NewtonOptions", "ContinuationOptions", "Natural",
            "PseudoArclength", "Event", "Branch", "SpecialPoint", "Status", "NewtonResult",
-           "newton", "continuation", "switch_branch", "FoldProblem", "EventCurveProblem",
-           "continue_fold", "continue_event", "JvpCheck", "check_jvp", "Operator", "gmres"]
+           "NewtonKrylov", "NewtonStatus", "newton", "continuation", "switch_branch",
+           "FoldProblem", "EventCurveProblem", "continue_fold", "continue_event", "JvpCheck", "check_jvp", "Operator", "gmres"]

@@ -37,10 +37,20 @@ class Operator:
         self.psolve = psolve if psolve is not None else (lambda r: r)
 
 
-def jacobian_operator(problem, u, p) -> Operator:
-    """``dF/du`` at ``(u, p)`` with the problem's ``precondition`` (identity if it has none)."""
-    pre = getattr(problem, "precondition", None)
+def jacobian_operator(problem, u, p, *, precondition: bool = True) -> Operator:
+    """``dF/du`` at ``(u, p)`` with the problem's ``precondition`` (none if it has none, or if
+    ``precondition=False``).
+
+    The products are ``problem.jacobian_operator(u, p)(v)`` when the problem has that optional
+    method (the u-dependent work of the jvp done once per Newton step), else
+    ``problem.jvp(u, p, v)``.
+    """
+    pre = getattr(problem, "precondition", None) if precondition else None
     psolve = None if pre is None else (lambda r: np.asarray(pre(u, p, r), dtype=float))
+    make = getattr(problem, "jacobian_operator", None)
+    if make is not None:
+        J = make(u, p)
+        return Operator(u.size, lambda v: np.asarray(J(v), dtype=float), psolve)
     return Operator(u.size, lambda v: np.asarray(problem.jvp(u, p, v), dtype=float), psolve)
 
 
@@ -217,8 +227,12 @@ def dense_matrix(A: Operator) -> np.ndarray:
     return M
 
 
-def solve(A: Operator, rhs: np.ndarray, newton_options, x0=None):
+def solve(A: Operator, rhs: np.ndarray, newton_options, x0=None, *, rtol: float | None = None,
+          verify_residual: bool = True):
     """Solve ``A x = rhs`` with the method of ``newton_options.linear_solver``.
+
+    GMRES runs to the relative tolerance ``rtol`` (default ``newton_options.krylov_rtol``; the
+    Newton forcing term), with ``verify_residual`` passed on to :func:`gmres`.
 
     Returns ``(x, krylov_iterations, converged, relative_residual)``: ``x`` is all NaN when the
     operator produced non-finite values, the dense matrix is singular, or the operator or its
@@ -235,7 +249,8 @@ def solve(A: Operator, rhs: np.ndarray, newton_options, x0=None):
                 return failed
             ok = bool(np.all(np.isfinite(x)))
             return x, 0, ok, 0.0 if ok else math.nan
-        return gmres(A, rhs, newton_options.krylov_rtol, newton_options.krylov_maxiter,
-                     newton_options.krylov_restart, x0=x0)
+        return gmres(A, rhs, newton_options.krylov_rtol if rtol is None else rtol,
+                     newton_options.krylov_maxiter, newton_options.krylov_restart, x0=x0,
+                     verify_residual=verify_residual)
     except NUMERICAL_ERRORS:
         return failed

@@ -1,47 +1,123 @@
-"""Newton–Krylov correctors: plain (fixed parameters) and bordered (arclength-augmented).
+"""Newton–Krylov: the one Newton solver of the toolkit (plain and bordered).
 
-The bordered corrector solves, for ``(u, lam)`` with ``lam = p[param]``::
+:class:`NewtonKrylov` is a small frozen algorithm object (forcing of the linear solves,
+optional backtracking line search, the caller's convergence norm and an optional *reject* hook);
+:class:`~continuation.options.NewtonOptions` holds the tolerances and budgets; the outcome is a
+:class:`NewtonResult` whose ``status`` is a :class:`NewtonStatus` (a ``str``).
+:func:`newton` is ``NewtonKrylov().solve`` (the continuation corrector's settings);
+``nanoptera.waves.newton_krylov`` is the same solver with Eisenstat–Walker forcing, a line
+search, the relative sup norm and a collapse-to-zero reject hook.
+
+Each iteration solves ``J dx = -F`` (plain) or, for the bordered corrector, for ``(u, lam)``
+with ``lam = p[param]``::
 
     F(u, p) = 0
     N(u, lam) = theta <u - u0, d_u> + (1 - theta) (lam - lam0) d_lam - ds = 0
 
-by Newton's method whose linear systems ``[[J, F_lam], [theta <d_u, .>, (1-theta) d_lam]]`` are
-solved matrix-free by GMRES (Jacobian products from ``problem.jvp``, ``F_lam`` from
-``problem.dres_dp``) with the bordering preconditioner built on ``problem.precondition``
-(see :mod:`continuation._linalg`).
+the system ``[[J, F_lam], [theta <d_u, .>, (1-theta) d_lam]] dx = -(F, N)``, matrix-free by
+GMRES (Jacobian products from ``problem.jacobian_operator`` or ``problem.jvp``, ``F_lam`` from
+``problem.dres_dp``) with the bordering preconditioner built on ``problem.precondition`` (see
+:mod:`continuation._linalg`).
 """
 from __future__ import annotations
 
+import enum
 import math
+import time
+import warnings
 from dataclasses import dataclass, field
-from typing import Dict, Optional
+from typing import Callable, ClassVar, Dict, Mapping, Optional
 
 import numpy as np
 
 from . import _linalg
 from .options import NewtonOptions
 
-__all__ = ["NewtonResult", "newton", "Arclength"]
+__all__ = ["NewtonStatus", "NewtonResult", "NewtonKrylov", "newton", "Arclength", "FORCINGS"]
+
+#: forcing terms of :class:`NewtonKrylov` (the GMRES relative tolerance of each step)
+FORCINGS = ("fixed", "eisenstat-walker")
+
+# the integer codes of the former continuation-only NewtonResult (0..3), still accepted by ==
+_LEGACY_CODES = {"converged": 0, "max_iter": 1, "diverged": 2, "non_finite": 3}
+
+
+class NewtonStatus(str, enum.Enum):
+    """Why a Newton solve stopped; a ``str`` (``r.status == "converged"``).
+
+    ``converged``
+        The residual norm reached ``tol`` (or the step criterion of ``NewtonOptions.step_tol``).
+    ``max_iter``
+        ``max_iter`` iterations without convergence.
+    ``diverged``
+        The residual norm exceeded ``divergence_factor`` times the first one.
+    ``line_search_failed``
+        The backtracking line search went below ``min_step`` without decrease (stalled).
+    ``non_finite``
+        Non-finite residual or linear-solve values (or the problem raised an ``ArithmeticError``
+        / ``LinAlgError``).
+    ``rejected``
+        The caller's ``reject`` hook refused an iterate (a caller may name this status
+        otherwise with ``NewtonKrylov.reject_status``, e.g. ``"collapsed"``).
+
+    Comparing with the former integer codes (0 converged, 1 max_iter, 2 diverged,
+    3 non_finite) still works but is deprecated.
+    """
+
+    CONVERGED = "converged"
+    MAX_ITER = "max_iter"
+    DIVERGED = "diverged"
+    LINE_SEARCH_FAILED = "line_search_failed"
+    NON_FINITE = "non_finite"
+    REJECTED = "rejected"
+
+    def __eq__(self, other):
+        if isinstance(other, int) and not isinstance(other, bool):
+            warnings.warn("comparing a Newton status with an integer code is deprecated; compare "
+                          f"with its name ({self.value!r})", DeprecationWarning, stacklevel=2)
+            return _LEGACY_CODES.get(self.value) == other
+        return str.__eq__(self, other)
+
+    def __ne__(self, other):
+        return not self == other
+
+    __hash__ = str.__hash__
+
+    def __str__(self):
+        return self.value
+
+    __format__ = str.__format__
+
+    def __repr__(self):
+        return repr(self.value)
 
 
 @dataclass
 class NewtonResult:
-    """Outcome of a Newton solve.
+    """Outcome of a Newton solve (:meth:`NewtonKrylov.solve`, :func:`newton`,
+    ``nanoptera.waves.newton_krylov``).
 
     Attributes
     ----------
     u : ndarray
-        Last iterate (the solution when ``converged``).
+        Last accepted iterate (the solution when ``converged``).
     residual_norms : ndarray
-        Residual norm before each iteration and after the last one.
+        The convergence norm (``NewtonKrylov.norm``; with the arclength constraint
+        ``hypot(norm, N)``) before each iteration and after the last one; a failed line search
+        repeats the last value.
     converged : bool
+        ``status == "converged"``.
     n_newton, n_krylov : int
-        Newton iterations and GMRES iterations (all solves together).
-    status : int
-        0 converged, 1 ``max_iter`` reached, 2 diverged, 3 non-finite residual.
+        Newton iterations (a failed line search counts its iteration) and GMRES iterations (all
+        solves together).
+    status : NewtonStatus or str
+        See :class:`NewtonStatus`; the reject hook's ``reject_status`` when that fired.
     message : str
+        What happened, with the numbers (iterations, residual, tolerance).
     params : dict
         Parameter values at ``u`` (the bordered corrector changes the continuation parameter).
+    wall_s : float
+        Wall time of the solve.
     """
 
     u: np.ndarray
@@ -49,14 +125,20 @@ class NewtonResult:
     converged: bool
     n_newton: int
     n_krylov: int
-    status: int
+    status: str
     message: str
     params: Dict[str, float] = field(default_factory=dict)
+    wall_s: float = 0.0
 
     @property
     def residual_norm(self) -> float:
         """The last residual norm (NaN if none was computed)."""
         return float(self.residual_norms[-1]) if len(self.residual_norms) else math.nan
+
+    @property
+    def residual(self) -> float:
+        """Same as :attr:`residual_norm` (the name ``nanoptera.waves`` results used)."""
+        return self.residual_norm
 
 
 @dataclass(frozen=True)
@@ -81,17 +163,263 @@ def _norm(problem, r) -> float:
     return math.sqrt(max(float(problem.inner(r, r)), 0.0))
 
 
-def bordered_jacobian(problem, u, p, param, row_u, row_lam, theta) -> _linalg.Operator:
-    """``[[J, F_param], [theta <row_u, .>, (1-theta) row_lam]]`` at ``(u, p)``, preconditioned."""
-    J = _linalg.jacobian_operator(problem, u, p)
+def bordered_jacobian(problem, u, p, param, row_u, row_lam, theta, *,
+                      precondition: bool = True) -> _linalg.Operator:
+    """``[[J, F_param], [theta <row_u, .>, (1-theta) row_lam]]`` at ``(u, p)``, preconditioned
+    (bordering preconditioner on ``problem.precondition`` unless ``precondition=False``)."""
+    J = _linalg.jacobian_operator(problem, u, p, precondition=precondition)
     Fp = np.asarray(problem.dres_dp(u, p, param), dtype=float)
     return _linalg.bordered(J, Fp, lambda v: theta * float(problem.inner(row_u, v)),
                             (1 - theta) * row_lam)
 
 
+def _check_bool(name, value):
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False; got {value!r}")
+
+
+@dataclass(frozen=True)
+class NewtonKrylov:
+    """Newton–Krylov with GMRES (frozen, validated; vary with ``dataclasses.replace``).
+
+    Tolerances and budgets come from :class:`~continuation.options.NewtonOptions` (``tol``,
+    ``max_iter``, ``krylov_rtol``, ``krylov_maxiter``, ``krylov_restart``, ``linear_solver``,
+    ``divergence_factor``, ``step_tol``); this object chooses the strategy.
+
+    Parameters
+    ----------
+    forcing : {"fixed", "eisenstat-walker"}
+        GMRES relative tolerance ``eta_k`` of step ``k``: ``"fixed"``, ``eta_k = krylov_rtol``;
+        ``"eisenstat-walker"`` (choice 2, gamma = 0.9, alpha = 2):
+        ``eta_k = 0.9 (r_k / r_{k-1})^2``, safeguarded by ``0.9 eta_{k-1}^2`` when that exceeds
+        0.1, capped at ``eta_max = krylov_rtol`` and floored at ``0.1 tol / r_k`` (no solve far
+        below what the target needs), ``r_k`` the convergence norm.
+    line_search : bool
+        Backtracking (step halved) until the Armijo condition
+        ``m(x + a dx) <= (1 - 1e-4 a) m(x)`` holds for the merit ``m = sqrt(inner(F, F) + N^2)``
+        (the problem's norm, whatever ``norm`` is); below ``min_step`` the solve stops with
+        status ``line_search_failed``, the iterate unchanged.
+    min_step : float in (0, 1)
+        Smallest line-search step.
+    norm : callable or None
+        ``norm(F, u) -> float``, the convergence norm compared with ``tol`` (e.g. a relative
+        sup norm); None: ``sqrt(inner(F, F))``. With the arclength constraint the norm is
+        ``hypot(norm(F, u), N)``.
+    reject : callable or None
+        ``reject(u, p) -> str or None``, called on every iterate that has not converged (the
+        first included): a non-empty string stops the solve with status ``reject_status`` and
+        that string in the message (e.g. nanoptera's collapse-to-zero check).
+    reject_status : str
+        Status of a rejected solve (``"rejected"``; not the name of another status).
+    precondition : bool
+        Use ``problem.precondition`` when the problem has one.
+    verify_krylov : bool
+        GMRES recomputes the true linear residual after a cycle that converged by its Givens
+        estimate (see :func:`continuation.gmres`); off, it trusts the estimate (a Newton
+        iteration that checks its residual anyway saves one operator application per solve).
+
+    Examples
+    --------
+    >>> class Sqrt:
+    ...     def residual(self, u, p): return u**2 - p["a"]
+    ...     def jvp(self, u, p, v): return 2*u*v
+    ...     def dres_dp(self, u, p, name): return -np.ones_like(u)
+    ...     def inner(self, a, b): return float(np.dot(a, b))
+    >>> nk = NewtonKrylov(forcing="eisenstat-walker", line_search=True)
+    >>> r = nk.solve(Sqrt(), np.array([1.0]), {"a": 2.0}, NewtonOptions(tol=1e-12, krylov_rtol=0.1))
+    >>> r.status, round(float(r.u[0]), 12)
+    ('converged', 1.414213562373)
+    """
+
+    forcing: str = "fixed"
+    line_search: bool = False
+    min_step: float = 1.0 / 256
+    norm: Optional[Callable[[np.ndarray, np.ndarray], float]] = None
+    reject: Optional[Callable[[np.ndarray, Mapping[str, float]], Optional[str]]] = None
+    reject_status: str = "rejected"
+    precondition: bool = True
+    verify_krylov: bool = True
+
+    #: Armijo constant of the line search
+    armijo: ClassVar[float] = 1e-4
+    #: Eisenstat–Walker choice 2 constants (gamma, alpha)
+    ew_gamma: ClassVar[float] = 0.9
+    ew_alpha: ClassVar[float] = 2.0
+
+    def __post_init__(self):
+        if self.forcing not in FORCINGS:
+            raise ValueError(f"forcing must be one of {list(FORCINGS)}; got {self.forcing!r}")
+        _check_bool("line_search", self.line_search)
+        try:
+            ok = 0.0 < float(self.min_step) < 1.0
+        except (TypeError, ValueError):
+            ok = False
+        if not ok:
+            raise ValueError(f"min_step must be in (0, 1); got {self.min_step!r}")
+        for name in ("norm", "reject"):
+            f = getattr(self, name)
+            if f is not None and not callable(f):
+                raise ValueError(f"{name} must be a callable or None; got {f!r}")
+        others = {s.value for s in NewtonStatus} - {NewtonStatus.REJECTED.value}
+        rs = self.reject_status
+        if not isinstance(rs, str) or not rs.isidentifier() or rs in others:
+            raise ValueError(f"reject_status must be an identifier other than {sorted(others)}; "
+                             f"got {rs!r}")
+        if rs == NewtonStatus.REJECTED.value:
+            object.__setattr__(self, "reject_status", NewtonStatus.REJECTED)
+        _check_bool("precondition", self.precondition)
+        _check_bool("verify_krylov", self.verify_krylov)
+
+    def _eta(self, norms, eta_prev, options: NewtonOptions) -> float:
+        """The GMRES relative tolerance of the next step (see ``forcing``)."""
+        eta_max = options.krylov_rtol
+        if self.forcing == "fixed" or len(norms) < 2:
+            return eta_max
+        eta = self.ew_gamma * (norms[-1] / norms[-2]) ** self.ew_alpha
+        safeguard = self.ew_gamma * eta_prev ** self.ew_alpha
+        if safeguard > 0.1:
+            eta = max(eta, safeguard)
+        eta = min(eta_max, max(eta, 1e-14))
+        eta = max(eta, 0.1 * options.tol / max(norms[-1], 1e-300))
+        return min(eta, eta_max)
+
+    def solve(self, problem, u, p, options: NewtonOptions = NewtonOptions(), *,
+              param: str | None = None, constraint: Optional[Arclength] = None,
+              min_iter: int = 0) -> NewtonResult:
+        """Solve ``F(u, p) = 0`` (with ``constraint``: the bordered system) from ``u``.
+
+        Parameters
+        ----------
+        problem : Problem
+        u : array_like
+            Initial guess.
+        p : mapping
+            Parameters (name -> float).
+        options : NewtonOptions
+        param, constraint :
+            With both given, ``p[param]`` is an unknown too and ``constraint`` (an
+            :class:`Arclength`) closes the system (the bordered corrector of continuation).
+        min_iter : int
+            Newton iterations done even if the first residual is below ``tol`` (the location of
+            special points uses 1, so that a predictor is always corrected).
+
+        Returns
+        -------
+        NewtonResult
+            Never raises on numerical failure: see ``status`` and ``message``.
+        """
+        t0 = time.perf_counter()
+        if not isinstance(options, NewtonOptions):
+            raise ValueError(f"options must be a NewtonOptions; got {type(options).__name__}")
+        u = np.array(u, dtype=float, copy=True)
+        p = {str(k): float(v) for k, v in dict(p).items()}
+        bordered = constraint is not None
+        if bordered and param not in p:
+            raise ValueError(f"param must be one of {sorted(p)}; got {param!r}")
+        n = u.size
+        raised = []
+        user_norm = self.norm
+        need_merit = user_norm is None or self.line_search   # the problem's norm of F
+        step_test = options.step_tol > 0
+
+        def evaluate(u, p):
+            """``(F, N, convergence norm, merit)`` at ``(u, p)``; NaN norms if the problem
+            raised one of the numerical errors (``_linalg.NUMERICAL_ERRORS``)."""
+            try:
+                F = np.asarray(problem.residual(u, p), dtype=float)
+                N = constraint.value(problem, u, p[param]) if bordered else 0.0
+                merit = math.hypot(_norm(problem, F), N) if need_merit else math.nan
+                rn = merit if user_norm is None else math.hypot(float(user_norm(F, u)), N)
+                return F, N, rn, merit
+            except _linalg.NUMERICAL_ERRORS as e:
+                raised.append(f"{type(e).__name__}: {e}")
+                return None, math.nan, math.nan, math.nan
+
+        def done(status, it, message):
+            return NewtonResult(u, np.array(norms), status == NewtonStatus.CONVERGED, it, n_krylov,
+                                status, message, p, time.perf_counter() - t0)
+
+        norms = []
+        n_krylov = 0
+        eta = options.krylov_rtol
+        F, N, rn, merit = evaluate(u, p)
+        for it in range(options.max_iter + 1):
+            norms.append(rn)
+            if not math.isfinite(rn):
+                return done(NewtonStatus.NON_FINITE, it, "non-finite residual" + (
+                    f" (the residual raised {raised[-1]})" if raised else ""))
+            if rn <= options.tol and it >= min_iter:
+                return done(NewtonStatus.CONVERGED, it,
+                            f"converged in {it} iterations (residual {rn:.3g})")
+            if self.reject is not None:
+                why = self.reject(u, p)
+                if why:
+                    return done(self.reject_status, it, f"iterate {it} rejected: {why}")
+            if rn > options.divergence_factor * norms[0]:
+                return done(NewtonStatus.DIVERGED, it, f"diverged: residual {rn:.3g} > "
+                            f"{options.divergence_factor:g} x {norms[0]:.3g}")
+            if it == options.max_iter:
+                break
+            if bordered:
+                A = bordered_jacobian(problem, u, p, param, constraint.d_u, constraint.d_lam,
+                                      constraint.theta, precondition=self.precondition)
+                rhs = np.concatenate([-F, [-N]])
+            else:
+                A = _linalg.jacobian_operator(problem, u, p, precondition=self.precondition)
+                rhs = -F
+            eta = self._eta(norms, eta, options)
+            dx, kit, _, rel = _linalg.solve(A, rhs, options, rtol=eta,
+                                            verify_residual=self.verify_krylov)
+            n_krylov += kit
+            if not np.all(np.isfinite(dx)):
+                return done(NewtonStatus.NON_FINITE, it,
+                            "linear solve gave non-finite values (singular Jacobian?)")
+            alpha = 1.0
+            while True:
+                u_new = u + dx[:n] if alpha == 1.0 else u + alpha * dx[:n]
+                p_new = dict(p)
+                if bordered:
+                    p_new[param] = p[param] + alpha * float(dx[-1])
+                F_new, N_new, rn_new, merit_new = evaluate(u_new, p_new)
+                if not self.line_search or (math.isfinite(merit_new)
+                                            and merit_new <= (1 - self.armijo * alpha) * merit):
+                    break
+                alpha *= 0.5
+                if alpha < self.min_step:
+                    norms.append(rn)
+                    return done(NewtonStatus.LINE_SEARCH_FAILED, it + 1,
+                                f"line search could not reduce the residual {merit:.3g} (step "
+                                f"below min_step {self.min_step:g}) at iteration {it + 1}")
+            u, p, F, N, rn, merit = u_new, p_new, F_new, N_new, rn_new, merit_new
+            if not step_test:
+                continue
+            step2 = alpha * alpha * float(problem.inner(dx[:n], dx[:n]))
+            size2 = float(problem.inner(u, u))
+            if bordered:
+                step2 += (alpha * float(dx[-1])) ** 2
+                size2 += p[param] ** 2
+            # step criterion (roundoff floor of the residual): a short step counts only if it is a
+            # Newton step, i.e. the linear solve reduced the linearized residual (rel <= 1/2); a
+            # stalled Krylov solve also gives a short step, and must not be taken for convergence
+            short = math.sqrt(max(step2, 0.0)) <= options.step_tol * (1.0 + math.sqrt(max(size2, 0.0)))
+            if (short and rel <= 0.5 and math.isfinite(rn)
+                    and rn <= max(1e3 * options.tol, norms[0]) and it + 1 >= min_iter):
+                norms.append(rn)
+                return done(NewtonStatus.CONVERGED, it + 1, f"converged in {it + 1} iterations "
+                            f"by the step criterion (residual {rn:.3g})")
+        return done(NewtonStatus.MAX_ITER, options.max_iter,
+                    f"not converged in {options.max_iter} iterations "
+                    f"(residual {norms[-1]:.3g} > tol {options.tol:g})")
+
+
+#: the continuation corrector: fixed forcing, full steps, the problem's norm
+_CORRECTOR = NewtonKrylov()
+
+
 def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: str | None = None,
-           constraint: Optional[Arclength] = None, min_iter: int = 0) -> NewtonResult:
-    """Solve ``F(u, p) = 0`` by Newton–Krylov (GMRES with the problem's preconditioner).
+           constraint: Optional[Arclength] = None, min_iter: int = 0,
+           method: Optional[NewtonKrylov] = None) -> NewtonResult:
+    """Solve ``F(u, p) = 0`` by Newton–Krylov: ``(method or NewtonKrylov()).solve(...)``.
 
     Parameters
     ----------
@@ -105,8 +433,10 @@ def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: st
         With both given, ``p[param]`` is an unknown too and ``constraint`` (an
         :class:`Arclength`) closes the system (the bordered corrector used by continuation).
     min_iter : int
-        Newton iterations done even if the first residual is below ``tol`` (the location of
-        special points uses 1, so that a predictor is always corrected).
+        Newton iterations done even if the first residual is below ``tol``.
+    method : NewtonKrylov, optional
+        The strategy; default ``NewtonKrylov()`` (fixed forcing ``krylov_rtol``, full Newton
+        steps, convergence in ``sqrt(inner(F, F))``): the continuation corrector.
 
     Returns
     -------
@@ -120,75 +450,12 @@ def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: st
     ...     def dres_dp(self, u, p, name): return -np.ones_like(u)
     ...     def inner(self, a, b): return float(np.dot(a, b))
     >>> r = newton(Sqrt(), np.array([1.0]), {"a": 2.0})
-    >>> r.converged, round(float(r.u[0]), 9)
-    (True, 1.414213562)
+    >>> r.converged, r.status, round(float(r.u[0]), 9)
+    (True, 'converged', 1.414213562)
     """
-    if not isinstance(options, NewtonOptions):
-        raise ValueError(f"options must be a NewtonOptions; got {type(options).__name__}")
-    u = np.array(u, dtype=float, copy=True)
-    p = {str(k): float(v) for k, v in dict(p).items()}
-    bordered = constraint is not None
-    if bordered and param not in p:
-        raise ValueError(f"param must be one of {sorted(p)}; got {param!r}")
-
-    raised = []
-
-    def residual(u, p):
-        """``(F, N, sqrt(inner(F, F) + N^2))`` at ``(u, p)``; NaN norm if the problem raised one
-        of the numerical errors (``_linalg.NUMERICAL_ERRORS``)."""
-        try:
-            F = np.asarray(problem.residual(u, p), dtype=float)
-            N = constraint.value(problem, u, p[param]) if bordered else 0.0
-            return F, N, math.hypot(_norm(problem, F), N)
-        except _linalg.NUMERICAL_ERRORS as e:
-            raised.append(f"{type(e).__name__}: {e}")
-            return None, math.nan, math.nan
-
-    def result(converged, it, status, message):
-        return NewtonResult(u, np.array(norms), converged, it, n_krylov, status, message, p)
-
-    norms = []
-    n_krylov = 0
-    F, N, rn = residual(u, p)
-    for it in range(options.max_iter + 1):
-        norms.append(rn)
-        if not math.isfinite(rn):
-            return result(False, it, 3, "non-finite residual" + (
-                f" (the residual raised {raised[-1]})" if raised else ""))
-        if rn <= options.tol and it >= min_iter:
-            return result(True, it, 0, f"converged in {it} iterations (residual {rn:.3g})")
-        if rn > options.divergence_factor * norms[0]:
-            return result(False, it, 2, f"diverged: residual {rn:.3g} > "
-                                        f"{options.divergence_factor:g} x {norms[0]:.3g}")
-        if it == options.max_iter:
-            break
-        if bordered:
-            A = bordered_jacobian(problem, u, p, param, constraint.d_u, constraint.d_lam,
-                                  constraint.theta)
-            rhs = np.concatenate([-F, [-N]])
-        else:
-            A = _linalg.jacobian_operator(problem, u, p)
-            rhs = -F
-        dx, kit, _, rel = _linalg.solve(A, rhs, options)
-        n_krylov += kit
-        if not np.all(np.isfinite(dx)):
-            return result(False, it, 3, "linear solve gave non-finite values (singular Jacobian?)")
-        u = u + dx[:u.size]
-        step2 = float(problem.inner(dx[:u.size], dx[:u.size]))
-        size2 = float(problem.inner(u, u))
-        if bordered:
-            p[param] = p[param] + float(dx[-1])
-            step2 += float(dx[-1]) ** 2
-            size2 += p[param] ** 2
-        F, N, rn = residual(u, p)
-        # step criterion (roundoff floor of the residual): a short step counts only if it is a
-        # Newton step, i.e. the linear solve reduced the linearized residual (rel <= 1/2); a
-        # stalled Krylov solve also gives a short step, and must not be taken for convergence
-        short = math.sqrt(max(step2, 0.0)) <= options.step_tol * (1.0 + math.sqrt(max(size2, 0.0)))
-        if (short and rel <= 0.5 and math.isfinite(rn) and rn <= max(1e3 * options.tol, norms[0])
-                and it + 1 >= min_iter):
-            norms.append(rn)
-            return result(True, it + 1, 0, f"converged in {it + 1} iterations by the step "
-                                           f"criterion (residual {rn:.3g})")
-    return result(False, options.max_iter, 1, f"not converged in {options.max_iter} iterations "
-                                              f"(residual {norms[-1]:.3g} > tol {options.tol:g})")
+    if method is None:
+        method = _CORRECTOR
+    elif not isinstance(method, NewtonKrylov):
+        raise ValueError(f"method must be a NewtonKrylov; got {type(method).__name__}")
+    return method.solve(problem, u, p, options, param=param, constraint=constraint,
+                        min_iter=min_iter)

@@ -10,6 +10,8 @@ continuation parameter)::
     inner(a, b)             -> float, the inner product used for norms and the
                                arclength constraint
     precondition(u, p, r)   -> approximately (dF/du)^{-1} r   (optional)
+    jacobian_operator(u, p) -> callable v -> dF/du (u, p) @ v (optional: the jvp with its
+                               u-dependent work done once; used by the Newton solver when present)
 """
 from __future__ import annotations
 
@@ -25,7 +27,8 @@ class Problem(Protocol):
     """What every solver of :mod:`continuation` needs from a problem (see the module docstring).
 
     ``isinstance(obj, Problem)`` checks that the four required methods exist; the optional
-    ``precondition(u, p, r)`` is looked up with ``getattr`` (identity when absent).
+    ``precondition(u, p, r)`` (identity when absent) and ``jacobian_operator(u, p)`` (``jvp``
+    when absent; it must give the same products) are looked up with ``getattr``.
     """
 
     def residual(self, u: np.ndarray, p: Params) -> np.ndarray:

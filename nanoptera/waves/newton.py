@@ -1,13 +1,18 @@
-"""Newton-Krylov for the spectral traveling-wave system.
+"""Newton-Krylov for the spectral traveling-wave system: the settings of the one Newton solver.
 
-Each Newton step solves dG/du du = -G with restarted GMRES (matrix-free, the exact
-jvp of :class:`~nanoptera.waves.problem.WaveProblem`, right preconditioning by
-``problem.precondition`` when present), with an Eisenstat-Walker forcing term and
-a backtracking line search on ||G||_2 (Armijo). No finite differences.
+The solver is :class:`continuation.NewtonKrylov` (see :mod:`continuation.newton`); this
+module chooses what suits eqn7: each Newton step solves dG/du du = -G with restarted GMRES
+(matrix-free, the exact jvp of :class:`~nanoptera.waves.problem.WaveProblem` through its
+``jacobian_operator``, right preconditioning by ``problem.precondition`` when present), with an
+Eisenstat-Walker forcing term and a backtracking line search (Armijo, on the problem's norm of
+G). No finite differences.
 
-Convergence is measured in the relative sup norm ``||G(u)||_inf / ||u||_inf``;
-a run whose iterate collapses to u = 0 (always a solution of eqn7) stops with
-status ``"collapsed"``, never ``"converged"``.
+Convergence is measured in the relative sup norm ``||G(u)||_inf / ||u||_inf``; a run whose
+iterate collapses to u = 0 (always a solution of eqn7) stops with status ``"collapsed"`` (the
+solver's reject hook), never ``"converged"``. ``NewtonResult`` is
+:class:`continuation.NewtonResult`; its statuses are those of
+:class:`continuation.NewtonStatus` with ``"rejected"`` named ``"collapsed"``
+(see ``STATUS_MESSAGES``).
 
 Examples
 --------
@@ -23,19 +28,24 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 
 import numpy as np
 
+import continuation
+from continuation import NewtonKrylov, NewtonResult
+
 from .._validation import check_choice, check_int, check_tolerance
 
-__all__ = ["NewtonOptions", "NewtonResult", "newton_krylov", "gmres"]
+__all__ = ["NewtonOptions", "NewtonResult", "newton_krylov", "gmres", "relative_sup_norm",
+           "STATUS_MESSAGES"]
 
+#: the statuses of :func:`newton_krylov` (each result's ``message`` adds the numbers)
 STATUS_MESSAGES = {
     "converged": "converged: relative residual below tol",
     "max_iter": "Newton iteration limit reached before tol",
     "line_search_failed": "line search could not reduce the residual (stalled)",
     "collapsed": "iterate collapsed to the zero solution",
+    "diverged": "relative residual grew past divergence_factor times the first one",
     "non_finite": "non-finite values in the iterate or residual",
 }
 
@@ -59,7 +69,8 @@ class NewtonOptions:
     krylov_maxiter : int >= 1
         Maximum GMRES iterations per Newton step (all restarts).
     line_search : bool
-        Backtracking on ||G||_2 with the Armijo condition.
+        Backtracking with the Armijo condition on the problem's norm sqrt(inner(G, G)) (for
+        :class:`WaveProblem` the trapezoid-weighted mean square of G).
     min_step : float in (0, 1)
         Smallest line-search step before giving up.
     precondition : bool
@@ -88,43 +99,35 @@ class NewtonOptions:
         check_int("krylov_maxiter", self.krylov_maxiter, 1)
         check_tolerance("min_step", self.min_step)
         check_tolerance("collapse_ratio", self.collapse_ratio)
+        if not isinstance(self.line_search, bool):
+            raise ValueError(f"line_search must be True or False; got {self.line_search!r}")
+        if not isinstance(self.precondition, bool):
+            raise ValueError(f"precondition must be True or False; got {self.precondition!r}")
+
+    def corrector(self) -> continuation.NewtonOptions:
+        """Tolerances and budgets for :class:`continuation.NewtonKrylov` (no step criterion:
+        ``tol`` is relative, so the roundoff floor it guards against is reached anyway)."""
+        return continuation.NewtonOptions(tol=self.tol, max_iter=self.max_iter,
+                                          krylov_rtol=self.krylov_rtol,
+                                          krylov_maxiter=self.krylov_maxiter,
+                                          krylov_restart=self.krylov_restart, step_tol=0.0)
+
+    def solver(self, u0) -> NewtonKrylov:
+        """The strategy: forcing, line search, relative sup norm, collapse check against ``u0``."""
+        u0max = float(np.max(np.abs(u0))) if np.size(u0) else 0.0
+        return NewtonKrylov(forcing=self.forcing, line_search=self.line_search,
+                            min_step=self.min_step, norm=relative_sup_norm,
+                            reject=_collapse_check(u0max, self.collapse_ratio),
+                            reject_status="collapsed", precondition=self.precondition,
+                            verify_krylov=False)
 
 
 class IterationRecord:
-    """Mixin of the solver results: ``residual`` is the last entry of ``residual_norms``."""
+    """Mixin of the iteration results: ``residual`` is the last entry of ``residual_norms``."""
 
     @property
     def residual(self) -> float:
         return self.residual_norms[-1] if self.residual_norms else math.nan
-
-
-@dataclasses.dataclass(frozen=True)
-class NewtonResult(IterationRecord):
-    """Outcome of :func:`newton_krylov`.
-
-    Attributes
-    ----------
-    u : ndarray
-        Final iterate.
-    residual_norms : tuple of float
-        Relative residual ||G||_inf/||u||_inf before each step and at the end.
-    converged : bool
-    n_newton, n_krylov : int
-        Newton steps taken, GMRES iterations in total.
-    status : str
-        One of ``STATUS_MESSAGES``.
-    message : str
-    wall_s : float
-    """
-
-    u: np.ndarray
-    residual_norms: tuple
-    converged: bool
-    n_newton: int
-    n_krylov: int
-    status: str
-    message: str
-    wall_s: float = 0.0
 
 
 def gmres(A, b, *, M=None, rtol=1e-6, restart=80, maxiter=400, x0=None):
@@ -135,29 +138,45 @@ def gmres(A, b, *, M=None, rtol=1e-6, restart=80, maxiter=400, x0=None):
     (Euclidean, relative to ``||b||``). A cycle that reaches ``rtol`` by its Givens estimate
     returns that estimate without a further ``A`` application.
     """
-    from continuation import Operator
-    from continuation import gmres as _gmres
-
     b = np.asarray(b, dtype=float)
     # Newton checks the true residual of every step, so GMRES need not verify its estimate
-    x, it, _, rel = _gmres(Operator(b.shape[0], A, M), b, rtol, maxiter, restart, x0=x0,
-                           verify_residual=False)
+    x, it, _, rel = continuation.gmres(continuation.Operator(b.shape[0], A, M), b, rtol, maxiter,
+                                       restart, x0=x0, verify_residual=False)
     return x, it, rel
 
 
-def _relnorm(r, u) -> float:
+def relative_sup_norm(r, u) -> float:
+    """``||r||_inf / ||u||_inf`` (``||r||_inf`` when u = 0): the convergence norm of eqn7."""
     un = float(np.max(np.abs(u))) if u.size else 0.0
     rn = float(np.max(np.abs(r))) if r.size else 0.0
     return rn / un if un > 0 else rn
 
 
+def _collapse_check(u0max: float, ratio: float):
+    """The reject hook: ``||u||_inf <= ratio ||u0||_inf`` (the iterate went to the zero wave)."""
+    floor = ratio * u0max
+
+    def collapsed(u, p):
+        umax = float(np.max(np.abs(u)))
+        if umax <= floor:
+            return (f"||u||_inf = {umax:.3g} <= collapse_ratio x ||u0||_inf = {floor:.3g} "
+                    "(collapsed to the zero solution)")
+        return None
+
+    return collapsed
+
+
 def newton_krylov(problem, u0, p, options: NewtonOptions | None = None) -> NewtonResult:
     """Solve ``problem.residual(u, p) = 0`` by Newton-Krylov from ``u0``.
+
+    ``options.solver(u0)`` and ``options.corrector()`` are what it hands to
+    :meth:`continuation.NewtonKrylov.solve`.
 
     Parameters
     ----------
     problem : continuation.Problem
-        Needs ``residual`` and ``jvp`` (or ``jacobian_operator``); ``precondition`` optional.
+        Needs ``residual``, ``jvp`` (or ``jacobian_operator``) and ``inner``; ``precondition``
+        optional.
     u0 : ndarray
         Initial guess (e.g. the Pego-English seed or a neighbouring solution).
     p : mapping
@@ -166,67 +185,11 @@ def newton_krylov(problem, u0, p, options: NewtonOptions | None = None) -> Newto
 
     Returns
     -------
-    NewtonResult
+    continuation.NewtonResult
+        ``status`` one of ``STATUS_MESSAGES``; ``residual_norms`` in the relative sup norm.
     """
-    opt = options or NewtonOptions()
-    t0 = time.perf_counter()
-    u = np.array(u0, dtype=float, copy=True)
-    u0max = float(np.max(np.abs(u)))
-    r = problem.residual(u, p)
-    norms = [_relnorm(r, u)]
-    r2 = math.sqrt(float(np.dot(r, r)))
-    n_krylov = 0
-    eta_prev = opt.krylov_rtol
-    status = "max_iter"
-    it = 0
-    prec = getattr(problem, "precondition", None) if opt.precondition else None
-    for it in range(opt.max_iter + 1):
-        if not np.isfinite(norms[-1]):
-            status = "non_finite"
-            break
-        if norms[-1] <= opt.tol:
-            status = "converged"
-            break
-        if float(np.max(np.abs(u))) <= opt.collapse_ratio * u0max:
-            status = "collapsed"
-            break
-        if it == opt.max_iter:
-            break
-        if hasattr(problem, "jacobian_operator"):
-            A = problem.jacobian_operator(u, p)
-        else:
-            A = lambda v, u=u: problem.jvp(u, p, v)  # noqa: E731
-        M = None if prec is None else (lambda v, u=u: prec(u, p, v))
-        if opt.forcing == "eisenstat-walker" and len(norms) > 1:
-            eta = 0.9 * (norms[-1] / norms[-2]) ** 2
-            if 0.9 * eta_prev ** 2 > 0.1:
-                eta = max(eta, 0.9 * eta_prev ** 2)
-            eta = min(opt.krylov_rtol, max(eta, 1e-14))
-            # no point solving far below what the target needs
-            eta = max(eta, 0.1 * opt.tol / max(norms[-1], 1e-300))
-            eta = min(eta, opt.krylov_rtol)
-        else:
-            eta = opt.krylov_rtol
-        eta_prev = eta
-        du, kit, _ = gmres(A, -r, M=M, rtol=eta, restart=opt.krylov_restart, maxiter=opt.krylov_maxiter)
-        n_krylov += kit
-        alpha = 1.0
-        while True:
-            u_try = u + alpha * du
-            r_try = problem.residual(u_try, p)
-            r2_try = math.sqrt(float(np.dot(r_try, r_try)))
-            if not opt.line_search or (np.isfinite(r2_try) and r2_try <= (1 - 1e-4 * alpha) * r2):
-                break
-            alpha *= 0.5
-            if alpha < opt.min_step:
-                break
-        if opt.line_search and alpha < opt.min_step:
-            status = "line_search_failed"
-            norms.append(norms[-1])
-            break
-        u, r, r2 = u_try, r_try, r2_try
-        norms.append(_relnorm(r, u))
-    n_newton = max(len(norms) - 1, 0)
-    return NewtonResult(u=u, residual_norms=tuple(norms), converged=status == "converged",
-                        n_newton=n_newton, n_krylov=n_krylov, status=status,
-                        message=STATUS_MESSAGES[status], wall_s=time.perf_counter() - t0)
+    opt = NewtonOptions() if options is None else options
+    if not isinstance(opt, NewtonOptions):
+        raise ValueError(f"options must be a nanoptera.waves.NewtonOptions; got {type(opt).__name__}")
+    u0 = np.asarray(u0, dtype=float)
+    return opt.solver(u0).solve(problem, u0, p, opt.corrector())

@@ -62,6 +62,7 @@ STATUS = {
     "line_search_failed": "Newton stalled (line search failed)",
     "collapsed": "iterate collapsed to the zero solution",
     "non_finite": "non-finite values",
+    "diverged": "Newton diverged (residual grew past divergence_factor times the first one)",
     "pe_max_iter": "Pego-English iteration limit reached",
     "pe_collapsed": "Pego-English iteration collapsed to the zero solution",
     "tail_phase_failed": "the box could not be made to hold m + phi measured tail wavelengths "
@@ -698,6 +699,7 @@ def _tail_adapted_path(N, c, nu_t, m_eff, opts, backend, path, work):
 def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0, work, *,
             wavelengths=None, box_phase=None, phase_reference="k0") -> Wave:
     nu, c, N, L = box.nu, box.c, box.N, box.L
+    status = str(status)  # a plain str (a continuation.NewtonStatus is a str subclass h5py refuses)
     u, shifted = _centred(u)
     if shifted:
         path = list(path) + ["core found at xi = L/2: shifted by L/2 (the same periodic wave)"]

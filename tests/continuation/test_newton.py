@@ -26,7 +26,7 @@ class Linear:
 def test_newton_linear_exact_in_one_step(solver):
     pb = Linear()
     r = newton(pb, np.zeros(40), {"p": 2.0}, NewtonOptions(linear_solver=solver, tol=1e-11, krylov_rtol=1e-14))
-    assert isinstance(r, NewtonResult) and r.converged and r.status == 0
+    assert isinstance(r, NewtonResult) and r.converged and r.status == "converged"
     np.testing.assert_allclose(r.u, 2.0 * np.linalg.solve(pb.A, pb.b), rtol=1e-11)
     assert r.n_newton == 1 and len(r.residual_norms) == 2
     assert (r.n_krylov > 0) == (solver == "gmres")
@@ -48,7 +48,7 @@ def test_newton_failure_is_reported_not_raised():
         def inner(self, a, b): return float(np.dot(a, b))
 
     r = newton(NoRoot(), np.array([0.3]), {"p": 0.0}, NewtonOptions(max_iter=8))
-    assert not r.converged and r.status in (1, 2, 3) and r.message
+    assert not r.converged and r.status in ("max_iter", "diverged", "non_finite") and r.message
     with pytest.raises(ValueError, match="options"):
         newton(NoRoot(), np.array([0.3]), {"p": 0.0}, options={"tol": 1e-3})
 
