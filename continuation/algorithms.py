@@ -16,6 +16,10 @@ parameter, ``tu``, ``tl`` its unit tangent) and ``ctx`` the driver's context (``
 
 * :class:`Natural` – the parameter is stepped, ``u`` is corrected at fixed parameter
   (cannot pass folds: the step shrinks and the branch ends there);
+Both take ``corrector``, the :class:`~continuation.NewtonKrylov` strategy of every Newton solve
+of the run (default ``NewtonKrylov()``: fixed forcing, full steps, the problem's norm); the
+tolerances are ``ContinuationOptions.newton``.
+
 * :class:`PseudoArclength` – the step is along a unit direction ``d`` in ``(u, p)`` (the secant
   through the last two points, or the tangent), and the corrector solves the bordered system
   ``F(u, p) = 0``, ``theta <u - u_k, d_u> + (1 - theta) (p - p_k) d_p = ds``.
@@ -23,14 +27,19 @@ parameter, ``tu``, ``tl`` its unit tangent) and ``ctx`` the driver's context (``
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Optional
 
 import numpy as np
 
 from . import _checks
-from .newton import Arclength, newton
+from .newton import Arclength, NewtonKrylov, newton
 
 __all__ = ["Natural", "PseudoArclength"]
+
+
+def _check_corrector(corrector):
+    if corrector is not None and not isinstance(corrector, NewtonKrylov):
+        raise ValueError(f"corrector must be a NewtonKrylov or None; got {corrector!r}")
 
 
 @dataclass(frozen=True)
@@ -41,14 +50,18 @@ class Natural:
     ----------
     predictor : {"constant", "tangent"}
         Initial guess ``u_k`` or ``u_k + ds du/dp`` (the tangent is computed anyway).
+    corrector : NewtonKrylov or None
+        The Newton strategy (forcing, line search, norm, reject hook); None: ``NewtonKrylov()``.
     """
 
     predictor: str = "tangent"
+    corrector: Optional[NewtonKrylov] = None
     #: weight of ``u`` in the arclength recorded along the branch (``s`` column)
     theta: ClassVar[float] = 0.5
 
     def __post_init__(self):
         _checks.choice("predictor", self.predictor, ("constant", "tangent"))
+        _check_corrector(self.corrector)
 
     @property
     def name(self) -> str:
@@ -66,7 +79,8 @@ class Natural:
         guess = start.u
         if self.predictor == "tangent" and abs(start.tl) > 1e-12:
             guess = start.u + (lam - start.lam) * start.tu / start.tl
-        return newton(ctx.pb, guess, ctx.p_at(lam), ctx.nopt, min_iter=min_iter), lam
+        return newton(ctx.pb, guess, ctx.p_at(lam), ctx.nopt, min_iter=min_iter,
+                      method=self.corrector), lam
 
     def orientation(self, start, d_u, d_lam):
         """The new tangent keeps the orientation of ``start``'s."""
@@ -89,14 +103,19 @@ class PseudoArclength:
     theta : float
         Weight in (0, 1) of the ``u`` part in the arclength inner product
         ``<(a, alpha), (b, beta)> = theta inner(a, b) + (1 - theta) alpha beta``.
+    corrector : NewtonKrylov or None
+        The Newton strategy of the bordered corrector (and of the other solves of the run);
+        None: ``NewtonKrylov()``.
     """
 
     tangent: str = "secant"
     theta: float = 0.5
+    corrector: Optional[NewtonKrylov] = None
 
     def __post_init__(self):
         _checks.choice("tangent", self.tangent, ("secant", "tangent"))
         _checks.real("theta", self.theta, 0.0, 1.0, lo_open=True, hi_open=True)
+        _check_corrector(self.corrector)
 
     @property
     def name(self) -> str:
@@ -114,7 +133,7 @@ class PseudoArclength:
         """Bordered Newton from ``start + h d`` on the hyperplane ``<x - start, d>_theta = h``."""
         con = Arclength(start.u, start.lam, d_u, d_lam, h, ctx.theta)
         r = newton(ctx.pb, start.u + h * d_u, ctx.p_at(start.lam + h * d_lam), ctx.nopt,
-                   param=ctx.param, constraint=con, min_iter=min_iter)
+                   param=ctx.param, constraint=con, min_iter=min_iter, method=self.corrector)
         return r, r.params[ctx.param]
 
     def orientation(self, start, d_u, d_lam):

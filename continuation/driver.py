@@ -91,6 +91,7 @@ class _Run:
     def __init__(self, problem, p0, param, algorithm, options, monitors, events):
         self.pb, self.p0, self.param = problem, p0, param
         self.alg, self.opt, self.nopt = algorithm, options, options.newton
+        self.corrector = algorithm.corrector   # the NewtonKrylov strategy of every Newton solve
         self.theta = algorithm.theta
         self.monitors, self.events = monitors, events
         self.bp = None                     # branch-point test object (continuation._bp)
@@ -392,7 +393,7 @@ class _Run:
         """A point with the parameter exactly ``m`` between prev and new -> (pt, exact)."""
         w = (m - prev.lam) / (new.lam - prev.lam)
         guess = prev.u + w * (new.u - prev.u)
-        r = newton(self.pb, guess, self.p_at(m), self.nopt)
+        r = newton(self.pb, guess, self.p_at(m), self.nopt, method=self.corrector)
         pt = self.make_point(prev, r, float(m), d_u, d_l, w * new.ds) if r.converged else None
         if pt is not None:
             pt.n_newton += new.n_newton              # the step's work and the landing's
@@ -495,7 +496,7 @@ def continuation(problem, u0, p0: Mapping[str, float], param: str, *,
         branch.info["locate_newton"], branch.info["locate_krylov"] = map(int, run.locate_work)
         return branch
 
-    r0 = newton(problem, u0, p0, options.newton)
+    r0 = newton(problem, u0, p0, options.newton, method=algorithm.corrector)
     if not r0.converged:
         return finish(Status.START_FAILED, f"Newton failed at the start {param}={p0[param]:g}: {r0.message}")
     lam0 = p0[param]

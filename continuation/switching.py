@@ -102,7 +102,7 @@ def switch_branch(problem, bp: SpecialPoint, param: str, *, ds: float | None = N
         p_guess = dict(p_star)
         p_guess[param] = lam_star + h * phi_p
         r = newton(problem, u_star + h * phi_u, p_guess, options.newton, param=param,
-                   constraint=con)
+                   constraint=con, method=getattr(algorithm, "corrector", None))
         last.append(r)
         if not r.converged:
             return None

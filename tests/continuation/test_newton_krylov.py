@@ -228,3 +228,25 @@ def test_bad_arguments_of_solve_name_them():
     with pytest.raises(ValueError, match="param"):
         from continuation.newton import Arclength
         newton(pb, pb.star, {"a": 1.0}, param="b", constraint=Arclength(pb.star, 0.0, pb.star, 1.0, 0.1))
+
+
+def test_continuation_runs_with_an_eisenstat_walker_corrector():
+    from continuation import ContinuationOptions, PseudoArclength, continuation
+
+    pb = Bratu(200, exact_preconditioner=False)
+
+    def run(corrector, krylov_rtol):
+        opts = ContinuationOptions(ds=0.1, ds_max=0.5, max_steps=200, p_min=1.0, p_max=4.0,
+                                   detect_branch_points=False,
+                                   newton=NewtonOptions(tol=1e-9, krylov_rtol=krylov_rtol,
+                                                        krylov_maxiter=400, krylov_restart=100))
+        return continuation(pb, np.zeros(200), {"lam": 1.0}, "lam",
+                            algorithm=PseudoArclength(corrector=corrector), options=opts)
+
+    tight = run(None, 1e-12)
+    ew = run(NewtonKrylov(forcing="eisenstat-walker"), 1e-2)
+    assert tight.status == ew.status == 1 and len(tight.folds) == len(ew.folds) == 1
+    assert abs(ew.folds[0].param("lam") - tight.folds[0].param("lam")) < 1e-10
+    assert ew.info["krylov_total"] < 0.6 * tight.info["krylov_total"]
+    with pytest.raises(ValueError, match="corrector"):
+        PseudoArclength(corrector="eisenstat-walker")
