@@ -124,3 +124,11 @@ def test_bad_cli_input_names_the_option(capsys, argv, words):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"nanoptera {argv[0]}: error: ") and words in err and "\n" not in err
+
+
+@pytest.mark.parametrize("only", [",", "", " , "])
+def test_figures_only_without_a_name_is_refused(tmp_path, capsys, only):
+    # was: an empty --only selected nothing, so every figure was made (minutes of work)
+    assert main(["figures", "--out", str(tmp_path / "figs"), "--only", only]) == 2
+    err = capsys.readouterr().err
+    assert "--only must name at least one figure" in err and not (tmp_path / "figs").exists()

@@ -79,7 +79,11 @@ def _write_captions(out_dir: Path, names, captions, report) -> None:
 
 
 def _cmd_figures(args) -> int:
-    only = [s.strip() for s in args.only.split(",") if s.strip()] if args.only else None
+    only = None
+    if args.only is not None:
+        only = [s.strip() for s in args.only.split(",") if s.strip()]
+        if not only:  # was: an empty list, taken as "no selection", made every figure
+            raise ValueError(f"--only must name at least one figure, e.g. fig3,fig5; got {args.only!r}")
 
     def log(msg):
         if not args.quiet:
