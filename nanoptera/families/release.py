@@ -14,7 +14,8 @@ __all__ = ["verify_family", "stored_wave"]
 
 def stored_wave(stored, index: int):
     """The :class:`nanoptera.waves.Wave` of stored solution ``index`` (a row of
-    ``stored.solutions``), rebuilt by one Newton check in its own box (same N, m, phi)."""
+    ``stored.solutions``), rebuilt by one Newton check in its own box (same N, m, phi; for a
+    branch with ``box_reference="tail"`` the stored box length L)."""
     from ..waves import solve_wave
 
     point = int(stored.solutions["point"][index])
@@ -27,10 +28,12 @@ def stored_wave(stored, index: int):
     if tail:
         u = u[:-1]
     N = int(grid.get("n_points", 2 * (u.size - 1)))
+    if tail:  # its own box is the stored length L (solve_wave's secant on L may fail where the branch did not)
+        return point, rec, solve_wave(float(params["nu"]), float(params["c"]), L=float(rec["L"]), n_points=N,
+                                      seed=u, homotopy=False, warn=False)
     return point, rec, solve_wave(float(params["nu"]), float(params["c"]), wavelengths=int(rec["wavelengths"]),
                                   box_phase=float(stored.attrs.get("box_phase", 0.5)), n_points=N, seed=u,
-                                  homotopy=False, warn=False,
-                                  phase_reference="tail" if tail and rec.get("tail_hold", 0.0) else "k0")
+                                  homotopy=False, warn=False)
 
 
 def verify_family(path, *, name: str | None = None, every: int = 10, t_end: float = 100.0) -> dict:
