@@ -21,9 +21,16 @@ class DOP853:
     weights ``atol + rtol max(|y|, |y_new|)``; new step ``h * min(10, max(0.2,
     0.9 err^(-1/8)))`` (no growth right after a rejection); initial step by Hairer's
     heuristic.  The 12th stage f(t+h, y_new) (FSAL) has zero weight in the error estimate
-    and is computed for accepted steps only (scipy computes it for rejected ones too).  The tableau (``A, B, C, E3, E5, D``) is scipy's.  Dense output: the
-    7th-order continuous extension (3 extra stages, computed only in steps where an
-    observer needs it).
+    and is computed for accepted steps only (scipy computes it for rejected ones too).
+    The tableau (``A, B, C, E3, E5, D``) is scipy's.  Dense output: the 7th-order
+    continuous extension (3 extra stages, computed only in steps where an observer needs
+    it).
+
+    On the Hertz chain about 0.7-0.86 steps are rejected per accepted one (contacts opening
+    and closing make the error estimate jump).  Hairer's PI (Gustafsson) step control
+    (``beta`` 0.04-0.08) halves that rate but takes as many more accepted steps: the number
+    of rhs evaluations stays within -3.5% .. +6% of this controller's, so it was not adopted
+    (measured in docs/lattice.md, section Integrators).
 
     Parameters
     ----------
