@@ -6,7 +6,8 @@ Public names::
     canonical_tail(nu, c, ...) -> CanonicalTail
     verify(wave, t_end=...) -> ReleaseResult            (release on the lattice)
     WaveProblem(n_points, *, wavelengths=None, box_phase=0.5, L=None)   (continuation.Problem)
-    newton_krylov(problem, u0, p, NewtonOptions(...)) -> NewtonResult
+    newton_krylov(problem, u0, p, NewtonOptions(...)) -> NewtonResult   (continuation.NewtonKrylov,
+                                                         wave settings; status 'collapsed' etc.)
     pego_english(problem, u0, p, ...) -> PegoEnglishResult
     Box, fit_tail, residue_prediction, symbol (the multiplier of eqn7/eqn8), fft backends
 """
