@@ -47,9 +47,9 @@ def test_max_iter_and_every_status_is_known_to_solve_wave(small):
     assert {s.value for s in continuation.NewtonStatus} - {"rejected"} <= set(STATUS_MESSAGES)
 
 
-@pytest.mark.parametrize("kwargs,name", [({"forcing": "ew"}, "forcing"), ({"line_search": 1}, "line_search"),
-                                         ({"min_step": 2.0}, "min_step"), ({"precondition": "no"}, "precondition"),
-                                         ({"collapse_ratio": 0.0}, "collapse_ratio")])
+@pytest.mark.parametrize("kwargs,name", [
+    ({"forcing": "ew"}, "forcing"), ({"line_search": 1}, "line_search"), ({"min_step": 2.0}, "min_step"),
+    ({"precondition": "no"}, "precondition"), ({"collapse_ratio": 0.0}, "collapse_ratio")])
 def test_bad_options_name_the_option(kwargs, name):
     with pytest.raises(ValueError, match=name):
         NewtonOptions(**kwargs)
