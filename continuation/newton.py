@@ -24,7 +24,6 @@ from __future__ import annotations
 import enum
 import math
 import time
-import warnings
 from dataclasses import dataclass, field
 from typing import Callable, ClassVar, Dict, Mapping, Optional
 
@@ -37,10 +36,6 @@ __all__ = ["NewtonStatus", "NewtonResult", "NewtonKrylov", "newton", "Arclength"
 
 #: forcing terms of :class:`NewtonKrylov` (the GMRES relative tolerance of each step)
 FORCINGS = ("fixed", "eisenstat-walker")
-
-# the integer codes of the former continuation-only NewtonResult (0..3), still accepted by ==
-_LEGACY_CODES = {"converged": 0, "max_iter": 1, "diverged": 2, "non_finite": 3}
-
 
 class NewtonStatus(str, enum.Enum):
     """Why a Newton solve stopped; a ``str`` (``r.status == "converged"``).
@@ -59,9 +54,6 @@ class NewtonStatus(str, enum.Enum):
     ``rejected``
         The caller's ``reject`` hook refused an iterate (a caller may name this status
         otherwise with ``NewtonKrylov.reject_status``, e.g. ``"collapsed"``).
-
-    Comparing with the former integer codes (0 converged, 1 max_iter, 2 diverged,
-    3 non_finite) still works but is deprecated.
     """
 
     CONVERGED = "converged"
@@ -70,18 +62,6 @@ class NewtonStatus(str, enum.Enum):
     LINE_SEARCH_FAILED = "line_search_failed"
     NON_FINITE = "non_finite"
     REJECTED = "rejected"
-
-    def __eq__(self, other):
-        if isinstance(other, int) and not isinstance(other, bool):
-            warnings.warn("comparing a Newton status with an integer code is deprecated; compare "
-                          f"with its name ({self.value!r})", DeprecationWarning, stacklevel=2)
-            return _LEGACY_CODES.get(self.value) == other
-        return str.__eq__(self, other)
-
-    def __ne__(self, other):
-        return not self == other
-
-    __hash__ = str.__hash__
 
     def __str__(self):
         return self.value

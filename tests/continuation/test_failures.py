@@ -63,7 +63,7 @@ def test_stalled_krylov_solve_is_not_convergence():
 
     stalled = NewtonOptions(krylov_restart=1, krylov_maxiter=5)
     r = newton(Rotation(), np.zeros(2), {"p": 1.0}, stalled)
-    assert not r.converged and r.status == 1 and r.residual_norm == 1.0
+    assert not r.converged and r.status == "max_iter" and r.residual_norm == 1.0
     ok = newton(Rotation(), np.zeros(2), {"p": 1.0}, dataclasses.replace(stalled, krylov_restart=2))
     assert ok.converged and np.allclose(ok.u, [0.0, 1.0], atol=1e-14)
     br = continuation(Rotation(), np.array([0.0, 1.0]), {"p": 1.0}, "p",

@@ -177,15 +177,12 @@ def test_custom_norm_is_the_convergence_criterion():
     assert r.residual_norms[-1] <= 1e-6 < r.residual_norms[-2]
 
 
-def test_status_is_a_string_and_legacy_codes_still_compare():
+def test_status_is_a_string():
     r = newton(Scalar(lambda u: u**2, lambda u: 2 * u), np.array([1.0]), {},
                NewtonOptions(tol=1e-10, max_iter=3, linear_solver="dense"))
     assert isinstance(r.status, str) and str(r.status) == "max_iter" and f"{r.status}" == "max_iter"
     assert repr(r.status) == "'max_iter'" and {"max_iter": 1}[r.status] == 1
-    with pytest.warns(DeprecationWarning, match="integer code"):
-        assert r.status == 1 and r.status != 0
-    with pytest.warns(DeprecationWarning):
-        assert NewtonStatus.LINE_SEARCH_FAILED not in (0, 1, 2, 3)     # no legacy code
+    assert r.status == NewtonStatus.MAX_ITER and r.status != 1  # names, not integer codes
 
 
 def test_front_ends_are_one_solver():
