@@ -1,12 +1,13 @@
 """Two-parameter continuation: the fold curve of the cusp x^3 - mu x - lam = 0 against its
-closed form 27 lam^2 = 4 mu^3, the cusp as a fold of the fold curve, and event curves."""
+closed form 27 lam^2 = 4 mu^3, the cusp as a fold of the fold curve, and event curves (a
+crossing line; loci of minima against closed forms and an independent dense solve)."""
 import dataclasses
 
 import numpy as np
 import pytest
 
-from continuation import (ContinuationOptions, Event, FoldProblem, NewtonOptions, Status,
-                          continuation, continue_event, continue_fold)
+from continuation import (ContinuationOptions, Event, EventCurveProblem, FoldProblem,
+                          NewtonOptions, Status, continuation, continue_event, continue_fold)
 from continuation.examples import Bratu, Cusp
 
 NOPT = NewtonOptions(tol=1e-12, krylov_rtol=1e-12)
@@ -98,7 +99,152 @@ def test_event_curve_minimum():
                            options=dataclasses.replace(o, p_min=1.0, p_max=1.5, max_steps=30))
     assert curve.success, curve.message
     mu = curve["mu"]
-    np.testing.assert_allclose(curve["lam"], mu**3 - mu**2, atol=1e-6)
+    np.testing.assert_allclose(curve["lam"], mu**3 - mu**2, atol=1e-10)   # achieved 3e-13
+
+
+class Bratu2(Bratu):
+    """Bratu with a second parameter: ``u'' + lam e^u + mu u = 0``."""
+
+    def residual(self, u, p):
+        return super().residual(u, p) + p["mu"] * u
+
+    def jvp(self, u, p, v):
+        return super().jvp(u, p, v) + p["mu"] * v
+
+    def dres_dp(self, u, p, name):
+        return u.copy() if name == "mu" else np.exp(u)
+
+    def jacobian_diagonal(self, u, p):
+        return p["lam"] * np.exp(u) + p["mu"]
+
+
+N2, MID = 21, 10
+
+
+def bratu2_fn(u, p):
+    """exp(u_m) - e^(1 + mu) u_m: along a lam-branch (u_m increasing) its minimum is u_m = 1 + mu."""
+    return np.exp(u[MID]) - np.exp(1.0 + p["mu"]) * u[MID]
+
+
+def bratu2_dense_reference(mu, u, lam):
+    """(u, lam) with F(u, lam; mu) = 0 and u_m = 1 + mu by a dense Newton solve (no tangent, no
+    event machinery), from the guess (u, lam)."""
+    pb = Bratu2(N2)
+    D2 = (np.diag(-2 * np.ones(N2)) + np.diag(np.ones(N2 - 1), 1)
+          + np.diag(np.ones(N2 - 1), -1)) / pb.h**2
+    u = np.array(u, dtype=float)
+    for _ in range(30):
+        R = np.concatenate([D2 @ u + lam * np.exp(u) + mu * u, [u[MID] - 1.0 - mu]])
+        K = np.zeros((N2 + 1, N2 + 1))
+        K[:N2, :N2] = D2 + np.diag(lam * np.exp(u) + mu)
+        K[:N2, N2], K[N2, MID] = np.exp(u), 1.0
+        d = np.linalg.solve(K, -R)
+        u, lam = u + d[:N2], lam + d[N2]
+        if np.max(np.abs(d)) < 1e-14:
+            break
+    return u, lam
+
+
+@pytest.mark.parametrize("complex_ok", [True, False])
+def test_event_curve_minimum_against_dense_reference(complex_ok):
+    """The locus of minima of exp(u_m) - e^(1+mu) u_m along lam-branches of Bratu2 is the curve
+    u_m = 1 + mu on F = 0; each point of the continued curve against a dense Newton solve of
+    that (independent) system, with the complex step and (fn casting to float) without it."""
+    fn = bratu2_fn if complex_ok else (lambda u, p: float(bratu2_fn(u, p)))
+    ev = Event("um", fn, kind="minimum")
+    pb = Bratu2(N2, exact_preconditioner=False)
+    o = ContinuationOptions(ds=0.2, ds_max=0.5, max_steps=50, p_min=0.0, p_max=4.0, newton=NOPT)
+    br = continuation(pb, np.zeros(N2), {"lam": 0.0, "mu": 0.0}, "lam", options=o, events=[ev])
+    pt = br.special("event", "um")[0]
+    oc = ContinuationOptions(ds=0.02, ds_max=0.05, max_steps=20, p_min=0.0, p_max=0.1, newton=NOPT)
+    curve = continue_event(pb, pt, ev, "lam", "mu", options=oc)
+    assert curve.status == Status.P_BOUND, curve.message
+    assert curve.info["event_derivative"] == ("complex-step" if complex_ok else "difference")
+    ext = EventCurveProblem(pb, ev, "lam")
+    for i in range(len(curve)):
+        u, lam = ext.split(curve.solution(i))
+        u_ref, lam_ref = bratu2_dense_reference(curve["mu"][i], u, lam)
+        # achieved 2e-13 in both modes (the nested-GMRES system of before: 2e-11)
+        assert abs(lam - lam_ref) < 1e-11 and np.max(np.abs(u - u_ref)) < 1e-11
+        t_u, t_p = ext.tangent(curve.solution(i))     # a unit tangent of the lam-branch
+        assert abs(pb.inner(t_u, t_u) + t_p**2 - 1.0) < 1e-10
+
+
+@pytest.mark.parametrize("complex_ok", [True, False])
+def test_event_curve_problem_jacobian_against_exact(complex_ok):
+    """EventCurveProblem's jvp and dres_dp against the exact Jacobian of (E1)-(E4) for Bratu2 with
+    fn = exp(u_m) - e^(1+mu) u_m, and its cost: 4 jvp and at most 2 fn calls per product (the
+    old system spent two inner GMRES solves per product)."""
+    calls = {"jvp": 0, "fn": 0}
+
+    class Counted(Bratu2):
+        def jvp(self, u, p, v):
+            calls["jvp"] += 1
+            return super().jvp(u, p, v)
+
+    def fn(u, p):
+        calls["fn"] += 1
+        return bratu2_fn(u, p) if complex_ok else float(bratu2_fn(u, p))
+
+    n, pb = N2, Counted(N2)
+    h, x = pb.h, pb.h * np.arange(1, N2 + 1)
+    u, lam, mu = 1.1 * np.sin(np.pi * x), 3.2, 0.05
+    t_u, t_p = np.sin(np.pi * x) + 0.2 * x, 0.3
+    nt = np.sqrt(h * t_u @ t_u + t_p**2)
+    t_u, t_p = t_u / nt, t_p / nt
+    ext = EventCurveProblem(pb, Event("um", fn, kind="minimum"), "lam")
+    U, p = ext.join(u, lam, t_u, t_p), {"mu": mu}
+    D2 = (np.diag(-2 * np.ones(n)) + np.diag(np.ones(n - 1), 1) + np.diag(np.ones(n - 1), -1)) / h**2
+    e = np.exp(u)
+    J = D2 + np.diag(lam * e + mu)
+    em = np.zeros(n)
+    em[MID] = 1.0
+    dphi, d2phi = np.exp(u[MID]) - np.exp(1 + mu), np.exp(u[MID])
+    K = np.zeros((2 * n + 2, 2 * n + 2))          # unknowns (u, t_u, t_p, lam), rows (E1)-(E4)
+    K[:n, :n], K[:n, -1] = J, e
+    K[n:2 * n, :n] = np.diag(lam * e * t_u + e * t_p)
+    K[n:2 * n, n:2 * n], K[n:2 * n, 2 * n], K[n:2 * n, -1] = J, e, e * t_u
+    K[2 * n, n:2 * n], K[2 * n, 2 * n] = h * t_u, t_p
+    K[-1, :n], K[-1, n:2 * n] = d2phi * t_u[MID] * em, dphi * em
+    w = ext.tangent_scale                          # the tangent is stored times w
+    scale = np.concatenate([np.ones(n), np.full(n + 1, 1 / w), [1.0]])
+    ext.residual(U, p)                             # decides the complex step (one probe)
+    assert ext.complex_step is complex_ok
+    ext.jvp(U, p, np.ones(2 * n + 2))              # per-point data (cached)
+    # the g row: differences of step 1e-3 along t (O(h^2), a Jacobian error that only slows
+    # Newton; achieved 1.2e-5 relative in both modes)
+    rtol_g = 1e-4
+    for V in np.random.default_rng(1).standard_normal((3, 2 * n + 2)):
+        calls["jvp"] = calls["fn"] = 0
+        got, exact = ext.jvp(U, p, V), K @ (scale * V)
+        assert calls["jvp"] == 4 and calls["fn"] <= 2
+        assert np.linalg.norm(got[:-1] - exact[:-1]) < 1e-7 * np.linalg.norm(exact[:-1])
+        assert abs(got[-1] - exact[-1]) < rtol_g * np.abs(K[-1]).sum() * np.abs(scale * V).max()
+    R = ext.residual(U, p)
+    np.testing.assert_allclose(R[:n], D2 @ u + lam * e + mu * u, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(R[n:2 * n], J @ t_u + e * t_p, rtol=1e-12, atol=1e-9)
+    assert abs(R[2 * n]) < 1e-13
+    assert abs(R[-1] - dphi * t_u[MID]) < (1e-14 if complex_ok else 1e-11)
+    Fmu = ext.dres_dp(U, p, "mu")                  # (u, t_u, 0, -e^(1+mu) t_u[m])
+    np.testing.assert_allclose(Fmu[:n], u, rtol=1e-12)
+    np.testing.assert_allclose(Fmu[n:2 * n], t_u, rtol=1e-7)
+    assert abs(Fmu[-1] + np.exp(1 + mu) * t_u[MID]) < 1e-7
+
+
+def test_event_curve_problem_options_rejected():
+    ev = Event("x", lambda u, p: u[0] ** 2, kind="minimum")
+    for kw, match in [({"derivative": "exact"}, "derivative must be one of"),
+                      ({"g_step": 0.5}, "g_step must be in"), ({"eps": 0.0}, "eps must be in"),
+                      ({"tangent_scale": 2.0}, "tangent_scale must be in"),
+                      ({"newton_options": {}}, "newton_options must be a NewtonOptions")]:
+        with pytest.raises(ValueError, match=match):
+            EventCurveProblem(Cusp(), ev, "lam", **kw)
+    strict = EventCurveProblem(Cusp(), Event("x", lambda u, p: float(u[0]) ** 2, kind="minimum"),
+                               "lam", derivative="complex-step")
+    with pytest.raises(ValueError, match="does not take a complex step"):
+        strict.residual(strict.join([1.0], 0.0, [0.6], 0.8), {"mu": 1.0})
+    with pytest.raises(ValueError, match="no tangent unknowns"):
+        EventCurveProblem(Cusp(), Event("x", lambda u, p: u[0]), "lam").tangent(np.zeros(2))
 
 
 def test_unknown_parameter_names_rejected():
