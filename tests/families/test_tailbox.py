@@ -140,6 +140,12 @@ def test_tail_box_hold_switch_and_store(tmp_path):
     more = trace("nu", 0.04, 0.2, c=C, box=box, options=default_options(max_steps=9), out=path,
                  resume=True, with_tail_events=False)
     assert len(more.branch) > len(res.branch) and np.all(np.asarray(more.branch.records["tail_hold"])[i:] == 1.0)
+    # the resumed branch is the uninterrupted one (same box, hold and fit window from the records)
+    whole = trace("nu", 0.04, 0.2, c=C, box=box, options=default_options(max_steps=9), with_tail_events=False)
+    assert len(whole.branch) == len(more.branch)
+    for col in ("nu", "amplitude", "tail_amplitude", "box_scale"):
+        a, b = np.asarray(whole.branch.records[col]), np.asarray(more.branch.records[col])
+        assert np.max(np.abs(a - b)) < 1e-7 * np.max(np.abs(a)), col
 
 
 @pytest.mark.parametrize("kw, match", [
