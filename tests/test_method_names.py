@@ -35,7 +35,8 @@ def test_method_names_and_the_cli_parser_load_no_numba():
                          "from nanoptera.lattice import METHOD_NAMES; print('numba' in sys.modules)") == "False"
 
 
-def test_lattice_simulate_stays_the_function_when_its_module_is_imported():
-    assert _fresh_python("import nanoptera.lattice.simulate, inspect; from nanoptera.lattice import simulate; "
+def test_lattice_simulate_is_the_function_also_after_its_module_is_imported():
+    # the function lives in nanoptera.lattice.simulation: no submodule shadows the public name
+    assert _fresh_python("import nanoptera.lattice.simulation, inspect; from nanoptera.lattice import simulate; "
                          "import nanoptera.lattice as L; "
                          "print(inspect.isfunction(simulate), inspect.isfunction(L.simulate))") == "True True"

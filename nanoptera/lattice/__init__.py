@@ -15,8 +15,6 @@ command-line parser needs for ``--method``) does not load numba.
 from __future__ import annotations
 
 import importlib
-import sys
-import types
 
 #: The integrators of :func:`simulate` (``method=``), by name: the one list of them.
 METHOD_NAMES = ("dop853", "verlet", "yoshida4", "yoshida6")
@@ -24,7 +22,7 @@ METHOD_NAMES = ("dop853", "verlet", "yoshida4", "yoshida6")
 # public name -> submodule that defines it
 _LAZY = {
     "Chain": "chain", "DOP853": "dop853", "InitialState": "state", "rescale_impulse": "scaling",
-    "METHODS": "simulate", "SimulationResult": "simulate", "simulate": "simulate",
+    "METHODS": "simulation", "SimulationResult": "simulation", "simulate": "simulation",
     "SymplecticIntegrator": "symplectic", "Verlet": "symplectic", "Yoshida4": "symplectic",
     "Yoshida6": "symplectic",
     **{name: "observers" for name in ("BeadVelocities", "EnergyCheckpoints", "LastBeadMaxVelocity",
@@ -55,19 +53,3 @@ def __getattr__(name: str):
 
 def __dir__():
     return sorted(set(globals()) | set(__all__))
-
-
-class _Package(types.ModuleType):
-    """The package module: ``simulate`` stays the function when its submodule is imported.
-
-    Importing ``nanoptera.lattice.simulate`` makes Python set the package attribute
-    ``simulate`` to that submodule; the public name is the function it defines.
-    """
-
-    def __setattr__(self, name, value):
-        if name == "simulate" and isinstance(value, types.ModuleType):
-            value = value.simulate
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _Package

@@ -1,7 +1,7 @@
 """Numba drivers of the chain (eq. 29): DOP853 and symplectic loops, dense output, observers.
 
 Everything here is a pure ``@njit(cache=True)`` function on flat float64 arrays; the
-Python layer (:mod:`nanoptera.lattice.simulate`) validates input and builds the arrays.
+Python layer (:mod:`nanoptera.lattice.simulation`) validates input and builds the arrays.
 The kernels trust their arguments.  The model (right-hand side, energy) lives in
 :mod:`._kernels_model`, the unrolled DOP853 stages in :mod:`._dop853_stages` (generated).
 

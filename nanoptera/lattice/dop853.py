@@ -47,6 +47,15 @@ class DOP853:
         Initial step size (default: Hairer's heuristic).
     max_steps : int
         Run fails (status -3) after this many steps.
+    beta : float in [0, 0.2]
+        Hairer's PI step control exponent (``beta`` of his DOP853 code); 0 (default) is the
+        controller above, scipy's.  0.04-0.08 halves the rejections on the Hertz chain at
+        about the same cost.
+    safety : float in (0, 1)
+        Safety factor of the step proposal (default 0.9).
+    min_factor, max_factor : float
+        Bounds of the step change per step, ``0 < min_factor < 1 < max_factor``
+        (defaults 0.2 and 10, scipy's; Hairer's code uses 1/3 and 6).
     """
 
     rtol: float = 1e-12
@@ -54,6 +63,10 @@ class DOP853:
     dt: float | None = None
     first_step: float | None = None
     max_steps: int = 50_000_000
+    beta: float = 0.0
+    safety: float = 0.9
+    min_factor: float = 0.2
+    max_factor: float = 10.0
 
     name: ClassVar[str] = "dop853"
     order: ClassVar[int] = 8
@@ -75,3 +88,9 @@ class DOP853:
             object.__setattr__(self, "first_step",
                                check_real("first_step", self.first_step, 0.0, np.inf, lo_open=True, hi_open=True))
         object.__setattr__(self, "max_steps", check_int("max_steps", self.max_steps, 1, None))
+        object.__setattr__(self, "beta", check_real("beta", self.beta, 0.0, 0.2))
+        object.__setattr__(self, "safety", check_real("safety", self.safety, 0.0, 1.0, lo_open=True, hi_open=True))
+        object.__setattr__(self, "min_factor",
+                           check_real("min_factor", self.min_factor, 0.0, 1.0, lo_open=True, hi_open=True))
+        object.__setattr__(self, "max_factor",
+                           check_real("max_factor", self.max_factor, 1.0, np.inf, lo_open=True, hi_open=True))

@@ -268,7 +268,9 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
     t0 = time.perf_counter()
     if isinstance(integ, DOP853):
         _k.dop853_run(y, 0.0, t_end, integ.rtol, integ.atol,
-                      integ.first_step or 0.0, integ.dt or 0.0, integ.max_steps, *common)
+                      integ.first_step or 0.0, integ.dt or 0.0, integ.max_steps, *common,
+                      beta=integ.beta, safety=integ.safety, min_factor=integ.min_factor,
+                      max_factor=integ.max_factor)
     else:
         _k.symplectic_run(y, 0.0, t_end, integ.dt, integ.weights, integ.max_steps, *common)
     wall = time.perf_counter() - t0

@@ -128,30 +128,24 @@ def test_general_exponent_and_scattered_mask_agree_with_scipy():
     assert r.energy_relative_drift < 1e-10
 
 
-def test_pi_controller_trades_rejections_for_steps(monkeypatch):
-    """The PI (Gustafsson) step control of the kernel (beta > 0, Hairer's DOP853 option)
+def test_pi_controller_trades_rejections_for_steps():
+    """The PI (Gustafsson) step control (``DOP853(beta > 0)``, Hairer's DOP853 option)
     on the Hertz chain with resonators, against beta = 0 (scipy's controller, the default)
     at the same rtol: it halves the rejections per accepted step but takes more accepted
     steps, so the work (rhs evaluations) stays within 10% and it was not adopted
     (docs/lattice.md).  Measured (N = 60, t = 150): rtol 1e-8 rejected/accepted 0.86 ->
     0.50, rhs 28983 -> 28523, V_N error 1.3e-6 -> 7.6e-7; rtol 1e-10 0.76 -> 0.47,
     64639 -> 66691, 1.1e-7 -> 9.2e-9."""
-    import functools
-
-    from nanoptera.lattice import LastBeadMaxVelocity
-    from nanoptera.lattice import _kernels as k
+    from nanoptera.lattice import DOP853, LastBeadMaxVelocity
 
     chain = Chain(n_beads=60, n_plain=20, eps=0.05, nu=0.128)
     rec = [LastBeadMaxVelocity()]
     ref = simulate(chain, 150.0, record=rec, rtol=1e-13, atol=1e-15)["v_last_max"]
-    kernel = k.dop853_run
     for rtol in (1e-8, 1e-10):
         runs = {}
         for beta in (None, 0.0, 0.08):
-            if beta is not None:
-                monkeypatch.setattr(k, "dop853_run", functools.partial(kernel, beta=beta))
-            r = simulate(chain, 150.0, record=rec, rtol=rtol, atol=rtol * 1e-2)
-            monkeypatch.setattr(k, "dop853_run", kernel)
+            method = DOP853(rtol, rtol * 1e-2) if beta is None else DOP853(rtol, rtol * 1e-2, beta=beta)
+            r = simulate(chain, 150.0, record=rec, method=method)
             assert r.success
             runs[beta] = (r.n_steps, r.n_rejected, r.n_rhs, abs(r["v_last_max"] / ref - 1))
         assert runs[None] == runs[0.0]          # the default is beta = 0 (scipy's controller)
@@ -160,3 +154,13 @@ def test_pi_controller_trades_rejections_for_steps(monkeypatch):
         assert a1 > a0                          # ... paid for with more accepted steps
         assert abs(f1 / f0 - 1) < 0.1           # same work within 10%
         assert e1 < 10 * e0 + 1e-9              # V_N error within a factor 10
+
+
+@pytest.mark.parametrize("kw, name", [({"beta": -0.01}, "beta"), ({"beta": 0.3}, "beta"),
+                                      ({"safety": 1.0}, "safety"), ({"min_factor": 1.0}, "min_factor"),
+                                      ({"max_factor": 1.0}, "max_factor")])
+def test_step_control_options_validated(kw, name):
+    from nanoptera.lattice import DOP853
+
+    with pytest.raises(ValueError, match=name):
+        DOP853(**kw)
