@@ -86,6 +86,7 @@ def register(subparsers) -> None:
     q.add_argument("file", metavar="FILE.h5")
     q.add_argument("--out", required=True, metavar="FIG.png")
     q.add_argument("--name", default=None, help="branch (default: every branch in the file)")
+    q.add_argument("--overwrite", action="store_true", help="replace an existing FIG.png")
     q.add_argument("--json", action="store_true", help="print one JSON object")
     q.set_defaults(func=run_plot)
 
@@ -179,7 +180,7 @@ def run_plot(args) -> int:
     from nanoptera.cli._common import emit_json
     from nanoptera.families.plotting import plot_family
 
-    path = plot_family(args.file, args.out, name=args.name)
+    path = plot_family(args.file, args.out, name=args.name, overwrite=args.overwrite)
     if args.json:
         emit_json({"out": str(path)})
     else:

@@ -5,7 +5,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .store import check_out_path, list_branches, read_branch
+from .._validation import check_out_path
+from .store import list_branches, read_branch
 
 __all__ = ["plot_family"]
 
@@ -13,13 +14,13 @@ _MARKERS = {"fold": ("o", "k"), "tail_minimum": ("v", "tab:red"), "tail_maximum"
             "tail_zero": ("x", "tab:purple"), "bound": ("s", "0.5")}
 
 
-def plot_family(path, out, *, name: str | None = None) -> Path:
+def plot_family(path, out, *, name: str | None = None, overwrite: bool = False) -> Path:
     """Amplitude and tail amplitude along the branch(es) of ``path`` (log scale), special
-    points marked; written to ``out`` (PNG)."""
-    out = check_out_path("out", out)
+    points marked; written to ``out`` (PNG; an existing file only with ``overwrite``)."""
+    out = check_out_path("out", out, exist_ok=overwrite, suffix=".png")
     if not Path(path).is_file():
         raise ValueError(f"path must be an existing family file (.h5); got {str(path)!r}")
-    from nanoptera.figures._pyplot import pyplot
+    from nanoptera.figures._pyplot import pyplot, save
     plt = pyplot()
 
     names = [name] if name else list_branches(path)
@@ -49,6 +50,4 @@ def plot_family(path, out, *, name: str | None = None) -> Path:
     fixed = ", ".join(f"{k} = {v:g}" for k, v in b.attrs.get("fixed", {}).items())
     axes[0].set_title(f"nanopteron family in {b.param} ({fixed})")
     fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save(fig, out, dpi=120)

@@ -45,12 +45,13 @@ from typing import Any, Iterable, Mapping
 import h5py
 import numpy as np
 
+from nanoptera._json import to_jsonable
 from nanoptera._version import __version__
 
 __all__ = [
     "SCHEMA", "StoredBranch", "BranchWriter", "BranchExistsError", "write_branch",
     "read_branch", "list_branches", "repair", "compact", "branch_to_stored", "stored_to_branch",
-    "save_branch", "load_branch", "encode_json", "decode_json", "special_row", "check_out_path",
+    "save_branch", "load_branch", "encode_json", "decode_json", "special_row",
 ]
 
 SCHEMA = "nanoptera.families/1"
@@ -162,22 +163,10 @@ def _now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
 
 
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    return obj
-
-
 def _set_attrs(group: h5py.Group, attrs: Mapping[str, Any]) -> None:
     for key, value in attrs.items():
         if key in _JSON_ATTRS or isinstance(value, (dict, list, tuple)):
-            group.attrs[key] = json.dumps(_jsonable(value))
+            group.attrs[key] = json.dumps(to_jsonable(value, keep_nonfinite=True))
         elif value is None:
             group.attrs[key] = "null"
         else:
@@ -287,17 +276,6 @@ def read_branch(path, name: str | None = None) -> StoredBranch:
 
 
 # --------------------------------------------------------------------------- writing
-def check_out_path(name: str, path) -> Path:
-    """``path`` as a file to write: not a directory, its directory existing (a ``ValueError``
-    naming ``name`` otherwise), checked before any computation."""
-    path = Path(path)
-    if path.is_dir():
-        raise ValueError(f"{name} must be a file path, not a directory; got {str(path)!r}")
-    if not path.parent.is_dir():
-        raise ValueError(f"{name} must be in an existing directory; {str(path.parent)!r} does not exist")
-    return path
-
-
 def _can_open_for_write(path) -> bool:
     try:
         with h5py.File(path, "a", libver="latest"):

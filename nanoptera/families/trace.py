@@ -33,12 +33,12 @@ import numpy as np
 from continuation import (Branch, ContinuationOptions, Event, NewtonOptions, PseudoArclength,
                           SpecialPoint, Status, continuation)
 
-from .._validation import check_choice, check_int, check_real
+from .._validation import check_choice, check_int, check_out_path, check_real
 from .._version import __version__
 from ..waves.solve import PERIODIC_RATIO as _PERIODIC_RATIO
 from .problem import PARAMETERS, TAIL_START, FamilyProblem, box_for
 from .tailbox import TAIL_HOLD_MIN, TailBoxProblem, window_start
-from .store import (BranchWriter, check_out_path, list_branches, read_branch, special_row,
+from .store import (BranchWriter, list_branches, read_branch, special_row,
                     stored_to_branch)
 
 __all__ = ["BoxOptions", "TraceResult", "trace", "default_options", "tail_events", "tail_minimum_event",
@@ -490,7 +490,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
     opt = dataclasses.replace(opt, p_min=min(start, stop), p_max=max(start, stop),
                               ds=direction * abs(opt.ds), save_solutions=True)
     name = name or (f"{param}_{other}={fixed_val:g}")
-    path = None if out is None else check_out_path("out", out)
+    path = None if out is None else check_out_path("out", out, exist_ok=True)  # a family file is appended to
     if resume and path is None:
         raise ValueError("resume needs out (the family file to continue)")
 

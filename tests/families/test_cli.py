@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 
@@ -35,6 +36,11 @@ def test_trace_json_plot_and_verify(tmp_path, capsys):
     assert rc == 0 and s2["points"] == s["points"]
     rc, p = _json(capsys, ["plot", str(path), "--out", str(tmp_path / "f.png"), "--json"])
     assert rc == 0 and (tmp_path / "f.png").stat().st_size > 10_000
+    png = (tmp_path / "f.png").read_bytes()   # an existing figure is kept unless --overwrite
+    assert main(["plot", str(path), "--out", str(tmp_path / "f.png")]) == 2
+    assert "--out" in capsys.readouterr().err and (tmp_path / "f.png").read_bytes() == png
+    assert main(["plot", str(path), "--out", str(tmp_path / "f.png"), "--overwrite"]) == 0
+    capsys.readouterr()
     rc, v = _json(capsys, ["verify", str(path), "--every", "100", "--t-end", "20", "--json"])
     assert [r["point"] for r in v["points"]] == [0, s["points"] - 1]
     assert all(r["release_speed_error"] < 1e-4 for r in v["points"])
@@ -65,20 +71,20 @@ def test_antiresonance_json(capsys):
      "n_points must be"),
     (["trace", "--param", "nu", "--start", "0.1", "--stop", "0.2", "--c", "1", "--max-steps", "0"],
      "max_steps must be"),
-    (["trace", "--param", "nu", "--start", "0.1", "--stop", "0.2", "--c", "1", "--out", "/nonexistent-dir/f.h5"],
-     "out must be in an existing directory"),
+    (["trace", "--param", "nu", "--start", "0.1", "--stop", "0.2", "--c", "1", "--out", "{not_hdf5}/f.h5"],
+     "error: --out .*a file is in the way"),
     (["antiresonance", "--n", "0"], "n must be"),
     (["verify", "missing.h5"], "path must be an existing family file"),
     (["verify", "{not_hdf5}"], "is not HDF5"),
     (["plot", "missing.h5", "--out", "f.png"], "path must be an existing family file"),
-    (["plot", "{not_hdf5}", "--out", "/nonexistent-dir/f.png"], "out must be in an existing directory"),
+    (["plot", "{not_hdf5}", "--out", "{not_hdf5}/f.png"], "error: --out .*a file is in the way"),
 ])
 def test_bad_input_message(argv, match, capsys, tmp_path):
     # each is refused before any computation, with a message naming the option (was a traceback
     # for the missing/non-HDF5 file, the missing directory and --max-steps 0)
     bad = tmp_path / "text.h5"
     bad.write_text("not an HDF5 file")
-    argv = [str(bad) if a == "{not_hdf5}" else a for a in argv]
+    argv = [a.replace("{not_hdf5}", str(bad)) for a in argv]
     assert main(argv) == 2
     err = capsys.readouterr().err
-    assert "error:" in err and match in err
+    assert "error:" in err and re.search(match, err)
