@@ -77,7 +77,7 @@ def curve(path: Path) -> None:
                           attrs={"params": dict(b.params), "fixed": {}, "command": COMMAND,
                                  "grid": {"n_points": BOX.n_points, "L_target": BOX.L_target},
                                  "box_phase": BOX.box_phase, "lattice": {"hertz_exponent": 1.5, "kappa": 1.0},
-                                 "tolerances": {"newton_tol": 1e-12, "event": "d tail_signed / d nu = 0"},
+                                 "tolerances": {"newton_tol": 1e-12, "event": "d tail_signed / ds = 0 (arclength along the nu-branch)"},
                                  "start": {"c": 1.0, "nu": start.nu, "formula": start.formula}})
         write_branch(path, st)
         print(f"{name}: {len(b)} points, c in [{cr.c.min():.4g}, {cr.c.max():.4g}], max relative error vs "

@@ -8,7 +8,7 @@ amplitude* (a local minimum along a nu-branch, the event ``"tail_minimum"`` of
 formula is used for nothing but choosing the window [0.7, 1.4] nu_n(c) that brackets the
 n-th minimum. The anti-resonance curve in the (nu, c) plane is traced by two-parameter
 continuation of that event (:func:`continuation.continue_event`: F(u; nu, c) = 0 together with
-d tail_amplitude / d nu = 0 along the nu-branch).
+d tail_amplitude / ds = 0 along the nu-branch, s its arclength).
 """
 from __future__ import annotations
 
