@@ -27,9 +27,30 @@ def test_hertz_scaling_amplitude_over_speed4():
 
 
 def test_eps_zero_equals_plain_chain():
-    a = simulate(Chain(n_beads=30, n_plain=10, eps=0.0), 40.0, record=PEAKS)
-    b = simulate(Chain(n_beads=30, n_plain=30, eps=0.3), 40.0, record=PEAKS)
+    """Resonators with zero coupling leave the outer chain a plain Hertz chain: against a
+    plain chain without resonators (the mask path) and against scipy's solve_ivp on an
+    independent numpy right-hand side of the plain chain, eq. (29) with eps = 0."""
+    from scipy.integrate import solve_ivp
+
+    n, t_end = 30, 40.0
+    a = simulate(Chain(n_beads=n, n_plain=10, eps=0.0), t_end, record=PEAKS)
+    b = simulate(Chain(n_beads=n, n_plain=n, eps=0.3), t_end, record=PEAKS)
     assert np.allclose(a["primary_amplitude"], b["primary_amplitude"], rtol=1e-8, equal_nan=True)
+
+    def rhs(t, y):  # X_i'' = (X_{i-1} - X_i)_+^{3/2} - (X_i - X_{i+1})_+^{3/2}, free ends
+        X, V = y[:n], y[n:]
+        f = np.maximum(X[:-1] - X[1:], 0.0) ** 1.5
+        acc = np.zeros(n)
+        acc[1:] += f
+        acc[:-1] -= f
+        return np.concatenate([V, acc])
+
+    y0 = np.zeros(2 * n)
+    y0[n] = 1.0
+    ref = solve_ivp(rhs, (0.0, t_end), y0, method="DOP853", rtol=1e-12, atol=1e-14)
+    Xa = a.final_state.X
+    assert np.max(np.abs(Xa - ref.y[:n, -1])) < 1e-8 * np.max(np.abs(ref.y[:n, -1]))
+    assert np.max(np.abs(a.final_state.V - ref.y[n:, -1])) < 1e-8
 
 
 def test_single_bead_resonator_linear_oscillation():
