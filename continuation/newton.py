@@ -186,9 +186,11 @@ class NewtonKrylov:
         sup norm); None: ``sqrt(inner(F, F))``. With the arclength constraint the norm is
         ``hypot(norm(F, u), N)``.
     reject : callable or None
-        ``reject(u, p) -> str or None``, called on every iterate that has not converged (the
-        first included): a non-empty string stops the solve with status ``reject_status`` and
-        that string in the message (e.g. nanoptera's collapse-to-zero check).
+        ``reject(u, p) -> str or None``, called on every accepted iterate (the first and the
+        converged one included, whichever criterion converged it; line-search trials are not
+        iterates until accepted): a non-empty string stops the solve with status
+        ``reject_status`` and that string in the message (e.g. nanoptera's collapse-to-zero
+        check), so a solve never converges onto an iterate the hook refuses.
     reject_status : str
         Status of a rejected solve (``"rejected"``; not the name of another status).
     precondition : bool
@@ -328,13 +330,14 @@ class NewtonKrylov:
             if not math.isfinite(rn):
                 return done(NewtonStatus.NON_FINITE, it, "non-finite residual" + (
                     f" (the residual raised {raised[-1]})" if raised else ""))
+            # the hook sees every accepted iterate, the converged one included (a full or
+            # line-search step onto a refused root must not come back as "converged")
+            why = self.reject(u, p) if self.reject is not None else None
+            if why:
+                return done(self.reject_status, it, f"iterate {it} rejected: {why}")
             if rn <= options.tol and it >= min_iter:
                 return done(NewtonStatus.CONVERGED, it,
                             f"converged in {it} iterations (residual {rn:.3g})")
-            if self.reject is not None:
-                why = self.reject(u, p)
-                if why:
-                    return done(self.reject_status, it, f"iterate {it} rejected: {why}")
             if rn > options.divergence_factor * norms[0]:
                 return done(NewtonStatus.DIVERGED, it, f"diverged: residual {rn:.3g} > "
                             f"{options.divergence_factor:g} x {norms[0]:.3g}")
@@ -385,6 +388,9 @@ class NewtonKrylov:
             if (short and rel <= 0.5 and math.isfinite(rn)
                     and rn <= max(1e3 * options.tol, norms[0]) and it + 1 >= min_iter):
                 norms.append(rn)
+                why = self.reject(u, p) if self.reject is not None else None
+                if why:
+                    return done(self.reject_status, it + 1, f"iterate {it + 1} rejected: {why}")
                 return done(NewtonStatus.CONVERGED, it + 1, f"converged in {it + 1} iterations "
                             f"by the step criterion (residual {rn:.3g})")
         return done(NewtonStatus.MAX_ITER, options.max_iter,

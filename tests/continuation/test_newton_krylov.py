@@ -161,10 +161,22 @@ def test_reject_hook_status_and_message():
     named = newton(pb, np.array([0.2]), {}, opts,
                    method=NewtonKrylov(reject=near_zero, reject_status="collapsed"))
     assert named.status == "collapsed" and named.n_newton == r.n_newton
-    # a converged iterate is never rejected (the hook is asked only while not converged)
-    late = newton(pb, np.array([0.2]), {}, opts, method=NewtonKrylov(reject=lambda u, p: (
-        "tiny" if 0 < abs(u[0]) < 1e-300 else None)))
-    assert late.converged
+    # the hook sees every accepted iterate, the converged one included: a full step onto a
+    # refused root is rejected, not "converged" (with and without the line search)
+    lin = Scalar(lambda u: 2 * u, lambda u: 2 + 0 * u)       # one Newton step lands on 0 exactly
+    for ls in (False, True):
+        hit = NewtonKrylov(reject=near_zero, line_search=ls).solve(lin, np.array([1.0]), {}, opts)
+        assert hit.u[0] == 0.0 and hit.status == "rejected" and not hit.converged, hit.message
+        assert hit.n_newton == 1 and hit.message.startswith("iterate 1 rejected")
+    # ... also when convergence comes from the step criterion (a residual floor of 1e-9 > tol:
+    # F = 2u +- 1e-9, steps of 1.5e-9 < step_tol); the hook refuses any iterate but the first
+    floor = Scalar(lambda u: 2 * u + np.where(u > 0, 1e-9, -1e-9), lambda u: 2 + 0 * u)
+    o = NewtonOptions(tol=1e-12, linear_solver="dense", step_tol=1e-6)
+    free = NewtonKrylov(reject=lambda u, p: None).solve(floor, np.array([1e-9]), {}, o)
+    assert free.converged and "step criterion" in free.message and free.n_newton == 1
+    moved = NewtonKrylov(reject=lambda u, p: "moved" if u[0] != 1e-9 else None).solve(
+        floor, np.array([1e-9]), {}, o)
+    assert moved.status == "rejected" and moved.message == "iterate 1 rejected: moved"
 
 
 def test_custom_norm_is_the_convergence_criterion():
