@@ -29,7 +29,7 @@ from typing import Callable, ClassVar, Dict, Mapping, Optional
 
 import numpy as np
 
-from . import _linalg
+from . import _checks, _linalg
 from .options import NewtonOptions
 
 __all__ = ["NewtonStatus", "NewtonResult", "NewtonKrylov", "newton", "Arclength", "FORCINGS"]
@@ -283,7 +283,8 @@ class NewtonKrylov:
             :class:`Arclength`) closes the system (the bordered corrector of continuation).
         min_iter : int
             Newton iterations done even if the first residual is below ``tol`` (the location of
-            special points uses 1, so that a predictor is always corrected).
+            special points uses 1, so that a predictor is always corrected); in
+            ``[0, options.max_iter]``.
 
         Returns
         -------
@@ -293,6 +294,9 @@ class NewtonKrylov:
         t0 = time.perf_counter()
         if not isinstance(options, NewtonOptions):
             raise ValueError(f"options must be a NewtonOptions; got {type(options).__name__}")
+        min_iter = _checks.integer("min_iter", min_iter, 0, options.max_iter)
+        if constraint is not None and not isinstance(constraint, Arclength):
+            raise ValueError(f"constraint must be an Arclength or None; got {constraint!r}")
         u = np.array(u, dtype=float, copy=True)
         p = {str(k): float(v) for k, v in dict(p).items()}
         bordered = constraint is not None

@@ -27,7 +27,7 @@ import warnings
 import numpy as np
 
 from . import _checks, _linalg
-from .algorithms import PseudoArclength
+from .algorithms import Natural, PseudoArclength
 from .branch import Branch, SpecialPoint, Status
 from .driver import continuation
 from .events import Event
@@ -69,13 +69,17 @@ class FoldProblem(_Extended):
     phi_ref : ndarray
         The normalization vector ``l`` (``<l, phi> = 1``), e.g. the null vector at the start.
     eps : float
-        Relative step of the central differences for the second derivatives.
+        Relative step of the central differences for the second derivatives, in (0, 0.1).
     """
 
     def __init__(self, problem, param, phi_ref, eps: float = 1e-6):
-        super().__init__(problem, param, eps)
+        super().__init__(problem, param, _checks.real("eps", eps, 0.0, 0.1, lo_open=True,
+                                                      hi_open=True))
         ell = np.asarray(phi_ref, dtype=float)
-        self.ell = ell / _norm(problem, ell)
+        nl = _norm(problem, ell) if np.all(np.isfinite(ell)) else math.nan
+        if not (math.isfinite(nl) and nl > 0):
+            raise ValueError(f"phi_ref must be a finite nonzero vector; got norm {nl!r}")
+        self.ell = ell / nl
         self.n = ell.size
 
     def split(self, U):
@@ -517,6 +521,14 @@ def _wrap(fns: dict, ext, n):
     return {k: (lambda U, p, f=f: float(f(U[:n], ext.full(U[-1], p)))) for k, f in fns.items()}
 
 
+def _check_run(algorithm, options):
+    """The driver's own checks of ``algorithm`` and ``options``, before any extended work."""
+    if not isinstance(algorithm, (Natural, PseudoArclength)):
+        raise ValueError(f"algorithm must be Natural() or PseudoArclength(); got {algorithm!r}")
+    if not isinstance(options, ContinuationOptions):
+        raise ValueError(f"options must be a ContinuationOptions; got {type(options).__name__}")
+
+
 def _run_extended(ext, U0, p_free, param, free_param, n, algorithm, options, monitors, events,
                   callback, what):
     if free_param == param:
@@ -565,6 +577,7 @@ def continue_fold(problem, fold: SpecialPoint, param: str, free_param: str, *,
         (``FoldProblem.split``), ``branch[param]`` the fold parameter along the curve;
         folds of this branch are cusps.
     """
+    _check_run(algorithm, options)
     if not isinstance(fold, SpecialPoint) or fold.u is None or fold.tangent_u is None:
         raise ValueError("fold must be a SpecialPoint with u and tangent_u (kind 'fold')")
     if param not in fold.params:
@@ -602,6 +615,7 @@ def continue_event(problem, point: SpecialPoint, event: Event, param: str, free_
         for the extremum kinds ``info["event_derivative"]`` says how ``d fn/ds`` was taken
         (``"complex-step"`` or ``"difference"``).
     """
+    _check_run(algorithm, options)
     if not isinstance(point, SpecialPoint) or point.u is None:
         raise ValueError("point must be a SpecialPoint with u")
     if param not in point.params:

@@ -237,6 +237,11 @@ def test_bad_arguments_of_solve_name_them():
     with pytest.raises(ValueError, match="param"):
         from continuation.newton import Arclength
         newton(pb, pb.star, {"a": 1.0}, param="b", constraint=Arclength(pb.star, 0.0, pb.star, 1.0, 0.1))
+    for bad in (-1, 1.5, True, 11):          # an int in [0, max_iter = 10]
+        with pytest.raises(ValueError, match="min_iter"):
+            NewtonKrylov().solve(pb, pb.star, {}, NewtonOptions(max_iter=10), min_iter=bad)
+    with pytest.raises(ValueError, match="constraint"):
+        newton(pb, pb.star, {"a": 1.0}, param="a", constraint=(pb.star, 0.0, pb.star, 1.0, 0.1))
 
 
 def test_continuation_runs_with_an_eisenstat_walker_corrector():

@@ -262,3 +262,24 @@ def test_unknown_parameter_names_rejected():
     with pytest.raises(ValueError, match="param must be one of"):
         switch_branch(Cusp(), dataclasses.replace(fold, kind="bp", data={"null_u": fold.u,
                                                                         "null_p": 0.0}), "nu")
+
+
+def test_two_parameter_options_rejected_by_name():
+    """FoldProblem's eps and phi_ref, and continue_fold / continue_event's options and algorithm,
+    raise ValueError naming them (before any work)."""
+    fold = cusp_folds().folds[0]
+    for kw, match in [({"eps": 0.0}, "eps must be in"), ({"eps": "small"}, "eps must be"),
+                      ({"phi_ref": np.zeros(1)}, "phi_ref"),
+                      ({"phi_ref": np.array([np.nan])}, "phi_ref")]:
+        args = dict(phi_ref=fold.tangent_u)
+        args.update(kw)
+        with pytest.raises(ValueError, match=match):
+            FoldProblem(Cusp(), "lam", **args)
+    ev = Event("x_half", lambda u, p: u[0], level=0.5)
+    for f, args in [(continue_fold, (fold, "lam", "mu")), (continue_event, (fold, ev, "lam", "mu"))]:
+        with pytest.raises(ValueError, match="options must be a ContinuationOptions"):
+            f(Cusp(), *args, options={"ds": 0.1})
+        with pytest.raises(ValueError, match="algorithm must be"):
+            f(Cusp(), *args, algorithm="arclength")
+    with pytest.raises(ValueError, match="event must be an Event"):
+        continue_event(Cusp(), fold, "x_half", "lam", "mu", options=OPTS)
