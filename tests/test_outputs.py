@@ -73,6 +73,22 @@ def test_cli_unwritable_out_is_an_error_not_a_traceback(tmp_path, capsys):
         assert err.startswith(f"nanoptera {argv[0]}: error: {option} ") and "a file is in the way" in err
 
 
+@pytest.mark.parametrize("argv, target", [
+    (["simulate", "--beads", "10", "--plain", "4", "--t-end", "5", "--plot", "{f}"], "nanoptera.lattice.simulate"),
+    (["wave", "--nu", "0.05", "--c", "1", "--plot", "{f}"], "nanoptera.waves.solve_wave"),
+])
+def test_cli_plot_suffix_is_checked_before_the_run(tmp_path, capsys, monkeypatch, argv, target):
+    # was: the run went through and matplotlib then failed with "Format 'txt' is not supported"
+    def computed(*args, **kwargs):
+        raise AssertionError("computed before the --plot check")
+    monkeypatch.setattr(target, computed)
+    f = tmp_path / "plot.txt"
+    assert main([str(f) if a == "{f}" else a for a in argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"nanoptera {argv[0]}: error: --plot must name a .png file; got {str(f)!r}"
+    assert not f.exists()
+
+
 def test_simulate_plot_into_a_new_directory(tmp_path, capsys):
     png = tmp_path / "new" / "dir" / "s.png"
     assert main(["simulate", "--beads", "10", "--plain", "4", "--t-end", "5", "--plot", str(png)]) == 0
@@ -119,6 +135,8 @@ def test_simulate_json_with_nan_records_is_strict_json(capsys):
     (["sweep", "--eps", "1:0.1:3", "--nu", "0.1"], "--eps: stop must be greater than start"),
     (["sweep", "--eps", "0.1:1:-3", "--nu", "0.1"], "--eps count must be an integer in [1, "),
     (["map", "--contacts", "-1"], "--contacts must be an integer in [1, inf)"),
+    (["trace", "--param", "nu", "--start", "0.01", "--stop", "0.1", "--c", "1", "--ds", "-1"],
+     "--ds: |ds| must be in [ds_min, ds_max]"),
 ])
 def test_bad_cli_input_names_the_option(capsys, argv, words):
     assert main(argv) == 2

@@ -36,15 +36,20 @@ def name_the_option(message: str, names: dict[str, str]) -> str:
 
     ``"nu must be in (0, inf)"`` -> ``"--nu must be in (0, inf)"``;
     ``"t_end must be in (0, inf)"`` -> ``"--t-end: t_end must be in (0, inf)"`` (the
-    parameter stays, so the message still matches the API's). Other messages are unchanged.
+    parameter stays, so the message still matches the API's; so does ``|ds|``, an absolute
+    value). Other messages are unchanged.
 
     Examples
     --------
     >>> name_the_option("n_beads must be an integer in [2, inf); got 1", {"n_beads": "--beads"})
     '--beads: n_beads must be an integer in [2, inf); got 1'
+    >>> name_the_option("|ds| must be in [ds_min, ds_max] = [1e-07, 0.02]; got ds=-1.0", {"ds": "--ds"})
+    '--ds: |ds| must be in [ds_min, ds_max] = [1e-07, 0.02]; got ds=-1.0'
+    >>> name_the_option("nu must be in (0, inf); got 0.0", {"nu": "--nu"})
+    '--nu must be in (0, inf); got 0.0'
     """
     word, sep, rest = message.partition(" ")
-    option = names.get(word)
+    option = names.get(word.strip("|"))  # "|ds| must be ..." names ds
     if option is None:
         return message
     if option == "--" + word:

@@ -38,7 +38,7 @@ def register(subparsers) -> None:
                    help="stop once the last bead's maximal velocity can no longer change")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FILE.png", default=None,
-                   help="draw the space-time plot of the strains (Fig. 3) or velocities (Fig. 16a)")
+                   help="draw the space-time plot of the strains (Fig. 3) or velocities (Fig. 16a) into a .png")
     p.add_argument("--overwrite", action="store_true", help="replace an existing --plot file")
     p.add_argument("--plot-field", choices=["strain", "velocity"], default="strain",
                    help="field of the space-time plot (default strain)")
@@ -56,7 +56,7 @@ def run(args) -> int:
     v0 = check_real("v0", args.v0, 0.0, float("inf"), lo_open=True, hi_open=True)
     record = [PrimaryPeaks(), LastBeadMaxVelocity()]
     if args.plot:
-        check_out_path("plot", args.plot, exist_ok=args.overwrite)
+        check_out_path("plot", args.plot, exist_ok=args.overwrite, suffix=".png")
         every = check_real("plot_every", args.plot_every, 0.0, float("inf"), lo_open=True, hi_open=True)
         sampler = StrainSamples if args.plot_field == "strain" else BeadVelocities
         record.append(sampler(None, every=every))

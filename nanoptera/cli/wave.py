@@ -32,7 +32,7 @@ def register(subparsers) -> None:
     p.add_argument("--verify", action="store_true", help="release the wave on the lattice")
     p.add_argument("--t-end", type=float, default=200.0, help="release run time (default 200)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
-    p.add_argument("--plot", metavar="FILE.png", default=None, help="draw Figs. 1 and 2 for this wave")
+    p.add_argument("--plot", metavar="FILE.png", default=None, help="draw Figs. 1 and 2 for this wave into a .png")
     p.add_argument("--overwrite", action="store_true", help="replace an existing --plot file")
     p.set_defaults(func=run)
 
@@ -46,7 +46,7 @@ def run(args) -> int:
     if args.verify or args.plot:  # fail on a bad --t-end or --plot before the solve, not after it
         check_real("t_end", args.t_end, 0.0, math.inf, lo_open=True, hi_open=True)
     if args.plot:
-        check_out_path("plot", args.plot, exist_ok=args.overwrite)
+        check_out_path("plot", args.plot, exist_ok=args.overwrite, suffix=".png")
     wave = solve_wave(args.nu, args.c, wavelengths=args.wavelengths, box_phase=args.box_phase, L=args.L,
                       dx=args.dx, tol=args.tol, backend=args.backend, phase_reference=args.phase_reference)
     out = wave.summary()
