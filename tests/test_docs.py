@@ -1,0 +1,174 @@
+"""The documentation's examples run: stale examples fail here, not in a user's hands.
+
+* every docstring example (``>>>``) of every module of ``nanoptera`` and ``continuation``,
+  including those marked ``# doctest: +SKIP`` (a skip hid stale examples: the ``trace``
+  example's expected first event was the anti-resonance, but that window's first event is
+  the tail maximum), except the ones in ``LONG`` (named, with the reason);
+* every ``nanoptera ...`` command shown in a code block of ``README.md`` and ``docs/*.md``
+  and in the docstrings of ``nanoptera/cli/*.py`` parses with the command line's own parser (renamed or removed options fail; nothing runs);
+* the README's Python example runs.
+
+All of it takes a few seconds (measured: ~3 s for the docstrings, ~3 s for the README
+example, 0.5 s for the commands on the shared 2-core machine).
+"""
+from __future__ import annotations
+
+import ast
+import doctest
+import importlib
+import pkgutil
+import re
+import shlex
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("nanoptera", "continuation")
+FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
+
+# docstring examples not run here, by qualified name -> why
+LONG = {
+    "nanoptera.sweeps.attenuation.attenuation_map": "the 100 x 100 map: ~60 s on 2 cores (docs/sweeps.md)",
+}
+# examples known to be stale: xfail(strict) so that the fix is noticed and the entry removed
+KNOWN_STALE = {
+    "nanoptera.families.store.BranchWriter":
+        "w.close(0, 'done') returns 0, which the example does not show (families/store.py)",
+    "nanoptera.families.trace.trace":
+        "the first event on nu in [0.02, 0.03] is the tail maximum 0.02193..., not the "
+        "anti-resonance 0.02598... the example expects (families/trace.py)",
+}
+# modules never imported: they run something on import
+NOT_IMPORTED = {"nanoptera.__main__": "runs the command line"}
+
+
+def _modules():
+    for pkg in PACKAGES:
+        yield pkg
+        path = [str(ROOT / pkg)]
+        for info in pkgutil.walk_packages(path, prefix=pkg + "."):
+            if info.name not in NOT_IMPORTED:
+                yield info.name
+
+
+def _doctests():
+    finder = doctest.DocTestFinder()
+    found = []
+    for name in _modules():
+        module = importlib.import_module(name)
+        for test in finder.find(module, name):
+            if test.examples and test.filename and Path(test.filename).resolve().is_relative_to(ROOT):
+                found.append(test)
+    return sorted({t.name: t for t in found}.values(), key=lambda t: t.name)
+
+
+DOCTESTS = _doctests()
+
+
+def _param(test):
+    marks = []
+    if test.name in KNOWN_STALE:
+        marks.append(pytest.mark.xfail(reason=KNOWN_STALE[test.name], strict=True))
+    return pytest.param(test, id=test.name, marks=marks)
+
+
+def test_the_docstrings_have_examples():
+    # the collection itself must not silently find nothing (a broken walk would pass every test)
+    names = {t.name for t in DOCTESTS}
+    assert len(names) >= 40
+    for package in ("continuation.", "nanoptera.lattice.", "nanoptera.waves.", "nanoptera.families.",
+                    "nanoptera.reduced.", "nanoptera.sweeps."):
+        assert any(n.startswith(package) for n in names), package
+    assert set(LONG) <= names and set(KNOWN_STALE) <= names, "a listed example no longer exists"
+
+
+@pytest.mark.parametrize("test", [_param(t) for t in DOCTESTS])
+def test_docstring_examples(test, tmp_path, monkeypatch):
+    if test.name in LONG:
+        pytest.skip(LONG[test.name])
+    monkeypatch.chdir(tmp_path)  # examples that write files write them here
+    for example in test.examples:  # "# doctest: +SKIP" marked slowness, and hid staleness
+        example.options.pop(doctest.SKIP, None)
+    out = []
+    runner = doctest.DocTestRunner(optionflags=FLAGS)
+    runner.run(test, out=out.append, clear_globs=True)
+    assert runner.failures == 0, "".join(out)
+
+
+# --------------------------------------------------------------------------- the commands
+DOC_FILES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+
+
+def _commands(text):
+    """``nanoptera ...`` lines of the fenced code blocks, with their indented continuation lines."""
+    commands, inside = [], False
+    for line in text.splitlines():
+        if line.lstrip().startswith("```"):
+            inside = not inside
+            continue
+        if not inside:
+            continue
+        stripped = line.split(" # ")[0].rstrip()
+        if stripped.lstrip().startswith("nanoptera "):
+            commands.append(stripped.strip())
+        elif commands and line.startswith(" ") and stripped.lstrip().startswith("[") and commands[-1]:
+            commands[-1] += " " + stripped.strip()
+        elif stripped.strip():
+            commands.append("")  # another line ends a command
+    return [c for c in commands if c]
+
+
+def _argv(command):
+    """A documented command as argv: ``[--a X | b]`` -> ``--a X``, ``{k0,tail}`` -> ``k0``,
+    ``[...]`` dropped, an upper-case placeholder (``K``, ``N``, ``DT``) -> ``1``."""
+    command = re.sub(r"\[([^\]]*)\]", lambda m: m.group(1).split(" | ")[0].replace("...", ""), command)
+    command = re.sub(r"\{([^},]*),[^}]*\}", r"\1", command)
+    return [("1" if re.fullmatch(r"[A-Z][A-Z0-9_]*", w) else w) for w in shlex.split(command)[1:]]
+
+
+def _cli_docstring_commands():
+    """The example lines of the subcommand modules' docstrings (``nanoptera/cli/*.py``)."""
+    for path in sorted((ROOT / "nanoptera" / "cli").glob("*.py")):
+        doc = ast.get_docstring(ast.parse(path.read_text())) or ""
+        for line in doc.splitlines():
+            line = line.split(" # ")[0].strip()
+            if line.startswith("nanoptera ") and " ... " not in line:
+                yield path.relative_to(ROOT).as_posix(), line
+
+
+COMMANDS = [(path.relative_to(ROOT).as_posix(), c) for path in DOC_FILES for c in _commands(path.read_text())]
+COMMANDS += list(_cli_docstring_commands())
+
+
+def test_the_docs_show_commands():
+    files = {f for f, _ in COMMANDS}
+    assert {"README.md", "docs/families.md", "docs/sweeps.md", "nanoptera/cli/wave.py"} <= files
+    assert len(COMMANDS) >= 25
+
+
+@pytest.mark.parametrize("where, command", COMMANDS, ids=[f"{f}: {c[:60]}" for f, c in COMMANDS])
+def test_documented_command_parses(where, command, capsys):
+    from nanoptera.cli import build_parser
+
+    argv = _argv(command)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # argparse's exit on an unknown option or a bad value
+        pytest.fail(f"{where}: `{command}` does not parse ({capsys.readouterr().err.strip()})"
+                    if exc.code else f"{where}: `{command}` exits")
+    assert getattr(args, "func", None) is not None, f"{where}: `{command}` names no subcommand"
+
+
+# --------------------------------------------------------------------------- README's Python
+def _python_blocks(text):
+    return re.findall(r"```python\n(.*?)```", text, flags=re.S)
+
+
+def test_readme_python_example_runs(tmp_path, monkeypatch, capsys):
+    blocks = _python_blocks((ROOT / "README.md").read_text())
+    assert blocks, "README.md shows no Python example"
+    monkeypatch.chdir(tmp_path)
+    for code in blocks:
+        exec(compile(code, "README.md", "exec"), {"__name__": "readme"})
+    assert capsys.readouterr().out.strip()
