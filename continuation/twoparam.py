@@ -179,15 +179,29 @@ TANGENT_SCALE = 0.1
 DERIVATIVES = ("auto", "complex-step", "difference")
 
 
-def _rel_step(rel: float, *pairs) -> float | None:
-    """Step ``h`` such that the largest relative change ``h |d|_inf / max(1, |x|_inf)`` over the
-    ``(x, d)`` pairs is ``rel``; ``None`` if every ``d`` is zero."""
+def _scale(*xs) -> float:
+    """The size ``max |x|_inf`` of a point made of the blocks ``xs`` (1 if it is zero)."""
+    m = max((float(np.max(np.abs(np.atleast_1d(x)))) for x in xs if np.size(x)), default=0.0)
+    return m if m > 0.0 and math.isfinite(m) else 1.0
+
+
+def _rel_step(rel: float, *groups) -> float | None:
+    """Step ``h`` such that, for each ``(x, d)`` pair, the change ``h |d|_inf`` is at most
+    ``rel`` times ``max(|x|_inf, S / 10)``, ``S`` the size of the pair's group (``max |x|_inf``
+    over its blocks): relative per block, a block near zero (a parameter through 0) measured
+    against a tenth of its point's size. A group is a tuple of pairs; a bare pair is a group of
+    one. Relative, not floored at 1: a problem and its rescaling ``u -> s u`` take the same
+    relative steps (the cusp at ``s = 1e-2``: 1e-5 error with a floor at 1, 1e-12 without).
+    ``None`` if every ``d`` is zero."""
     worst = 0.0
-    for x, d in pairs:
-        d = np.atleast_1d(d)
-        if d.size:
-            x = np.atleast_1d(x)
-            worst = max(worst, float(np.max(np.abs(d))) / max(1.0, float(np.max(np.abs(x)))))
+    for grp in groups:
+        if len(grp) == 2 and not isinstance(grp[0], tuple):
+            grp = (grp,)
+        floor = 0.1 * _scale(*(x for x, _ in grp))
+        for x, d in grp:
+            if np.size(d):
+                xs = float(np.max(np.abs(np.atleast_1d(x)))) if np.size(x) else 0.0
+                worst = max(worst, float(np.max(np.abs(np.atleast_1d(d)))) / max(xs, floor))
     return rel / worst if worst > 0.0 and math.isfinite(worst) else None
 
 
@@ -238,11 +252,17 @@ class EventCurveProblem(_Extended):
     derivative : {"auto", "complex-step", "difference"}
         How ``fn`` is differentiated (``"complex-step"``: ``ValueError`` if ``fn`` does not take
         it).
+    param_scale : float > 0, optional
+        Typical size of the free parameters: the differences in a free parameter ``mu``
+        (``dres_dp``) take steps ``rel * max(|mu|, param_scale)``; None: 1.
+        :func:`continue_event` passes ``|mu|`` at the start (when nonzero), so that a problem
+        and its rescaling take the same relative steps.
     """
 
     def __init__(self, problem, event: Event, param, eps: float | None = None,
                  newton_options: NewtonOptions = NewtonOptions(), *, g_step: float = G_STEP,
-                 tangent_scale: float = TANGENT_SCALE, derivative: str = "auto"):
+                 tangent_scale: float = TANGENT_SCALE, derivative: str = "auto",
+                 param_scale: float | None = None):
         if not isinstance(event, Event):
             raise ValueError(f"event must be an Event; got {event!r}")
         if eps is None:
@@ -257,6 +277,8 @@ class EventCurveProblem(_Extended):
         self.tangent_scale = _checks.real("tangent_scale", tangent_scale, 0.0, 1.0, lo_open=True)
         self.extremum = event.kind != "crossing"
         self.derivative = _checks.choice("derivative", derivative, DERIVATIVES)
+        self.param_scale = 1.0 if param_scale is None else _checks.real(
+            "param_scale", param_scale, 0.0, math.inf, lo_open=True)
         self._cs = None                  # complex step in use (decided at the first evaluation)
         self._key, self._lin = None, None
 
@@ -317,7 +339,7 @@ class EventCurveProblem(_Extended):
         return float(self.event.fn(u, self.full(lam, p)))
 
     def _g_h(self, u, lam, t_u, t_p) -> float:
-        return _rel_step(self.g_step, (u, t_u), (lam, t_p)) or self.g_step
+        return _rel_step(self.g_step, ((u, t_u), (lam, t_p))) or self.g_step
 
     def _dfn(self, u, lam, p, t_u, t_p, h) -> float:
         """``d fn`` along ``(t_u, t_p)`` by the fourth-order central difference of step ``h``."""
@@ -328,7 +350,7 @@ class EventCurveProblem(_Extended):
     def _im(self, u, lam, p, d_u, d_p) -> float:
         """Complex step: ``Im fn(u + i k d_u, lam + i k d_p) / k``, ``d fn`` along ``d`` to
         roundoff (``k`` tiny: no cancellation, no truncation)."""
-        k = _rel_step(CS_STEP, (u, d_u), (lam, d_p))
+        k = _rel_step(CS_STEP, ((u, d_u), (lam, d_p)))
         if k is None:
             return 0.0
         q = dict(p)
@@ -345,8 +367,10 @@ class EventCurveProblem(_Extended):
             # at a point and along a direction off the tangent (at the extremum d fn[t] = 0)
             rng = np.random.default_rng(0)
             su = max(float(np.max(np.abs(t_u))), 0.1)
-            d_u, d_p = t_u + su * rng.standard_normal(t_u.size), t_p + 0.5
-            u1 = u + 1e-2 * max(1.0, float(np.max(np.abs(u)))) * rng.standard_normal(u.size)
+            # the lam-part sized like the point's own lam / u proportion (scale invariance)
+            d_u = t_u + su * rng.standard_normal(t_u.size)
+            d_p = 1.5 * t_p + 0.5 * su * abs(lam) / _scale(u)
+            u1 = u + 1e-2 * _scale(u, lam) * rng.standard_normal(u.size)
             h = self._g_h(u1, lam, d_u, d_p)
             try:
                 with warnings.catch_warnings():
@@ -392,7 +416,7 @@ class EventCurveProblem(_Extended):
             # 1e-5 relative, and 24 GMRES iterations per cusp curve point against 38 with 1e-5)
             return (self._im(u + h * t_u, lam + h * t_p, p, v + h * a_u, dl + h * a_p)
                     - self._im(u - h * t_u, lam - h * t_p, p, v - h * a_u, dl - h * a_p)) / (2 * h)
-        k = _rel_step(G_JAC_STEP, (u, v), (lam, dl), (t_u, a_u), (t_p, a_p))
+        k = _rel_step(G_JAC_STEP, ((u, v), (lam, dl)), ((t_u, a_u), (t_p, a_p)))
         if k is None:
             return 0.0
 
@@ -411,7 +435,7 @@ class EventCurveProblem(_Extended):
         if key != self._key:
             u, t_u, t_p, lam = self._parts(U)
             q = self.full(lam, p)
-            hb = _rel_step(self.eps, (u, t_u), (lam, t_p)) or self.eps
+            hb = _rel_step(self.eps, ((u, t_u), (lam, t_p))) or self.eps
             ends = [(u + s * hb * t_u, self.full(lam + s * hb * t_p, p)) for s in (1.0, -1.0)]
             dres = self.pb.dres_dp
             self._lin = dict(u=u, t_u=t_u, t_p=t_p, lam=lam, q=q, hb=hb, ends=ends,
@@ -471,7 +495,7 @@ class EventCurveProblem(_Extended):
         U = np.asarray(U, dtype=float)
         if not self.extremum:
             u, lam = self.split(U)
-            k = self.eps * max(1.0, abs(float(p[name])))
+            k = self.eps * max(self.param_scale, abs(float(p[name])))
             pp, pm = dict(p), dict(p)
             pp[name] += k
             pm[name] -= k
@@ -480,7 +504,8 @@ class EventCurveProblem(_Extended):
         d = self._at(U, p)
         u, lam, hg, t_u, t_p = d["u"], d["lam"], d["hg"], d["t_u"], d["t_p"]
         cs = self._complex_ok(u, lam, p, t_u, t_p)
-        k = (CS_PARAM_STEP if cs else G_PARAM_STEP) * max(1.0, abs(float(p[name])))
+        k = (CS_PARAM_STEP if cs else G_PARAM_STEP) * max(self.param_scale,
+                                                          abs(float(p[name])))
         pp, pm = dict(p), dict(p)
         pp[name] += k
         pm[name] -= k
@@ -620,7 +645,9 @@ def continue_event(problem, point: SpecialPoint, event: Event, param: str, free_
         raise ValueError("point must be a SpecialPoint with u")
     if param not in point.params:
         raise ValueError(f"param must be one of {sorted(point.params)}; got {param!r}")
-    ext = EventCurveProblem(problem, event, param, newton_options=options.newton)
+    mu0 = abs(float(point.params.get(free_param, 0.0)))
+    ext = EventCurveProblem(problem, event, param, newton_options=options.newton,
+                            param_scale=mu0 if 0.0 < mu0 < math.inf else None)
     u = np.asarray(point.u, dtype=float)
     U0 = ext.start(u, point.params, point.tangent_u, point.tangent_p)
     p_free = {k: v for k, v in point.params.items() if k != param}

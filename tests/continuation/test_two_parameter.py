@@ -283,3 +283,32 @@ def test_two_parameter_options_rejected_by_name():
             f(Cusp(), *args, algorithm="arclength")
     with pytest.raises(ValueError, match="event must be an Event"):
         continue_event(Cusp(), fold, "x_half", "lam", "mu", options=OPTS)
+
+
+@pytest.mark.parametrize("complex_ok", [True, False])
+def test_event_curve_minimum_is_scale_invariant(complex_ok):
+    """The cusp is homogeneous: u = s x, mu = s^2 M, lam = s^3 L maps x^3 - M x - L = 0 onto
+    itself. The minimum of fn = e^(u/s) - e^(mu/s^2) u/s along lam-branches lies on x = M, i.e.
+    L = M^3 - M^2. At s = 1e-2 every difference step must scale with the point: steps floored at
+    1 (absolute below |x| = 1) gave 1.1e-5 in L with the difference and failed the complex-step
+    probe (its reference difference was as wrong); at s = 1 the same test gives 5e-12."""
+    s, M0, x0 = 1e-2, 1.2, 1.6
+
+    def g(u, p):
+        return np.exp(u[0] / s) - np.exp(p["mu"] / s**2) * (u[0] / s)
+
+    ev = Event("closest", g if complex_ok else (lambda u, p: float(g(u, p))), kind="minimum")
+    nopt = NewtonOptions(tol=1e-12 * s**3, krylov_rtol=1e-12)
+    o = ContinuationOptions(ds=-0.05 * s, ds_min=1e-8 * s, ds_max=0.1 * s, max_steps=80,
+                            p_min=-2.0 * s**3, p_max=3.0 * s**3, newton=nopt)
+    br = continuation(Cusp(), [s * x0], {"lam": s**3 * (x0**3 - M0 * x0), "mu": s**2 * M0},
+                      "lam", options=o, events=[ev])
+    pt = br.special("event", "closest")[0]
+    oc = dataclasses.replace(o, ds=0.05 * s**2, ds_max=0.1 * s**2, p_min=s**2, p_max=1.5 * s**2,
+                             max_steps=10)
+    curve = continue_event(Cusp(), pt, ev, "lam", "mu", options=oc)
+    assert curve.success and len(curve) == 11, curve.message
+    assert curve.info["event_derivative"] == ("complex-step" if complex_ok else "difference")
+    M = curve["mu"] / s**2
+    assert M[-1] - M[0] > 0.01
+    np.testing.assert_allclose(curve["lam"] / s**3, M**3 - M**2, atol=1e-10)
