@@ -40,7 +40,8 @@ from ..waves.tails import far_field_start
 from ..waves.tails import fit_tail as _fit_tail_nonlinear
 from .problem import PARAMETERS, TAIL_START, FamilyProblem, fit_tail
 
-__all__ = ["TailBoxProblem", "tail_wavenumber", "HOLDS", "TAIL_HOLD_MIN", "SCALE_RANGE", "window_start"]
+__all__ = ["TailBoxProblem", "tail_wavenumber", "HOLDS", "TAIL_HOLD_MIN", "SCALE_RANGE", "window_start",
+           "TAIL_HARMONICS"]
 
 #: what the box length is held to: the pole k0 (s = 1) or the measured tail (kappa = 2 pi (m + phi))
 HOLDS = ("k0", "tail")
@@ -50,6 +51,9 @@ HOLDS = ("k0", "tail")
 TAIL_HOLD_MIN = 1e-4
 #: admissible box scale s = L/L0 (the residual is NaN outside: a rejected predictor)
 SCALE_RANGE = (0.5, 2.0)
+#: harmonics of the far-field wave train fitted by :func:`tail_wavenumber` (a single sinusoid is
+#: biased by the harmonics of a nonlinear tail: see its docstring)
+TAIL_HARMONICS = 8
 #: weight of s in the inner product (s ~ 1; the u part is a mean over the grid)
 SCALE_WEIGHT = 1.0
 _SCALE = "box_scale"
@@ -73,15 +77,24 @@ def window_start(L: float, N: int) -> int:
 
 
 def tail_wavenumber(u: np.ndarray, j0: int, N: int, kappa0: float, *, gradient: bool = False,
-                    polish: int = 3):
+                    polish: int = 8, harmonics: int | None = None):
     """kappa = k_tail L of the far-field fit of ``u`` on the index window j0 <= j <= N/2.
 
-    The fit is ``u_j ~ a cos(kappa t_j) + b sin(kappa t_j) + d``, t_j = j/N, by least squares
-    in (a, b, d, kappa): started from :func:`nanoptera.waves.tails.fit_tail` (bounded around
-    ``kappa0``, e.g. k0 L) and polished by ``polish`` Newton steps on the normal equations
-    J^T r = 0 with the exact Hessian H = J^T J - sum_i r_i grad^2 f_i (so that kappa is a smooth
-    function of u to round-off). Its gradient follows from the implicit function theorem:
+    The fit is the periodic wave train ``u_j ~ d + sum_{h=1}^{H} a_h cos(h kappa t_j) +
+    b_h sin(h kappa t_j)``, t_j = j/N, by least squares in (d, a_h, b_h, kappa), H =
+    :data:`TAIL_HARMONICS` (fewer where the window or the grid cannot carry them). Started from
+    the single sinusoid of :func:`nanoptera.waves.tails.fit_tail` (bounded around ``kappa0``,
+    e.g. k0 L) and polished by at most ``polish`` Newton steps on the normal equations J^T r = 0 with
+    the exact Hessian H = J^T J - sum_i r_i grad^2 f_i (so that kappa is a smooth function of u
+    to round-off). Its gradient follows from the implicit function theorem:
     d theta/du = H^{-1} J^T, so grad kappa = J H^{-1} e_kappa on the window (0 elsewhere).
+
+    Why harmonics: a large tail is a *nonlinear* wave train (R_+^{3/2}), and a single sinusoid
+    fitted to it over a window that does not hold a whole number of periods is biased by the
+    harmonics: at c = 1, nu = 0.3 its kappa was 1.2e-4 (relative) above the period measured
+    independently (spacing of the far-field maxima, windowed FFT peak), and it moved by 1.7e-4
+    with the window start (xi0 = 6..12); with 8 harmonics 6e-6 and 5e-6
+    (docs/families.md, "Independent check").
 
     Returns
     -------
@@ -94,34 +107,50 @@ def tail_wavenumber(u: np.ndarray, j0: int, N: int, kappa0: float, *, gradient: 
     y = np.asarray(u[j0:], dtype=float)
     tf = _fit_tail_nonlinear(t, y, kappa0, xi_far=-1.0)  # all window points
     kap = float(tf.wavenumber)
-    # tails.fit_tail: y ~ A cos(k t + phase) + offset = a cos + b sin + d
-    a, b, d = tf.amplitude * math.cos(tf.phase), -tf.amplitude * math.sin(tf.phase), tf.offset
     if not math.isfinite(kap):
         return (math.nan, np.full(n, math.nan)) if gradient else math.nan
+    H = TAIL_HARMONICS if harmonics is None else check_int("harmonics", harmonics, 1)
+    # the window must over-determine the 2H + 2 unknowns, and h kappa stay below half the Nyquist
+    H = max(1, min(H, (t.size - 2) // 4, int(math.pi * N / (2 * kap))))
+    h = np.arange(1, H + 1, dtype=float)
+    th_t = t[:, None] * h[None, :]
 
-    def parts(a, b, d, kap):
-        co, si = np.cos(kap * t), np.sin(kap * t)
-        r = y - (a * co + b * si + d)
-        fk = t * (-a * si + b * co)                        # df/dkappa
-        J = np.column_stack([co, si, np.ones_like(t), fk])
-        H = J.T @ J
-        # - sum r_i grad^2 f_i: d2f/da dk = -t sin, d2f/db dk = t cos, d2f/dk2 = -t^2 (a cos + b sin)
-        H[0, 3] = H[3, 0] = H[0, 3] - np.dot(r, -t * si)
-        H[1, 3] = H[3, 1] = H[1, 3] - np.dot(r, t * co)
-        H[3, 3] -= np.dot(r, -t * t * (a * co + b * si))
-        return r, J, H
+    one = np.ones((t.size, 1))
 
-    th = np.array([a, b, d, kap])
+    def parts(c, kap):
+        ph = th_t * kap
+        co, si = np.cos(ph), np.sin(ph)
+        a, b = c[1:H + 1], c[H + 1:]
+        fk = (th_t * (b * co - a * si)).sum(axis=1)               # df/dkappa
+        J = np.hstack([one, co, si, fk[:, None]])
+        r = y - J[:, :-1] @ c
+        Hs = J.T @ J
+        # - sum r_i grad^2 f_i: d2f/da_h dk = -h t sin, d2f/db_h dk = h t cos,
+        # d2f/dk2 = -sum h^2 t^2 (a_h cos + b_h sin)
+        rt = r[:, None] * th_t
+        Hs[1:H + 1, -1] += (rt * si).sum(axis=0)
+        Hs[H + 1:2 * H + 1, -1] -= (rt * co).sum(axis=0)
+        Hs[-1, :-1] = Hs[:-1, -1]
+        Hs[-1, -1] += ((rt * th_t) * (a * co + b * si)).sum()
+        return r, J, Hs
+
+    ph0 = th_t * kap
+    c, *_ = np.linalg.lstsq(np.hstack([one, np.cos(ph0), np.sin(ph0)]), y, rcond=None)
+    th = np.concatenate([c, [kap]])
     for _ in range(polish):
-        r, J, H = parts(*th)
-        th = th + np.linalg.solve(H, J.T @ r)
-    kap = float(th[3])
+        r, J, Hs = parts(th[:-1], th[-1])
+        step = np.linalg.solve(Hs, J.T @ r)
+        th = th + step
+        if abs(step[-1]) <= 1e-15 * abs(th[-1]):   # converged (quadratically): one step past round-off
+            break
+    kap = float(th[-1])
     if not gradient:
         return kap
-    _, J, H = parts(*th)
-    e = np.linalg.solve(H, np.array([0.0, 0.0, 0.0, 1.0]))
+    _, J, Hs = parts(th[:-1], th[-1])
+    e = np.zeros(th.size)
+    e[-1] = 1.0
     grad = np.zeros(n)
-    grad[j0:] = J @ e
+    grad[j0:] = J @ np.linalg.solve(Hs, e)
     return kap, grad
 
 

@@ -63,28 +63,64 @@ def test_tail_wavenumber_of_a_pure_sinusoid():
     assert abs(np.dot(grad, np.ones_like(u))) < 1e-8 and abs(np.dot(grad, u - 0.3)) < 1e-6
 
 
-def test_solution_is_the_solve_wave_tail_box(point):
-    """Newton on (u, s) from the k0 box lands on solve_wave(phase_reference="tail") (its secant
-    iteration on L stops at |2 pi (m + phi)/k_tail - L| <= 1e-10 L)."""
+def _period_kappa(u, N, xi_far, L):
+    """Independent k_tail L: 2 pi over the spacing (in t = xi/L) of the far-field maxima of the
+    trigonometric interpolant of the even profile (maxima in [xi_far, L - xi_far], refined by
+    Newton on R'(t) = 0, spacing by least squares on their positions). No fit of a waveform."""
+    R = np.concatenate([u, u[-2:0:-1]])                      # full periodic grid, t_j = j/N
+    a = np.fft.rfft(R).real / N                              # even: cosine coefficients
+    w = np.full(a.size, 2.0)
+    w[0] = w[-1] = 1.0
+    q = 2 * np.pi * np.arange(a.size)
+    t = np.arange(N) / N
+    i = np.where((R[1:-1] > R[:-2]) & (R[1:-1] >= R[2:]))[0] + 1
+    tm = t[i][(t[i] >= xi_far / L) & (t[i] <= 1 - xi_far / L)]
+    for _ in range(8):
+        d1 = -(w * a * q * np.sin(np.outer(tm, q))).sum(axis=1)
+        d2 = -(w * a * q * q * np.cos(np.outer(tm, q))).sum(axis=1)
+        tm = tm - d1 / d2
+    k = np.arange(tm.size) - (tm.size - 1) / 2
+    return 2 * np.pi / (np.dot(k, tm) / np.dot(k, k))
+
+
+def test_tail_wavenumber_of_a_nonlinear_wave_train():
+    """A periodic but non-sinusoidal train over a window of a non-integer number of periods: the
+    harmonic fit recovers kappa to 1e-9 (a single sinusoid was off by 4e-3, 3e-5 relative)."""
+    N, j0 = 1024, 150
+    t = np.arange(N // 2 + 1) / N
+    for kap in (131.7, 133.3):
+        u = 0.3 + 0.05 * (1 + 0.5 * np.cos(kap * t - 0.4)) ** 1.5
+        assert abs(tail_wavenumber(u, j0, N, 130.0) - kap) < 1e-8        # measured 8e-10
+        assert abs(tail_wavenumber(u, j0, N, 130.0, harmonics=1) - kap) > 1e-3
+
+
+def test_solution_holds_the_measured_period(point):
+    """Newton on (u, s) from the k0 box lands on a box of m + phi tail *periods*, measured
+    independently (spacing of the far-field maxima). solve_wave(phase_reference="tail") holds
+    the single-sinusoid wavenumber of waves.tails.fit_tail instead: close, with that fit's bias."""
     prob, U_ref, p, w = point
     k0_wave = solve_wave(p["nu"], C, wavelengths=prob.wavelengths, box_phase=0.5, n_points=prob.N, warn=False)
     r = newton(prob, prob.lift(k0_wave.u), p, TIGHT)
     assert r.converged and r.n_newton <= 6
     u, s = prob.split(r.u)
-    assert abs(prob.L_of(p, s) / w.L - 1) < 1e-8            # measured 1e-9 (N = 1024)
-    assert np.max(np.abs(u - w.u)) < 1e-7 * np.max(u)
+    target = 2 * math.pi * (prob.wavelengths + 0.5)
+    L = prob.L_of(p, s)
     mo = prob.monitors(r.u, p)
-    assert abs(mo["tail_wavenumber"] * mo["L"] - 2 * math.pi * (prob.wavelengths + 0.5)) < 1e-9
-    assert abs(mo["tail_wavenumber"] / w.tail.wavenumber - 1) < 1e-8
+    assert abs(mo["tail_wavenumber"] * mo["L"] - target) < 1e-9
+    for xi_far in (6.0, 8.0):   # L ~ 23.6: 3-4 maxima on each side of L/2
+        assert abs(_period_kappa(u, prob.N, xi_far, L) / target - 1) < 4e-7       # measured 2.3e-7, 4e-8
+    assert abs(_period_kappa(w.u, prob.N, 8.0, w.L) / target - 1) > 8e-7         # solve_wave's: 1.3e-6
+    assert abs(L / w.L - 1) < 1e-5 and np.max(np.abs(u - w.u)) < 1e-4 * np.max(u)
     assert s < 1.0  # the measured tail is shorter than 2 pi/k0 (k_tail > k0)
 
 
-@pytest.mark.parametrize("nu, amp_tol, tail_tol", [(0.10, 5e-6, 1e-4), (0.14, 1e-4, 1e-3)])
+@pytest.mark.parametrize("nu, amp_tol, tail_tol", [(0.10, 1e-6, 3e-5), (0.14, 2e-6, 2e-4)])
 def test_box_independence(nu, amp_tol, tail_tol):
     """m and 2m + 1 wavelengths (same dx) give the same wave; the k0 box does not (its tail phase drifts).
 
-    Measured (m = 11 / 23, L ~ 22 / 45): amplitude 2.2e-6, tail 3.9e-5 at nu = 0.1; 4.0e-5, 4.6e-4
-    at nu = 0.14; the k0 boxes of the same m: 9.2e-4 and 1.8e-2."""
+    Measured (m = 11 / 23, L ~ 22 / 45): amplitude 1.1e-7, tail 6.0e-6 at nu = 0.1; 2.4e-7, 4.0e-5
+    at nu = 0.14 (with the single-sinusoid wavenumber fit: 2.2e-6, 3.9e-5; 4.0e-5, 4.6e-4); the
+    k0 boxes of the same m: 9.2e-4 and 1.8e-2."""
     p = {"nu": nu, "c": C}
     out = {}
     for m, N in ((11, 512), (23, 1024)):
