@@ -617,7 +617,9 @@ def continue_fold(problem, fold: SpecialPoint, param: str, free_param: str, *,
 
 def continue_event(problem, point: SpecialPoint, event: Event, param: str, free_param: str, *,
                    algorithm=PseudoArclength(), options: ContinuationOptions = ContinuationOptions(),
-                   monitors=None, events=(), callback=None) -> Branch:
+                   monitors=None, events=(), callback=None, eps: float | None = None,
+                   g_step: float = G_STEP, tangent_scale: float = TANGENT_SCALE,
+                   derivative: str = "auto") -> Branch:
     """Continue a located event ``point`` as the curve ``event(u, p) = 0`` in ``(param, free_param)``.
 
     Parameters
@@ -630,6 +632,8 @@ def continue_event(problem, point: SpecialPoint, event: Event, param: str, free_
         the locus of extrema of ``fn`` along branches in ``param``).
     param, free_param : str
         As for :func:`continue_fold`.
+    eps, g_step, tangent_scale, derivative :
+        Passed to :class:`EventCurveProblem` (checked there, before any work).
 
     Returns
     -------
@@ -646,7 +650,8 @@ def continue_event(problem, point: SpecialPoint, event: Event, param: str, free_
     if param not in point.params:
         raise ValueError(f"param must be one of {sorted(point.params)}; got {param!r}")
     mu0 = abs(float(point.params.get(free_param, 0.0)))
-    ext = EventCurveProblem(problem, event, param, newton_options=options.newton,
+    ext = EventCurveProblem(problem, event, param, eps, options.newton, g_step=g_step,
+                            tangent_scale=tangent_scale, derivative=derivative,
                             param_scale=mu0 if 0.0 < mu0 < math.inf else None)
     u = np.asarray(point.u, dtype=float)
     U0 = ext.start(u, point.params, point.tangent_u, point.tangent_p)

@@ -312,3 +312,24 @@ def test_event_curve_minimum_is_scale_invariant(complex_ok):
     M = curve["mu"] / s**2
     assert M[-1] - M[0] > 0.01
     np.testing.assert_allclose(curve["lam"] / s**3, M**3 - M**2, atol=1e-10)
+
+
+def test_continue_event_passes_the_curve_options_on():
+    """continue_event's eps, g_step, tangent_scale and derivative reach EventCurveProblem (checked
+    there by name); derivative="difference" is honoured for an fn that takes the complex step."""
+    ev = Event("closest", lambda u, p: (u[0] - p["mu"]) ** 2, kind="minimum")
+    o = ContinuationOptions(ds=-0.05, ds_max=0.1, max_steps=80, p_min=-2.0, p_max=3.0, newton=NOPT)
+    pt = continuation(Cusp(), [1.6], {"lam": 1.6**3 - 1.2 * 1.6, "mu": 1.2}, "lam", options=o,
+                      events=[ev]).special("event", "closest")[0]
+    for kw, match in [({"tangent_scale": 0.0}, "tangent_scale"), ({"g_step": 1.0}, "g_step"),
+                      ({"eps": -1.0}, "eps"), ({"derivative": "exact"}, "derivative")]:
+        with pytest.raises(ValueError, match=match):
+            continue_event(Cusp(), pt, ev, "lam", "mu", options=o, **kw)
+    oc = dataclasses.replace(o, ds=0.05, p_min=1.0, p_max=1.5, max_steps=30)
+    curve = continue_event(Cusp(), pt, ev, "lam", "mu", options=oc, derivative="difference",
+                           tangent_scale=0.5)
+    assert curve.info["event_derivative"] == "difference" and curve.status == Status.P_BOUND
+    mu = curve["mu"]
+    np.testing.assert_allclose(curve["lam"], mu**3 - mu**2, atol=1e-10)
+    t_u, t_p = EventCurveProblem(Cusp(), ev, "lam", tangent_scale=0.5).tangent(curve.solution(-1))
+    assert abs(t_u[0] ** 2 + t_p**2 - 1) < 1e-10        # stored times 0.5, read back unit
