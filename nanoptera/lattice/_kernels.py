@@ -12,6 +12,10 @@ State layout (``n = 2 N + 2 M``, ``M`` resonators at beads ``ridx``)::
     y[2N:2N+M]        x   inner displacements (of the beads ridx)
     y[2N+M:2N+2M]     v   inner velocities
 
+The DOP853 driver steps the packed state ``z = [X, x, V, v]`` (positions, then velocities)
+and stores only the stage accelerations (the Nystrom form of the tableau, generated in
+:mod:`._dop853_stages`); the observers get the flat layout.
+
 Observers are configured by arrays (no Python callbacks): after every accepted step the
 driver asks :func:`_obs_need_dense` whether any observer needs the continuous extension
 in this step, builds it only then, and calls :func:`_obs_process`.  The continuous
@@ -47,7 +51,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._kernels_model import _jit, energy_momentum, rhs  # noqa: F401
+from ._kernels_model import _jit, accel, energy_momentum, rhs  # noqa: F401
 
 _jit_inline = njit(cache=True, error_model="numpy", inline="always")
 from . import _dop853_stages as _st
@@ -347,6 +351,30 @@ def _all_finite(a):
 
 
 @_jit
+def _copy(src, dst, n):
+    for i in range(n):
+        dst[i] = src[i]
+
+
+@_jit
+def _pack(y, q, w, N, M):
+    """Flat ``y = [X, V, x, v]`` -> packed positions ``q = [X, x]`` and velocities ``w = [V, v]``."""
+    _copy(y[:N], q[:N], N)
+    _copy(y[N:2 * N], w[:N], N)
+    _copy(y[2 * N:2 * N + M], q[N:N + M], M)
+    _copy(y[2 * N + M:2 * N + 2 * M], w[N:N + M], M)
+
+
+@_jit
+def _unpack(q, w, y, N, M):
+    """Inverse of :func:`_pack`."""
+    _copy(q[:N], y[:N], N)
+    _copy(w[:N], y[N:2 * N], N)
+    _copy(q[N:N + M], y[2 * N:2 * N + M], M)
+    _copy(w[N:N + M], y[2 * N + M:2 * N + 2 * M], M)
+
+
+@_jit
 def _initial_step(y, f0, ytmp, tmp, fw, span, rtol, atol, N, M, ridx, eps, inv_nu, p, hertz):
     """Hairer's initial step for order 7 (scipy's ``select_initial_step``; one rhs call)."""
     n = y.shape[0]
@@ -383,6 +411,11 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
     (used for convergence-order tests).  ``stats`` (float64[5]) receives
     [t_final, n_steps, n_rejected, n_rhs, status].
 
+    The steps run in the Nystrom form of the tableau (:mod:`._gen_dop853`) on the packed
+    state ``z = [X, x, V, v]`` with the stage accelerations ``Acc`` (16 x (N + M)); the
+    observers get the flat step-end states ``y_old``, ``yc`` and derivatives ``f_old``,
+    ``f_new`` (swapped buffers), ``y`` receives the last accepted state at the end.
+
     Step control (Hairer's DOP853 code, Hairer, Norsett & Wanner I, Sect. IV.2): after an
     accepted step with error ``err`` (and ``err_old`` of the previous accepted step,
     floored at 1e-4) the next step is ``h * min(max_factor, max(min_factor, safety
@@ -394,10 +427,17 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
     ``benchmarks/bench_lattice.py`` (it was not adopted: docs/lattice.md).
     """
     n = y.shape[0]
+    m = N + M
     inv_nu = 1.0 / nu
-    K = np.zeros((16, n))
+    Acc = np.zeros((16, m))
+    z = np.empty(2 * m)
+    z_new = np.empty(2 * m)
+    z_old = np.empty(2 * m)
+    q = np.empty(m)
+    yc = y.copy()          # flat state at the step end and at its start (swapped buffers)
     y_old = np.empty(n)
-    y_new = np.empty(n)
+    f_old = np.empty(n)
+    f_new = np.empty(n)
     ytmp = np.empty(n)
     tmp = np.empty(n)
     fw = np.empty(max(N - 1, 1))
@@ -411,8 +451,10 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
     status = RUNNING
     _obs_start(y, t0, N, M, rpos, ridx, eps, nu, p, iobs, fobs,
                s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in, e_t, e_val, snap_t, snap_val)
-    rhs(y, K[0], fw, N, M, ridx, eps, inv_nu, p, hertz)
+    rhs(y, f_old, fw, N, M, ridx, eps, inv_nu, p, hertz)
     n_rhs += 1
+    _pack(y, z[:m], z[m:], N, M)
+    _pack(f_old, q, Acc[0], N, M)
     # ---- initial step (scipy's select_initial_step, order 7)
     if fixed_h > 0.0:
         n_fixed = int(math.ceil((t_end - t0) / fixed_h - 1e-12))
@@ -421,7 +463,7 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
         if h_init > 0.0:
             h_abs = h_init
         else:
-            h_abs = _initial_step(y, K[0], ytmp, tmp, fw, t_end - t0, rtol, atol,
+            h_abs = _initial_step(y, f_old, ytmp, tmp, fw, t_end - t0, rtol, atol,
                                   N, M, ridx, eps, inv_nu, p, hertz)
             n_rhs += 1
     while status == RUNNING:
@@ -443,16 +485,16 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
                 t_new = t_end
                 h = t_new - t
             # ---- stages 2..12 (unrolled, scipy's tableau) and the 8th-order solution
-            _st.stages(y, K, ytmp, y_new, h, fw, N, M, ridx, eps, inv_nu, p, hertz)
+            _st.stages(z, Acc, q, z_new, h, fw, N, M, ridx, eps, inv_nu, p, hertz)
             n_rhs += 11
             if fixed_h > 0.0:
-                if not _all_finite(y_new):
+                if not _all_finite(z_new):
                     status = FAIL_NONFINITE
                     break
                 accepted = True
                 continue
             # ---- error estimate (scipy's DOP853 norm combining E5 and E3)
-            err = _st.error_norm(y, y_new, K, h, rtol, atol)
+            err = _st.error_norm(z, z_new, Acc, h, rtol, atol)
             if not math.isfinite(err):
                 h_abs *= min_factor
                 rejected = True
@@ -475,32 +517,35 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
                 n_rej += 1
         if status != RUNNING:
             break
-        rhs(y_new, K[12], fw, N, M, ridx, eps, inv_nu, p, hertz)   # FSAL stage, accepted steps only
+        accel(z_new[:m], Acc[12], fw, N, M, ridx, eps, inv_nu, p, hertz)  # FSAL, accepted only
         n_rhs += 1
         n_steps += 1
-        for i in range(n):
-            y_old[i] = y[i]
-            y[i] = y_new[i]
+        z_old, z, z_new = z, z_new, z_old
+        _unpack(z[m:], Acc[12], f_new, N, M)            # flat derivative at the new step end
+        y_old, yc = yc, y_old                           # flat states for the observers
+        _unpack(z[:m], z[m:], yc, N, M)
         t_old = t
         t = t_new
-        have_dense = _obs_need_dense(t_old, t, y_old, y, K[0], K[12], N, iobs, fobs,
+        have_dense = _obs_need_dense(t_old, t, y_old, yc, f_old, f_new, N, iobs, fobs,
                                      peak_count, s_t, b_t, e_t, snap_t)
         if have_dense:
-            _st.dense(y_old, y, K, ytmp, F, h, fw, N, M, ridx, eps, inv_nu, p, hertz)
+            _st.dense(z_old, z, Acc, q, F, h, fw, N, M, ridx, eps, inv_nu, p, hertz)
             n_rhs += 3
-            _obs_dense(t_old, h, y_old, y, K[0], K[12], F, 7,
+            _obs_dense(t_old, h, y_old, yc, f_old, f_new, F, 7,
                        N, M, rpos, ridx, eps, nu, p, iobs, fobs,
                        peak_amp, peak_time, peak_count,
                        s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
                        e_t, e_val, snap_t, snap_val, tmp)
-        stop = _obs_step(t, y, N, M, rpos, nu, iobs, fobs)
+        stop = _obs_step(t, yc, N, M, rpos, nu, iobs, fobs)
         # FSAL
-        for i in range(n):
-            K[0, i] = K[12, i]
+        for i in range(m):
+            Acc[0, i] = Acc[12, i]
+        f_old, f_new = f_new, f_old
         if stop:
             status = STOPPED
         elif t >= t_end:
             status = DONE
+    _unpack(z[:m], z[m:], y, N, M)                      # the last accepted state, in place
     stats[0] = t
     stats[1] = n_steps
     stats[2] = n_rej

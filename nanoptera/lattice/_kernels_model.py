@@ -14,24 +14,20 @@ _jit = njit(cache=True, error_model="numpy")
 _jit_fast = njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})
 # stage combinations: fused multiply-add allowed (one rounding instead of two), nothing else
 _jit_fma = njit(cache=True, error_model="numpy", fastmath={"contract"})
+# inlined at numba level into each caller (no call across array arguments)
+_jit_inline = njit(cache=True, error_model="numpy", inline="always")
 
 # --------------------------------------------------------------------------- model
-@_jit
-def rhs(y, out, fw, N, M, ridx, eps, inv_nu, p, hertz):
-    """Time derivative of the flat state (eq. 29, free ends), written into ``out``.
+@_jit_inline
+def _forces(X, x, aV, av, fw, N, M, ridx, eps, inv_nu, p, hertz):
+    """Accelerations of eq. (29), free ends: ``aV = dV/dt`` from the outer displacements
+    ``X`` (length N) and ``av = dv/dt`` from the inner ones ``x`` (length M, beads ``ridx``).
 
-    ``fw`` (length N-1) receives the contact forces f_j = (X_j - X_{j+1})_+^p, each
-    computed once (``d * sqrt(d)`` for the Hertz law).  Written on array views so that
-    LLVM vectorizes every loop.
+    They depend on the displacements only (dX/dt = V and dx/dt = v need no work).  ``fw``
+    (length N-1) receives the contact forces f_j = (X_j - X_{j+1})_+^p, each computed once
+    (``d * sqrt(d)`` for the Hertz law).  Written on array views so that LLVM vectorizes
+    every loop.
     """
-    X = y[:N]
-    V = y[N:2 * N]
-    x = y[2 * N:2 * N + M]
-    v = y[2 * N + M:2 * N + 2 * M]
-    oX = out[:N]
-    oV = out[N:2 * N]
-    ox = out[2 * N:2 * N + M]
-    ov = out[2 * N + M:2 * N + 2 * M]
     if hertz:
         for j in range(N - 1):
             d = max(X[j] - X[j + 1], 0.0)
@@ -40,32 +36,55 @@ def rhs(y, out, fw, N, M, ridx, eps, inv_nu, p, hertz):
         for j in range(N - 1):
             d = X[j] - X[j + 1]
             fw[j] = d ** p if d > 0.0 else 0.0
-    for i in range(N):
-        oX[i] = V[i]
-    oV[0] = -fw[0]
+    aV[0] = -fw[0]
     for i in range(1, N - 1):
-        oV[i] = fw[i - 1] - fw[i]
-    oV[N - 1] = fw[N - 2]
+        aV[i] = fw[i - 1] - fw[i]
+    aV[N - 1] = fw[N - 2]
     if M == 0:
         return
     c = -eps * inv_nu
-    for k in range(M):
-        ox[k] = v[k]
     if ridx[M - 1] - ridx[0] == M - 1:
         # resonators on a contiguous block of beads (the paper's setup): no gather/scatter
         r0 = ridx[0]
         Xr = X[r0:r0 + M]
-        oVr = oV[r0:r0 + M]
+        aVr = aV[r0:r0 + M]
         for k in range(M):
-            oVr[k] += eps * (x[k] - Xr[k])
+            aVr[k] += eps * (x[k] - Xr[k])
         for k in range(M):
-            ov[k] = c * (x[k] - Xr[k])
+            av[k] = c * (x[k] - Xr[k])
     else:
         for k in range(M):
             i = ridx[k]
             s = x[k] - X[i]
-            oV[i] += eps * s
-            ov[k] = c * s
+            aV[i] += eps * s
+            av[k] = c * s
+
+
+@_jit
+def rhs(y, out, fw, N, M, ridx, eps, inv_nu, p, hertz):
+    """Time derivative of the flat state (eq. 29, free ends), written into ``out``.
+
+    ``fw`` (length N-1) receives the contact forces (:func:`_forces`).
+    """
+    X = y[:N]
+    V = y[N:2 * N]
+    x = y[2 * N:2 * N + M]
+    v = y[2 * N + M:2 * N + 2 * M]
+    oX = out[:N]
+    ox = out[2 * N:2 * N + M]
+    _forces(X, x, out[N:2 * N], out[2 * N + M:2 * N + 2 * M], fw, N, M, ridx, eps, inv_nu, p, hertz)
+    for i in range(N):
+        oX[i] = V[i]
+    for k in range(M):
+        ox[k] = v[k]
+
+
+@_jit
+def accel(q, a, fw, N, M, ridx, eps, inv_nu, p, hertz):
+    """Accelerations of the packed displacements ``q = [X, x]`` into ``a = [dV/dt, dv/dt]``
+    (both length N + M): the part of eq. (29) that costs work (the DOP853 driver's
+    Nystrom form of the stages, :mod:`._gen_dop853`)."""
+    _forces(q[:N], q[N:N + M], a[:N], a[N:N + M], fw, N, M, ridx, eps, inv_nu, p, hertz)
 
 
 @_jit

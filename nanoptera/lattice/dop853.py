@@ -24,7 +24,10 @@ class DOP853:
     and is computed for accepted steps only (scipy computes it for rejected ones too).
     The tableau (``A, B, C, E3, E5, D``) is scipy's.  Dense output: the 7th-order
     continuous extension (3 extra stages, computed only in steps where an observer needs
-    it).
+    it).  The kernel uses the second-order structure (dX/dt = V): the position parts of
+    the stages are combined from the accelerations through ``A^2`` (the Nystrom form of the
+    same tableau, equal up to round-off), which halves the stored stages and their memory
+    traffic (14% less time per rhs on the paper's chain; docs/lattice.md).
 
     On the Hertz chain about 0.7-0.86 steps are rejected per accepted one (contacts opening
     and closing make the error estimate jump).  Hairer's PI (Gustafsson) step control

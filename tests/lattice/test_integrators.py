@@ -96,8 +96,10 @@ def test_agrees_with_scipy_dop853():
     r = simulate(chain, t_end, initial=init, record=[], rtol=1e-12, atol=1e-14)
     assert np.max(np.abs(r.final_state.to_flat(chain) - ref.y[:, -1])) < 1e-9
     # same controller: accepted and rejected step counts close to scipy's (scipy evaluates
-    # f twice before the first step and 12 times per attempted step).  Measured: 257/89
-    # against scipy's 247/82; to t = 60: 1803/1044 against 1805/1044.
+    # f twice before the first step and 12 times per attempted step).  Measured: 253/92
+    # against scipy's 247/82; to t = 60: 1802/1037 against 1805/1044 (the standard form in
+    # this kernel before the Nystrom form: 257/89 and 1803/1044; round-off in the error
+    # estimate flips accept/reject decisions near err = 1).
     accepted = ref.t.size - 1
     rejected = (ref.nfev - 2) // 12 - accepted
     assert abs(r.n_steps - accepted) <= 0.05 * accepted
@@ -164,3 +166,100 @@ def test_step_control_options_validated(kw, name):
 
     with pytest.raises(ValueError, match=name):
         DOP853(**kw)
+
+
+# --------------------------------------------------------------------------- Nystrom form
+# The kernel runs DOP853 in the Nystrom form (positions of the stages through A^2, only
+# the accelerations stored: nanoptera/lattice/_gen_dop853.py).  Checked against the
+# standard form of the same tableau (scipy's coefficients, the numpy rhs).
+def _standard_dop853_step(f, y, h, dtype=np.float64, rtol=1e-12, atol=1e-14):
+    """One step of the standard form: y_new, scipy's error norm, the 7 dense-output rows."""
+    from scipy.integrate._ivp import dop853_coefficients as c
+    A, B, E3, E5, D = (np.asarray(a, dtype) for a in (c.A, c.B, c.E3, c.E5, c.D))
+    y, h = y.astype(dtype), dtype(h)
+    K = np.zeros((16, y.size), dtype)
+    K[0] = f(0.0, y)
+    for s in range(1, 12):
+        K[s] = f(0.0, y + h * (K[:s].T @ A[s, :s]))
+    y_new = y + h * (K[:12].T @ B)
+    K[12] = f(0.0, y_new)
+    scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
+    s5, s3 = np.sum((K[:13].T @ E5 / scale) ** 2), np.sum((K[:13].T @ E3 / scale) ** 2)
+    err = h * s5 / np.sqrt((s5 + dtype(0.01) * s3) * y.size)
+    for s in range(13, 16):
+        K[s] = f(0.0, y + h * (K[:s].T @ A[s, :s]))
+    dy = y_new - y
+    F = np.vstack([dy, h * K[0] - dy, 2 * dy - h * (K[12] + K[0]), h * (D @ K)])
+    return y_new, err, F
+
+
+def _nystrom_dop853_step(chain, y, h, rtol=1e-12, atol=1e-14):
+    """The same step through the kernels (packed state, accelerations only)."""
+    from nanoptera.lattice import _dop853_stages as st
+    from nanoptera.lattice._kernels import _pack, _unpack
+    from nanoptera.lattice._kernels_model import accel
+    N, M, r = chain.n_beads, chain.n_resonators, chain.resonator_index
+    args = (np.empty(N - 1), N, M, r, chain.eps, 1 / chain.nu, chain.p, chain.p == 1.5)
+    m = N + M
+    z, z_new, q, acc = np.empty(2 * m), np.empty(2 * m), np.empty(m), np.zeros((16, m))
+    _pack(y, z[:m], z[m:], N, M)
+    accel(z[:m], acc[0], *args)
+    st.stages(z, acc, q, z_new, h, *args)
+    err = st.error_norm(z, z_new, acc, h, rtol, atol)
+    accel(z_new[:m], acc[12], *args)
+    F = np.zeros((7, y.size))
+    st.dense(z, z_new, acc, q, F, h, *args)
+    y_new = np.empty_like(y)
+    _unpack(z_new[:m], z_new[m:], y_new, N, M)
+    return y_new, err, F
+
+
+@pytest.mark.skipif(np.finfo(np.longdouble).eps > 1e-18, reason="needs extended long double")
+@pytest.mark.parametrize("t0, h", [(20.0, 0.1), (150.0, 0.05)])
+def test_nystrom_step_is_dop853_up_to_roundoff(t0, h):
+    """One step (solution, error norm, dense-output rows) of the kernels' Nystrom form and
+    of the standard form in float64, both against the standard form in extended precision:
+    the Nystrom form is as close as the standard one (round-off only).  Measured (t0 = 20,
+    h = 0.1): solution 7.8e-17 both; error norm 2.2e-7 against 2.4e-7 (its cancellation);
+    rows F3..F6 2e-11/5e-9/2e-7/9e-6 against 9e-12/8e-9/1e-7/6e-6."""
+    chain = Chain(n_beads=125, n_plain=40, eps=0.05, nu=0.128)
+    y = simulate(chain, t0, record=[]).final_state.to_flat(chain)
+    f = numpy_rhs(chain)
+    ref = _standard_dop853_step(f, y, h, np.longdouble)
+    std = _standard_dop853_step(f, y, h)
+    ny = _nystrom_dop853_step(chain, y, h)
+
+    def dev(a, b):
+        return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+    assert dev(ny[0], ref[0]) < 4 * dev(std[0], ref[0]) + 1e-16
+    assert abs(ny[1] / ref[1] - 1) < 4 * abs(std[1] / ref[1] - 1) + 1e-12
+    for k in range(7):
+        assert dev(ny[2][k], ref[2][k]) < 4 * dev(std[2][k], ref[2][k]) + 1e-15, k
+
+
+def test_fixed_step_run_matches_standard_form():
+    """A fixed-step run (contacts opening and closing, dense-output snapshots inside steps)
+    against a loop of standard-form steps with scipy's DOP853 dense output: equal up to
+    round-off (measured 8e-15 relative)."""
+    from scipy.integrate._ivp.rk import Dop853DenseOutput
+    chain = Chain(n_beads=20, n_plain=5, eps=0.3, nu=0.6)
+    t_end, n_steps = 12.0, 240
+    h = t_end / n_steps
+    times = [0.37, 5.01, 11.93]
+    r = simulate(chain, t_end, record=[Snapshots(times)], dt=h)
+    assert r.n_steps == n_steps
+    f = numpy_rhs(chain)
+    y = InitialState.impulse(chain).to_flat(chain)
+    snaps = []
+    for k in range(n_steps):
+        y_new, _, F = _standard_dop853_step(f, y, h)
+        t_old = k * h
+        snaps += [Dop853DenseOutput(t_old, t_old + h, y, F)(t) for t in times
+                  if t_old < t <= t_old + h]
+        y = y_new
+    scale = np.max(np.abs(y))
+    assert np.max(np.abs(r.final_state.to_flat(chain) - y)) < 1e-13 * scale
+    n = chain.n_beads
+    for k in range(len(times)):
+        assert np.max(np.abs(r["snapshot_X"][k] - snaps[k][:n])) < 1e-13 * scale
+        assert np.max(np.abs(r["snapshot_V"][k] - snaps[k][n:2 * n])) < 1e-13
