@@ -149,8 +149,10 @@ class FoldProblem(_Extended):
 #: Relative step ``hb`` of the central differences along the tangent ``t`` of exact ``jvp`` /
 #: ``dres_dp`` (second derivatives of ``F``, extremum kinds): linear in ``V``, so the step only
 #: trades truncation ``hb^2`` (a Jacobian error: the Newton rate) against roundoff
-#: ``eps_mach / hb`` (not linear in ``V``: GMRES stalls there): ``1e-4`` gives 1e-8 and 2e-12
-#: (on the cusp 24 GMRES iterations per curve point against 39 with ``1e-6``).
+#: ``eps_mach / hb`` (not linear in ``V``: GMRES stalls there). Measured on the cusp curves of
+#: the tests (``e^x - e^mu x``; ``(x - mu)^2``), GMRES iterations per curve point with eps =
+#: 1e-3 / 1e-4 / 1e-5 / 1e-6: 22 / 27 / 36 / 41; 19 / 20 / 24 / 30, Newton counts and errors
+#: the same; 1e-4 keeps the Jacobian within ~1e-8 (the exact-Jacobian test).
 F2_STEP = 1e-4
 #: Relative step of the fourth-order difference (E4) of ``fn`` along the tangent in the
 #: extremum condition: truncation ``h^4 |fn^(5)| / 30``, roundoff ``~1.5 eps_mach |fn| / h``;
@@ -174,6 +176,10 @@ CS_PARAM_STEP = 1e-5
 #: The tangent unknowns are stored times this factor, so that in the driver's arclength (the
 #: problem's ``inner`` on ``U``) the turning of the tangent counts ``TANGENT_SCALE^2`` as much as
 #: the motion of ``(u, lam)``; the residual rows (E2), (E3) stay in the tangent's own units.
+#: Measured (points to cover the same curve, w = 0.01 / 0.1 / 1): cusp ``(x - mu)^2``, mu 1.2 to
+#: 3: 84 / 84 / 84; Bratu2 n = 21, mu 0 to 2: 70 / 71 / 83 (complex step), 71 / 73 / 88
+#: (difference); errors independent of w. Not scale-invariant: on the cusp rescaled by
+#: ``s = 0.1`` (``|u| ~ 0.1``) w = 1 takes 41 points against 27 for 0.1 and 0.01.
 TANGENT_SCALE = 0.1
 #: How (E4) differentiates ``fn``: by the complex step where ``fn`` takes one, else by differences.
 DERIVATIVES = ("auto", "complex-step", "difference")
@@ -412,8 +418,8 @@ class EventCurveProblem(_Extended):
         u, lam, h, t_u, t_p = d["u"], d["lam"], d["hg"], d["t_u"], d["t_p"]
         if self._complex_ok(u, lam, p, t_u, t_p):
             # D(dfn(x)[t])[V] = [dfn(x + h t)[y + h a] - dfn(x - h t)[y - h a]] / 2h + O(h^2):
-            # linear in V (roundoff eps_mach / h), the O(h^2) only slows Newton (h = g_step:
-            # 1e-5 relative, and 24 GMRES iterations per cusp curve point against 38 with 1e-5)
+            # linear in V (roundoff eps_mach / h), the O(h^2) only slows Newton (h: the step of
+            # (E4), g_step relative to the point)
             return (self._im(u + h * t_u, lam + h * t_p, p, v + h * a_u, dl + h * a_p)
                     - self._im(u - h * t_u, lam - h * t_p, p, v - h * a_u, dl - h * a_p)) / (2 * h)
         k = _rel_step(G_JAC_STEP, ((u, v), (lam, dl)), ((t_u, a_u), (t_p, a_p)))
