@@ -333,3 +333,31 @@ def test_continue_event_passes_the_curve_options_on():
     np.testing.assert_allclose(curve["lam"], mu**3 - mu**2, atol=1e-10)
     t_u, t_p = EventCurveProblem(Cusp(), ev, "lam", tangent_scale=0.5).tangent(curve.solution(-1))
     assert abs(t_u[0] ** 2 + t_p**2 - 1) < 1e-10        # stored times 0.5, read back unit
+
+
+@pytest.mark.parametrize("variant", ["abs", "sign", "vdot"])
+def test_non_analytic_fn_is_not_complex_stepped(variant):
+    """fn built from non-analytic operations (np.abs: Im = 0; np.sign(z) = z/|z|: Im wrong by
+    half; np.vdot conjugates: Im of the wrong sign) takes complex arguments without complaint,
+    so the complex step would be silently wrong: the "auto" probe must detect it and the curve
+    must still match the independent dense solve (u_m > 0 on it, so the locus is u_m = 1 + mu)."""
+    e = np.zeros(N2)
+    e[MID] = 1.0
+    um = {"abs": lambda u: np.abs(u[MID]), "sign": lambda u: np.sign(u[MID]) * u[MID],
+          "vdot": lambda u: np.vdot(u, e)}[variant]
+    ev = Event("um", lambda u, p: np.exp(um(u)) - np.exp(1.0 + p["mu"]) * um(u), kind="minimum")
+    pb = Bratu2(N2)
+    o = ContinuationOptions(ds=0.2, ds_max=0.5, max_steps=50, p_min=0.0, p_max=4.0, newton=NOPT)
+    pt = continuation(pb, np.zeros(N2), {"lam": 0.0, "mu": 0.0}, "lam", options=o,
+                      events=[ev]).special("event", "um")[0]
+    oc = ContinuationOptions(ds=0.02, ds_max=0.05, max_steps=20, p_min=0.0, p_max=0.1, newton=NOPT)
+    curve = continue_event(pb, pt, ev, "lam", "mu", options=oc)
+    assert curve.status == Status.P_BOUND, curve.message
+    assert curve.info["event_derivative"] == "difference"
+    ext = EventCurveProblem(pb, ev, "lam")
+    for i in (0, len(curve) - 1):
+        u, lam = ext.split(curve.solution(i))
+        u_ref, lam_ref = bratu2_dense_reference(curve["mu"][i], u, lam)
+        assert abs(lam - lam_ref) < 1e-11 and np.max(np.abs(u - u_ref)) < 1e-11
+    with pytest.raises(ValueError, match="does not take a complex step"):
+        continue_event(pb, pt, ev, "lam", "mu", options=oc, derivative="complex-step")
