@@ -323,17 +323,25 @@ class EventCurveProblem(_Extended):
     def start(self, u, p, tangent_u=None, tangent_p=math.nan):
         """The initial ``U`` at a point ``(u, p)`` of the ``lam``-branch: for the extremum kinds
         the tangent ``(tangent_u, tangent_p)`` scaled to unit norm (E3), or, if none is given,
-        the tangent from one Krylov solve ``J w = -F_lam`` (``t ∝ (w, 1)``)."""
+        the kernel of ``[J, F_lam]`` from one bordered Krylov solve (regular at a fold of the
+        ``lam``-branch, unlike ``J w = -F_lam``), oriented towards increasing ``lam``."""
         u = np.asarray(u, dtype=float)
         lam = float(p[self.param])
         if not self.extremum:
             return self.join(u, lam)
         if tangent_u is None or not math.isfinite(float(tangent_p)):
+            # the kernel of [J, F_lam] from the bordered system [[J, F_lam], [r^T]] t = (0, 1)
+            # with a fixed random border r: regular at a fold of the lam-branch (J singular,
+            # t_p = 0), where the normalization t_p = 1 (J t_u = -F_lam) has no solution
             q = self.full(lam, p)
             J = _linalg.jacobian_operator(self.pb, u, q)
-            tangent_u, *_ = _linalg.solve(J, -np.asarray(self.pb.dres_dp(u, q, self.param),
-                                                         dtype=float), self.nopt)
-            tangent_p = 1.0
+            r_u = np.random.default_rng(1).standard_normal(u.size)
+            r_u /= max(_norm(self.pb, r_u), 1e-300)
+            A = _linalg.bordered(J, np.asarray(self.pb.dres_dp(u, q, self.param), dtype=float),
+                                 lambda v: float(self.pb.inner(r_u, v)), 1.0)
+            x, *_ = _linalg.solve(A, np.concatenate([np.zeros(u.size), [1.0]]), self.nopt)
+            sign = -1.0 if x[-1] < 0 else 1.0          # oriented towards increasing lam
+            tangent_u, tangent_p = sign * x[:-1], sign * float(x[-1])
         t_u, t_p = np.asarray(tangent_u, dtype=float), float(tangent_p)
         nt = math.sqrt(max(float(self.pb.inner(t_u, t_u)), 0.0) + t_p * t_p)
         if not (math.isfinite(nt) and nt > 0):

@@ -361,3 +361,19 @@ def test_non_analytic_fn_is_not_complex_stepped(variant):
         assert abs(lam - lam_ref) < 1e-11 and np.max(np.abs(u - u_ref)) < 1e-11
     with pytest.raises(ValueError, match="does not take a complex step"):
         continue_event(pb, pt, ev, "lam", "mu", options=oc, derivative="complex-step")
+
+
+def test_start_tangent_at_a_fold_of_the_branch():
+    """EventCurveProblem.start without a tangent: at x = 1, mu = 3 the cusp's lam-branch has a
+    fold (J = 3x^2 - mu = 0 exactly), so its unit tangent is (1, 0), where the former
+    normalization t_p = 1 (J t_u = -F_lam) gave (0, 1) and a residual of 1 in (E2); off the fold
+    (x = 1.5) t is (1/J, 1) normalized, J = 3.75."""
+    ext = EventCurveProblem(Cusp(), Event("m", lambda u, p: u[0] ** 2, kind="minimum"), "lam")
+    U = ext.start(np.array([1.0]), {"lam": -2.0, "mu": 3.0})
+    t_u, t_p = ext.tangent(U)
+    assert abs(abs(t_u[0]) - 1.0) < 1e-12 and abs(t_p) < 1e-12
+    assert np.max(np.abs(ext.residual(U, {"mu": 3.0})[:3])) < 1e-12       # (E1)-(E3)
+    U = ext.start(np.array([1.5]), {"lam": 1.5**3 - 4.5, "mu": 3.0})
+    t = np.array([1 / 3.75, 1.0]) / np.hypot(1 / 3.75, 1.0)
+    t_u, t_p = ext.tangent(U)
+    np.testing.assert_allclose([t_u[0], t_p], t, rtol=1e-12)
