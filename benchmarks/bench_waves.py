@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import math
 import platform
+import re
 import sys
 import time
 import warnings
@@ -144,33 +145,86 @@ def bench_fft(sizes, repeat, lines):
     lines.append("")
 
 
+ADVICE = re.compile(r"try wavelengths=(\d+), box_phase=([0-9.]+), or phase_reference='tail' "
+                    r"with wavelengths=(\d+), box_phase=([0-9.]+)")
+
+
+def _quiet_solve(*args, **kw):
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        w = solve_wave(*args, **kw)
+    return w, time.perf_counter() - t0
+
+
+def _genuine(w):
+    """A converged wave checked again: real-space residual and kind (no false convergence)."""
+    return w.real_space_residual <= RS_TOL and w.kind in ("solitary", "nanopteron") and w.residual <= 1e-12
+
+
 def bench_stress(nus, cs, phis, lines):
     lines += ["## Stress sweep", "",
               f"Default grids and boxes (L ~ 80, dx <= 0.025 and >= 24 points per tail wavelength); "
-              f"real-space residual tolerance {RS_TOL:g}.", "",
+              f"real-space residual tolerance {RS_TOL:g}. `s`: wall time of the call (grid refinement "
+              "included).", "",
               "| nu | c | box phase | N | status | kind | residual | real-space residual | tail/core | s |",
               "|---|---|---|---|---|---|---|---|---|---|"]
-    bad = []
+    bad, failed, times, conv = [], [], [], []
     counts = {}
     for nu in nus:
         for c in cs:
             for phi in phis:
-                t0 = time.perf_counter()
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore")
-                    try:
-                        w = solve_wave(nu, c, box_phase=phi)
-                    except ValueError as exc:
-                        lines.append(f"| {nu:g} | {c:g} | {phi:g} | - | refused | - | - | - | - | {exc} |")
-                        continue
-                dt = time.perf_counter() - t0
+                try:
+                    w, dt = _quiet_solve(nu, c, box_phase=phi)
+                except ValueError as exc:
+                    lines.append(f"| {nu:g} | {c:g} | {phi:g} | - | refused | - | - | - | - | {exc} |")
+                    continue
+                times.append(dt)
                 counts[w.status] = counts.get(w.status, 0) + 1
-                if w.converged and not w.real_space_residual <= RS_TOL:
-                    bad.append((nu, c, phi))
+                if w.converged:
+                    conv.append(w)
+                    if not _genuine(w):
+                        bad.append((nu, c, phi))
+                else:
+                    failed.append((nu, c, phi, w))
                 lines.append(f"| {nu:g} | {c:g} | {phi:g} | {w.N} | {w.status} | {w.kind} | {w.residual:.1e} | "
                              f"{w.real_space_residual:.1e} | {w.tail_amplitude / w.amplitude:.2e} | {dt:.2f} |")
                 print(lines[-1], flush=True)
-    lines += ["", f"Counts: {counts}. Converged waves above the real-space tolerance: {len(bad)} {bad}", ""]
+    t = np.array(times)
+    lines += ["", f"Counts: {counts}. Converged waves failing the real-space residual / kind check: "
+              f"{len(bad)} {bad}. "
+              f"Time per case: median {np.median(t):.2f} s, mean {t.mean():.2f} s, max {t.max():.2f} s, total "
+              f"{t.sum():.1f} s. Largest residual of a converged wave {max(w.residual for w in conv):.1e}, largest "
+              f"real-space residual {max(w.real_space_residual for w in conv):.1e}.", ""]
+    if failed:
+        lines += ["### The failures and their advice", "",
+                  "Each failure's message names its class and two boxes that hold the wave (a k0 box inside the "
+                  "range of boxes the continuation passed through, and a tail-referenced box: the measured tail "
+                  "phase of the continuation's start); both are solved here. `fold at`: m + phi (k0 wavelengths) "
+                  "where the family continued from the start box folds; `held`: measured tail wavelengths in the "
+                  "requested box.", "",
+                  "| nu | c | box phase | status | fold at (m + phi) | held | advised k0 box | status, rs, s "
+                  "| advised tail box | status, rs, s |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for nu, c, phi, w in failed:
+            fold = re.search(r"folds at L = \S+ \(m \+ phi = ([0-9.]+)", w.message)
+            held = re.search(r"holds ~([0-9.]+) measured", w.message)
+            row = [f"{nu:g}", f"{c:g}", f"{phi:g}", w.status, fold.group(1) if fold else "-",
+                   held.group(1) if held else "-"]
+            adv = ADVICE.search(w.message)
+            if adv:
+                m, ph, mt, pht = adv.groups()
+                a, ta = _quiet_solve(nu, c, wavelengths=int(m), box_phase=float(ph))
+                b, tb = _quiet_solve(nu, c, wavelengths=int(mt), box_phase=float(pht), phase_reference="tail")
+                for x in (a, b):
+                    if x.converged and not _genuine(x):
+                        bad.append((nu, c, phi, "advice"))
+                row += [f"({m}, {ph})", f"{a.status}, {a.real_space_residual:.1e}, {ta:.2f}",
+                        f"({mt}, {pht})", f"{b.status}, {b.real_space_residual:.1e}, {tb:.2f}"]
+            else:
+                row += ["-"] * 4
+            lines.append("| " + " | ".join(row) + " |")
+            print(lines[-1], flush=True)
+        lines += ["", "Message of the first failure: `" + failed[0][3].message + "`", ""]
     assert not bad, bad
 
 

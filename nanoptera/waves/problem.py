@@ -39,7 +39,7 @@ from . import symbol
 from .box import Box, L_MIN
 from .fft import get_backend
 
-__all__ = ["WaveProblem", "hertz_force"]
+__all__ = ["WaveProblem", "BoxLengthProblem", "hertz_force"]
 
 P = 1.5  # Hertz exponent
 
@@ -178,3 +178,42 @@ class WaveProblem:
 
     def norm(self, a) -> float:
         return math.sqrt(max(self.inner(a, a), 0.0))
+
+
+class BoxLengthProblem(WaveProblem):
+    """:class:`WaveProblem` on a box of variable length L = s L_ref, s = ``p["box_scale"]``.
+
+    The continuation parameter is the box scale s (parameters ``nu``, ``c``, ``box_scale``) on
+    the fixed index grid (N points), so that a branch can be traced in the box length at fixed
+    (nu, c) by pseudo-arclength, through and past folds of the family in L (which the natural
+    steps of :func:`~nanoptera.waves.solve.solve_wave` cannot pass). ``dres_dp`` in s is exact:
+    k_j = 2 pi j/(s L_ref), dk_j/ds = -k_j/s, dG/ds = -C^{-1}[dM_R/dk (-k/s) C[F(u)]].
+
+    Parameters
+    ----------
+    n_points : int
+        Full periodic grid size N (even, >= 8).
+    L_ref : float
+        Box length at s = 1.
+    backend : str or FFTBackend
+    """
+
+    parameters = ("nu", "c", "box_scale")
+
+    def __init__(self, n_points: int, L_ref: float, *, backend="pyfftw"):
+        super().__init__(n_points, L=L_ref, backend=backend)
+
+    def L(self, p) -> float:
+        s = float(p["box_scale"])
+        if not s > 0:
+            raise ValueError(f"box_scale must be in (0, inf); got {s!r}")
+        return self.fixed_L * s
+
+    def dres_dp(self, u, p, name: str):
+        """dG/dp for ``name`` in {"nu", "c", "box_scale"} (nu, c at fixed L)."""
+        if name != "box_scale":
+            return super().dres_dp(u, p, name)  # fixed_L is set: no L(p) dependence on nu, c
+        nu, c = self._params(p)
+        k = self.wavenumbers(p)
+        dM = symbol.dmultiplier(k, nu, c, "k") * (-k / float(p["box_scale"]))
+        return -self.apply(dM / self.N, hertz_force(u))

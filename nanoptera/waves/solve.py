@@ -29,16 +29,19 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+import typing
 import warnings
 
 import numpy as np
+
+from continuation import ContinuationOptions, PseudoArclength, Status, continuation
 
 from .._validation import check_array, check_choice, check_tolerance
 from . import interp, symbol
 from .box import DEFAULT_DX, Box, NearResonanceWarning
 from .newton import NewtonOptions, NewtonResult, newton_krylov
 from .pego_english import pego_english
-from .problem import WaveProblem
+from .problem import BoxLengthProblem, WaveProblem
 from .tails import TailFit, fit_tail, far_field_start
 
 __all__ = ["Wave", "solve_wave", "classify", "KINDS", "RS_TOL", "STATUS", "PHASE_REFERENCES", "TAIL_BOX_RTOL"]
@@ -67,6 +70,9 @@ STATUS = {
     "pe_collapsed": "Pego-English iteration collapsed to the zero solution",
     "tail_phase_failed": "the box could not be made to hold m + phi measured tail wavelengths "
                          "(phase_reference='tail')",
+    "box_fold": "this box cannot hold this wave at this phase: the family of boxes continued from a "
+                "box that holds it folds before the requested box",
+    "box_stalled": "the continuation in the box length towards the requested box stalled without a fold",
 }
 #: default grid: waves with tail/core above this are refined until the amplitude settles
 REFINE_TAIL_RATIO = 0.03
@@ -288,8 +294,21 @@ def _is_wave(prob, res, p) -> bool:
     return res.converged and _kind_of(prob, res.u, p) in ("solitary", "nanopteron")
 
 
-def _continue(make_problem, u, s0, s1, p_of, opts, path, label, work, max_steps=200):
-    """Natural continuation in a scalar s from s0 (solution u) to s1 with a secant predictor."""
+class _Reached(typing.NamedTuple):
+    """Outcome of :func:`_continue`: ``u`` at the end (None if the end was not reached) and the
+    last accepted point ``(s_last, u_last)`` (the start if no step was accepted)."""
+
+    u: np.ndarray | None
+    s_last: float
+    u_last: np.ndarray
+
+
+def _continue(make_problem, u, s0, s1, p_of, opts, path, label, work, max_steps=200) -> _Reached:
+    """Natural continuation in a scalar s from s0 (solution u) to s1 with a secant predictor.
+
+    Steps that do not converge to a solitary wave/nanopteron are halved; below 1e-6 |s1 - s0|
+    the continuation stops (at a fold of the family in s, or where Newton's basin is too small).
+    """
     s, u_prev, s_prev = s0, None, None
     ds = (s1 - s0) / 4.0
     steps = 0
@@ -308,12 +327,12 @@ def _continue(make_problem, u, s0, s1, p_of, opts, path, label, work, max_steps=
             ds /= 2
             if abs(ds) < 1e-6 * max(abs(s1 - s0), 1e-300):
                 path.append(f"{label}: step too small at {s:.6g}")
-                return None
+                return _Reached(None, s, u)
     if steps >= max_steps:
         path.append(f"{label}: step limit at {s:.6g}")
-        return None
+        return _Reached(None, s, u)
     path.append(f"{label}: {s0:.6g} -> {s1:.6g} in {steps} steps")
-    return u
+    return _Reached(u, s, u)
 
 
 def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase: float = 0.5,
@@ -415,6 +434,7 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
         path.append("seed: nu=0 solitary wave (Pego-English)")
 
     newton_res = None
+    detail = verdict_status = None  # why no wave was found, when the homotopy says
     work = _Work()
     if method == "pego-english":
         pe = pego_english(prob, u0, p, tol=tol, max_iter=20000)
@@ -427,15 +447,19 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
         path.append(f"newton: {newton_res.status} ({newton_res.n_newton} steps)")
         ok = _is_wave(prob, newton_res, p)
         if not ok and homotopy and nu > 0:
-            u = _homotopy(box, u0, seed is None, opts, backend, path, work)
+            u, verdict = _homotopy(box, u0, seed is None, opts, backend, path, work)
             if u is not None:
                 newton_res = work(prob, u, p, opts)
                 path.append(f"newton (after homotopy): {newton_res.status}")
+            elif verdict is not None:
+                verdict_status, detail = verdict
+            else:
+                detail = f"homotopy failed ({path[-1]})"
         u = newton_res.u
-        status = newton_res.status
+        status = verdict_status or newton_res.status
         resid = newton_res.residual
 
-    wave = _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0, work)
+    wave = _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0, work, detail=detail)
     return _refine_default_grid(wave, again, t0) if refine else wave
 
 
@@ -473,7 +497,14 @@ def _refine_default_grid(wave: Wave, kw: dict, t0: float) -> Wave:
     n_newton, n_krylov = wave.n_newton_total, wave.n_krylov_total
     unsettled = None   # why the amplitude is not known to be grid-converged, if it is not
     for _ in range(MAX_REFINEMENTS):
-        fine = solve_wave(wave.nu, wave.c, n_points=2 * wave.N, seed=interp.refine(wave.u), **kw)
+        if kw.get("phase_reference") == "tail":  # start from the coarse wave in its own box
+            fine = _solve_tail_referenced(
+                Box.make(wave.nu, wave.c, wavelengths=kw["wavelengths"], box_phase=kw["box_phase"],
+                         n_points=2 * wave.N, warn=False), time.perf_counter(), tol=kw["tol"],
+                rs_tol=kw["rs_tol"], seed=interp.refine(wave.u), seed_L=wave.L, homotopy=kw["homotopy"],
+                options=kw["options"], backend=kw["backend"])
+        else:
+            fine = solve_wave(wave.nu, wave.c, n_points=2 * wave.N, seed=interp.refine(wave.u), **kw)
         n_newton += fine.n_newton_total
         n_krylov += fine.n_krylov_total
         if fine.status not in usable or fine.kind != "nanopteron":
@@ -494,36 +525,83 @@ def _refine_default_grid(wave: Wave, kw: dict, t0: float) -> Wave:
                                message=message, wall_s=time.perf_counter() - t0)
 
 
-def _solve_tail_referenced(box: Box, t0: float, *, tol, rs_tol, seed, homotopy, options, backend) -> Wave:
-    """solve_wave with ``phase_reference="tail"``: the k0 box (m, phi) first (or, if that fails,
-    the better conditioned k0 box (m, 1/2) on the same grid), then :func:`_tail_referenced_box`."""
+def _solve_tail_referenced(box: Box, t0: float, *, tol, rs_tol, seed, homotopy, options, backend,
+                           seed_L: float | None = None) -> Wave:
+    """solve_wave with ``phase_reference="tail"``: a start, then :func:`_tail_referenced_box`.
+
+    Starts, in this order, until the secant on L succeeds from one of them: the seed in the box
+    of length ``seed_L`` (given by the grid refinement); the k0 box (m, phi) if it converges to
+    a wave holding m + a fraction measured tail wavelengths (a start across an integer would
+    have to cross a box resonance); the box of about m + 1/2 measured tail wavelengths reached
+    by :func:`_tail_adapted_path` (large tails: the k0 box can lie in a fold gap, or on a branch
+    whose measured phase never reaches phi; docs/waves.md "Stress"); the k0 box (m, 1/2).
+    """
     m, phi, N = box.wavelengths, box.box_phase, box.N
-    kw = dict(n_points=N, tol=tol, rs_tol=rs_tol, seed=seed, homotopy=homotopy, options=options, backend=backend,
-              warn=False)
+    kw = dict(n_points=N, tol=tol, rs_tol=rs_tol, homotopy=homotopy, options=options, backend=backend, warn=False)
     work = _Work()
-    start = solve_wave(box.nu, box.c, wavelengths=m, box_phase=phi, **kw)
-    path = list(start.path)
-    if not start.converged and abs(phi - 0.5) > 1e-14:
-        path.append(f"phase reference tail: k0 box (m={m}, phi={phi:g}) {start.status}; start from phi=1/2")
-        work.newton, work.krylov = start.n_newton_total, start.n_krylov_total
-        start = solve_wave(box.nu, box.c, wavelengths=m, box_phase=0.5, **kw)
-        path.extend(start.path)
-    work.newton += start.n_newton_total
-    work.krylov += start.n_krylov_total
     p = {"nu": box.nu, "c": box.c}
     opts = dataclasses.replace(options or NewtonOptions(tol=tol), tol=tol)
-    got = _tail_referenced_box(Box(nu=box.nu, c=box.c, L=start.L, N=N), start.u, m, phi, opts, backend, path,
-                               work) if start.converged else None
-    if got is None:
-        status, u, res = ("tail_phase_failed" if start.converged else start.status), start.u, start.newton
-        tbox = Box(nu=box.nu, c=box.c, L=start.L, N=N)
-    else:
-        tbox, res = got
-        status, u = res.status, res.u
-    prob = WaveProblem(N, L=tbox.L, backend=backend)
-    resid = res.residual if res is not None else start.residual
-    return _finish(tbox, prob, u, p, status, resid, res, path, rs_tol, backend, t0, work, wavelengths=m,
-                   box_phase=phi, phase_reference="tail")
+    path: list[str] = []
+    first = []  # the k0 box (m, phi) wave, for the failure report
+
+    def k0_box(phase, given):
+        def start():
+            w = solve_wave(box.nu, box.c, wavelengths=m, box_phase=phase, seed=given, **kw)
+            path.extend(w.path)
+            work.newton += w.n_newton_total
+            work.krylov += w.n_krylov_total
+            first.append(w)
+            held = w.tail.wavenumber * w.L / (2 * math.pi)  # measured tail wavelengths in the k0 box
+            if not w.converged:
+                path.append(f"phase reference tail: k0 box (m={m}, phi={phase:g}) {w.status}")
+                return None
+            if w.kind == "nanopteron" and math.isfinite(held) and math.floor(held) != m:
+                path.append(f"phase reference tail: k0 box (m={m}, phi={phase:g}) holds {held:.4f} measured "
+                            f"tail wavelengths, not {m} + a fraction")
+                return None
+            return w.u, w.L
+        return start
+
+    def tail_adapted():
+        path.append(f"phase reference tail: start from the box of {m} + 1/2 measured tail wavelengths")
+        got = _tail_adapted_path(N, box.c, box.nu, m, opts, backend, path, work)
+        return None if got is None else (got[0], got[1])
+
+    starts = []
+    if seed_L is not None:
+        u_seed = check_array("seed", seed, shape=(box.n_half,))
+        path.append(f"seed: given, in the box L = {seed_L:.12g}")
+        starts.append(lambda: (u_seed, seed_L))
+        seed = None
+    starts.append(k0_box(phi, seed))
+    if homotopy:
+        starts.append(tail_adapted)
+    if abs(phi - 0.5) > 1e-14:
+        starts.append(k0_box(0.5, None))
+    tried = False
+    for start in starts:
+        got = start()
+        if got is None:
+            continue
+        tried = True
+        done = _tail_referenced_box(Box(nu=box.nu, c=box.c, L=got[1], N=N), got[0], m, phi, opts, backend, path,
+                                    work)
+        if done is not None and done[1].converged:
+            tbox, res = done
+            return _finish(tbox, WaveProblem(N, L=tbox.L, backend=backend), res.u, p, res.status, res.residual, res,
+                           path, rs_tol, backend, t0, work, wavelengths=m, box_phase=phi, phase_reference="tail")
+    w = first[0] if first else None
+    if w is None:  # only the seed was tried (and failed), and no other start exists
+        w = solve_wave(box.nu, box.c, wavelengths=m, box_phase=phi, **kw)
+    tbox = Box(nu=box.nu, c=box.c, L=w.L, N=N)
+    status = "tail_phase_failed" if tried else w.status
+    detail = f"{path[-1]}" if tried else f"no start: the k0 box (m={m}, phi={phi:g}): {w.message}"
+    return _finish(tbox, WaveProblem(N, L=w.L, backend=backend), w.u, p, status, w.residual, w.newton, path, rs_tol,
+                   backend, t0, work, wavelengths=m, box_phase=phi, phase_reference="tail", detail=detail)
+
+
+#: phase_reference="tail": largest change of L in one secant update, in tail wavelengths
+TAIL_BOX_MAX_UPDATE = 0.5
 
 
 def _tail_referenced_box(box: Box, u, m: int, phi: float, opts, backend, path, work, max_iter: int = 20):
@@ -533,7 +611,9 @@ def _tail_referenced_box(box: Box, u, m: int, phi: float, opts, backend, path, w
     the box ``box`` (solution ``u``): k_tail from the far-field fit
     (:func:`~nanoptera.waves.tails.fit_tail`); each new box is solved by Newton from the
     previous profile on the fixed index grid (natural continuation in L when the jump is too
-    large for one Newton solve). k_tail depends weakly on L, so 2-6 updates suffice.
+    large for one Newton solve). An update moves L by at most :data:`TAIL_BOX_MAX_UPDATE` tail
+    wavelengths (a secant through two nearly equal g can point far away: at nu = 0.3, c = 3
+    it once asked for L = -299). k_tail depends weakly on L, so 2-6 updates suffice.
     Returns ``(Box, NewtonResult)`` or None (failure, noted in ``path``); a wave without a
     measurable tail keeps its box.
     """
@@ -543,12 +623,15 @@ def _tail_referenced_box(box: Box, u, m: int, phi: float, opts, backend, path, w
     prob = WaveProblem(N, L=L, backend=backend)
     res = work(prob, u, p, opts)  # the NewtonResult of the current box (0 steps: u solves it)
     prev = None
+    best = (math.inf, L, math.nan)  # (|g|, L, measured tail wavelengths) closest to the target
     for it in range(max_iter):
         tf = fit_tail(prob.grid(p), u, box.k0)
         if not (math.isfinite(tf.wavenumber) and tf.amplitude > SOLITARY_RATIO * abs(u[0])):
             path.append("phase reference tail: no measurable tail, k0 box kept")
             return Box(nu=nu, c=c, L=L, N=N), res
         g = 2 * math.pi * (m + phi) / tf.wavenumber - L
+        if abs(g) < best[0]:
+            best = (abs(g), L, tf.wavenumber * L / (2 * math.pi))
         if abs(g) <= TAIL_BOX_RTOL * L:
             path.append(f"phase reference tail: L = {L:.12g} holds {m} + {phi:g} tail wavelengths "
                         f"(k_tail/k0 = {tf.wavenumber / box.k0:.8f}) after {it} updates")
@@ -556,26 +639,42 @@ def _tail_referenced_box(box: Box, u, m: int, phi: float, opts, backend, path, w
         L_new = L + g
         if prev is not None and g != prev[1]:
             L_new = L - g * (L - prev[0]) / (g - prev[1])
+        cap = TAIL_BOX_MAX_UPDATE * 2 * math.pi / tf.wavenumber
+        L_new = min(max(L_new, L - cap), L + cap)
         prev = (L, g)
         prob = WaveProblem(N, L=L_new, backend=backend)
         res = work(prob, u, p, opts)
         if not _is_wave(prob, res, p):
             u_c = _continue(lambda s: WaveProblem(N, L=s, backend=backend), u, L, L_new, lambda s: p, opts, path,
-                            "phase reference tail: box length", work)
+                            "phase reference tail: box length", work).u
             if u_c is None:
                 return None
             res = work(prob, u_c, p, opts)
             if not res.converged:
                 return None
         u, L = res.u, L_new
-    path.append(f"phase reference tail: box length not settled in {max_iter} updates")
+    path.append(f"phase reference tail: box length not settled in {max_iter} updates (closest: L = {best[1]:.6g} "
+                f"holds {best[2]:.4f} measured tail wavelengths; the measured phase may not reach {phi:g} on "
+                "this branch)")
     return None
+
+
+class _BoxVerdict(typing.NamedTuple):
+    """Why the homotopy found no wave in the requested box: a status of :data:`STATUS`, a message."""
+
+    status: str
+    message: str
 
 
 def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path, work):
     """Stage 1: box phase 1/2, then continuation in the phase. Stage 2: continuation in nu at
     phase 1/2 with the box following k0, then in the phase. Stage 3: continuation in nu in
-    boxes referred to the measured tail wavenumber, then in L."""
+    boxes referred to the measured tail wavenumber, then in L (natural steps; where they stop,
+    pseudo-arclength in L decides between a fold of the family and a stall).
+
+    Returns ``(u, None)`` (u solves the requested box) or ``(None, verdict)`` with a
+    :class:`_BoxVerdict` or None (no diagnosis: the stage that failed is in ``path``).
+    """
     nu, c, N = box.nu, box.c, box.N
     m, phi_t = box.wavelengths, box.box_phase
     k0 = box.k0
@@ -594,15 +693,15 @@ def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path, work):
         if u_half is None or abs(phi_t - 0.5) < 1e-14:
             return u_half
         return _continue(lambda s: WaveProblem(N, L=L_of(s), backend=backend), u_half, 0.5, phi_t,
-                         lambda s: p, opts, path, "homotopy box phase", work)
+                         lambda s: p, opts, path, "homotopy box phase", work).u
 
     u = to_requested_phase(u)
     if u is not None:
-        return u
+        return u, None
     # stage 2: continuation in nu at box phase 1/2, the box following k0 (fixed index grid)
     u = to_requested_phase(_nu_continuation_following(box, opts, backend, path, work))
     if u is not None:
-        return u
+        return u, None
     # stage 3: the tail's wavenumber k_tail exceeds k0 as the tail grows, so a box fixed by k0
     # drifts towards a box resonance (the (m, phi) family folds). Continue in nu with the box
     # holding m_eff + 1/2 *measured* tail wavelengths, then move L to the requested box.
@@ -610,15 +709,21 @@ def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path, work):
     for attempt in range(2):
         got = _tail_adapted_path(N, c, nu, m_eff, opts, backend, path, work)
         if got is None:
-            return None
+            return None, None
         u, L_end, ratio = got
         eff = box.L * k0 * ratio / (2 * math.pi)  # measured tail wavelengths in the requested box
         if int(math.floor(eff)) == m_eff or attempt == 1:
             break
         m_eff = max(1, int(math.floor(eff)))
         path.append(f"homotopy: requested box holds {eff:.3f} measured tail wavelengths; redo with m={m_eff}")
-    return _continue(lambda s: WaveProblem(N, L=s, backend=backend), u, L_end, box.L, lambda s: p, opts,
-                     path, "homotopy box length", work)
+    reached = _continue(lambda s: WaveProblem(N, L=s, backend=backend), u, L_end, box.L, lambda s: p, opts,
+                        path, "homotopy box length", work)
+    if reached.u is not None:
+        return reached.u, None
+    branch = _box_length_branch(box, reached.u_last, reached.s_last, opts, backend, path, work)
+    if branch.u is not None:
+        return branch.u, None
+    return None, _box_verdict(box, branch, L_end, m_eff, eff, L_end * k0 * ratio / (2 * math.pi))
 
 
 def _nu_continuation_following(box, opts, backend, path, work):
@@ -641,7 +746,7 @@ def _nu_continuation_following(box, opts, backend, path, work):
         return None
     path.append(f"homotopy: nu-continuation (box following k0) from nu={nu_s:.6g}")
     return _continue(lambda s: follow, start, nu_s, nu, lambda s: {"nu": s, "c": c}, opts, path,
-                     "homotopy nu", work)
+                     "homotopy nu", work).u
 
 
 def _tail_adapted_path(N, c, nu_t, m_eff, opts, backend, path, work):
@@ -696,8 +801,105 @@ def _tail_adapted_path(N, c, nu_t, m_eff, opts, backend, path, work):
     return u, L, ratio
 
 
+#: pseudo-arclength steps in the box length after the natural continuation stopped
+LENGTH_BRANCH_STEPS = 60
+#: a suggested box stays this far (in k0 wavelengths) from the fold and from a k0 box mode
+SUGGESTION_MARGIN = 0.05
+
+
+class _LengthBranch(typing.NamedTuple):
+    """Outcome of :func:`_box_length_branch`: the wave in the requested box (reached without a
+    fold), else the located fold (L, tail/core there) or nan, and the driver's message."""
+
+    u: np.ndarray | None
+    fold_L: float
+    fold_tail_ratio: float
+    message: str
+
+
+def _box_length_branch(box: Box, u, L_from: float, opts, backend, path, work) -> _LengthBranch:
+    """Pseudo-arclength in the box length from (u, L_from) towards ``box.L`` at fixed (nu, c).
+
+    Run where the natural steps of :func:`_continue` stopped: it tells a fold of the family in
+    L (located by the driver, :class:`~nanoptera.waves.problem.BoxLengthProblem`; the run stops
+    at the first one) from a stall of the natural steps (then it goes on and may reach the box).
+    A wave is returned only if the branch reaches ``box.L`` without passing a fold.
+    """
+    nu, c, N = box.nu, box.c, box.N
+    prob = BoxLengthProblem(N, L_from, backend=backend)
+    target = box.L / L_from
+    up = target > 1.0
+    copts = ContinuationOptions(
+        ds=1e-4 if up else -1e-4, ds_min=1e-9, ds_max=0.02, max_steps=LENGTH_BRANCH_STEPS,
+        p_min=0.5 if up else target, p_max=target if up else 2.0, detect_branch_points=False,
+        locate_tol=1e-10, newton=dataclasses.replace(opts.corrector(), max_iter=10, tol=max(opts.tol, 1e-11)))
+    br = continuation(prob, u, {"nu": nu, "c": c, "box_scale": 1.0}, "box_scale",
+                      algorithm=PseudoArclength(tangent="tangent", corrector=opts.solver(u)), options=copts,
+                      callback=lambda b: bool(b.folds))
+    work.newton += int(br.info.get("newton_total", 0))
+    work.krylov += int(br.info.get("krylov_total", 0))
+    if br.folds:
+        f = br.folds[0]
+        L_f = f.param("box_scale") * L_from
+        u_f = f.u if f.u is not None else br.solution(-1)
+        tf = fit_tail(WaveProblem(N, L=L_f, backend=backend).grid({"nu": nu, "c": c}), u_f, box.k0)
+        path.append(f"box length (pseudo-arclength): fold at L = {L_f:.10g}")
+        return _LengthBranch(None, L_f, tf.amplitude / float(u_f[0]), br.message)
+    if br.status == Status.P_BOUND:
+        u_end = br.solution(-1)
+        prob_t = WaveProblem(N, L=box.L, backend=backend)
+        res = work(prob_t, u_end, {"nu": nu, "c": c}, opts)
+        if _is_wave(prob_t, res, {"nu": nu, "c": c}):
+            path.append(f"box length (pseudo-arclength): {L_from:.6g} -> {box.L:.6g} in {len(br) - 1} steps")
+            return _LengthBranch(res.u, math.nan, math.nan, br.message)
+    path.append(f"box length (pseudo-arclength): no fold, stopped: {br.message}")
+    return _LengthBranch(None, math.nan, math.nan, br.message)
+
+
+def _suggest_box(x_start: float, x_fold: float) -> tuple[int, float]:
+    """A box m + phi (k0 wavelengths) between the continuation start and the fold, as far as
+    possible from the fold and from a k0 box mode (both at least :data:`SUGGESTION_MARGIN`
+    when the interval allows it)."""
+    xs = np.linspace(x_start, x_fold, 81)
+    score = np.minimum(np.abs(xs - x_fold), np.abs(xs - np.round(xs)))
+    x = float(xs[int(np.argmax(score))])
+    return int(math.floor(x)), x - math.floor(x)
+
+
+def _box_verdict(box: Box, branch: _LengthBranch, L_start: float, m_eff: int, eff: float,
+                 held_start: float) -> _BoxVerdict:
+    """The failure class and the advice, from the box-length branch of the homotopy's stage 3.
+
+    ``eff``: measured tail wavelengths in the requested box (estimated with the tail wavenumber of
+    the start); ``held_start``: those in the start box L_start (which holds the wave).
+    """
+    k0 = box.k0
+
+    def waves(L):
+        return k0 * L / (2 * math.pi)
+
+    start = f"continued in L from the box of {m_eff} + 1/2 measured tail wavelengths (L = {L_start:.6g})"
+    dist = abs(eff - round(eff))
+    near = (f"the requested box holds ~{eff:.3f} measured tail wavelengths (a box mode {dist:.2f} mode spacings "
+            f"from the measured tail wavenumber{': near-resonant' if dist < SUGGESTION_MARGIN else ''})")
+    m_t = int(math.floor(held_start))
+    phi_t = min(max(round(held_start - m_t, 2), SUGGESTION_MARGIN), 1 - SUGGESTION_MARGIN)
+    tail_advice = f"phase_reference='tail' with wavelengths={m_t}, box_phase={phi_t:.2f}"
+    if not math.isfinite(branch.fold_L):
+        return _BoxVerdict("box_stalled", f"{start}, the branch stopped before L = {box.L:.6g} without a fold "
+                                          f"({branch.message}); {near}; try {tail_advice} or a finer dx")
+    x_s, x_f, x_t = waves(L_start), waves(branch.fold_L), waves(box.L)
+    m_s, phi_s = _suggest_box(x_s, x_f)
+    lo, hi = sorted((x_s, x_f))
+    return _BoxVerdict("box_fold", (
+        f"{start}, the family folds at L = {branch.fold_L:.6g} (m + phi = {x_f:.4f} k0 wavelengths, tail/core "
+        f"{branch.fold_tail_ratio:.3g}) before the requested L = {box.L:.6g} (m + phi = {x_t:.4f}); {near}. "
+        f"Boxes with m + phi in [{lo:.4f}, {hi:.4f}] hold it: try wavelengths={m_s}, box_phase={phi_s:.3f}, "
+        f"or {tail_advice}"))
+
+
 def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0, work, *,
-            wavelengths=None, box_phase=None, phase_reference="k0") -> Wave:
+            wavelengths=None, box_phase=None, phase_reference="k0", detail=None) -> Wave:
     nu, c, N, L = box.nu, box.c, box.N, box.L
     status = str(status)  # a plain str (a continuation.NewtonStatus is a str subclass h5py refuses)
     u, shifted = _centred(u)
@@ -726,6 +928,8 @@ def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t
             message += f": the far field is not a sinusoid (fit quality {tf.quality:.3g} > {TAIL_QUALITY_MAX:g})"
     if status == "under_resolved":
         message += f" (real-space residual {rs:.3g} > rs_tol {rs_tol:.3g})"
+    if detail is not None and status != "converged":
+        message += f": {detail}"
     return Wave(xi=box.xi_full, R=interp.full_profile(u), S=interp.full_profile(S_h), nu=nu, c=c, L=L, N=N,
                 wavelengths=box.wavelengths if wavelengths is None else wavelengths,
                 box_phase=box.box_phase if box_phase is None else box_phase, amplitude=amp,

@@ -4,6 +4,7 @@ import pytest
 
 from continuation.protocol import Problem
 from nanoptera.waves import WaveProblem, symbol
+from nanoptera.waves.problem import BoxLengthProblem
 
 
 def _profile(prob, p):
@@ -111,3 +112,30 @@ def test_symbol_residue_and_antiresonance():
     # S has no pole where M_R vanishes (nu c^2 k^2 = 1)
     kz = 1 / np.sqrt(nu) / c
     assert abs(symbol.multiplier(kz, nu, c)) < 1e-14 and np.isfinite(symbol.multiplier_S(kz, nu, c))
+
+
+@pytest.mark.parametrize("name", ["nu", "c", "box_scale"])
+def test_box_length_problem_dres_dp_against_central_difference(name):
+    prob = BoxLengthProblem(96, 20.0, backend="numpy")
+    p = dict(P, box_scale=1.07)
+    u = _profile(prob, p)
+    eps = 1e-6
+    q1, q2 = dict(p), dict(p)
+    q1[name] += eps
+    q2[name] -= eps
+    fd = (prob.residual(u, q1) - prob.residual(u, q2)) / (2 * eps)
+    an = prob.dres_dp(u, p, name)
+    assert np.max(np.abs(an)) > 1e-3  # not a vacuous comparison
+    assert np.max(np.abs(fd - an)) < 1e-7 * max(1.0, np.max(np.abs(an)))
+
+
+def test_box_length_problem_geometry():
+    prob = BoxLengthProblem(96, 20.0, backend="numpy")
+    assert isinstance(prob, Problem)
+    p = dict(P, box_scale=1.25)
+    assert prob.L(p) == 25.0 and prob.grid(p)[1] == pytest.approx(25.0 / 96, rel=1e-15)
+    fixed = WaveProblem(96, L=25.0, backend="numpy")
+    u = _profile(fixed, P)
+    assert np.array_equal(prob.residual(u, p), fixed.residual(u, P))
+    with pytest.raises(ValueError, match="box_scale"):
+        prob.L(dict(P, box_scale=0.0))
