@@ -150,3 +150,20 @@ def test_figures_only_without_a_name_is_refused(tmp_path, capsys, only):
     assert main(["figures", "--out", str(tmp_path / "figs"), "--only", only]) == 2
     err = capsys.readouterr().err
     assert "--only must name at least one figure" in err and not (tmp_path / "figs").exists()
+
+
+def test_attenuation_map_help_states_the_tolerances_it_uses():
+    # was: "--rtol ... (default 1e-08)" (RunSettings'), while the map runs at MAP_RTOL = 1e-6
+    from nanoptera.cli import build_parser
+    from nanoptera.cli.sweep import _settings
+    from nanoptera.sweeps.attenuation import MAP_ATOL, MAP_RTOL
+    from nanoptera.sweeps.observables import RunSettings
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command").choices
+    for command, (rtol, atol) in {"attenuation-map": (MAP_RTOL, MAP_ATOL),
+                                  "sweep": (RunSettings().rtol, RunSettings().atol)}.items():
+        helps = {a.dest: a.help for a in sub[command]._actions}
+        assert helps["rtol"].endswith(f"(default {rtol:g})") and helps["atol"].endswith(f"(default {atol:g})")
+    args = build_parser().parse_args(["attenuation-map", "--out", "m.png"])
+    used = _settings(args, rtol=MAP_RTOL, atol=MAP_ATOL)
+    assert (used.rtol, used.atol) == (MAP_RTOL, MAP_ATOL) and MAP_RTOL != RunSettings().rtol

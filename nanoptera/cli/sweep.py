@@ -18,15 +18,16 @@ import sys
 from ._common import emit_json
 
 
-def _add_run_options(p: argparse.ArgumentParser) -> None:
+def _add_run_options(p: argparse.ArgumentParser, *, rtol: float | None = None, atol: float | None = None) -> None:
+    """The run and execution options; ``rtol``/``atol``: the command's defaults (RunSettings' if None)."""
     from nanoptera.lattice import METHOD_NAMES
     from nanoptera.sweeps.observables import RunSettings
 
     d = RunSettings()
     g = p.add_argument_group("runs")
     g.add_argument("--method", default=d.method, choices=METHOD_NAMES, help="lattice integrator (default %(default)s)")
-    g.add_argument("--rtol", type=float, default=None, help=f"relative tolerance (default {d.rtol:g})")
-    g.add_argument("--atol", type=float, default=None, help=f"absolute tolerance (default {d.atol:g})")
+    g.add_argument("--rtol", type=float, default=None, help=f"relative tolerance (default {rtol or d.rtol:g})")
+    g.add_argument("--atol", type=float, default=None, help=f"absolute tolerance (default {atol or d.atol:g})")
     g.add_argument("--dt", type=float, default=None, help="step of the fixed-step methods")
     g.add_argument("--n-beads", type=int, default=d.n_beads, help="N (default %(default)s)")
     g.add_argument("--n-plain", type=int, default=d.n_plain, help="beads without resonator (default %(default)s)")
@@ -185,5 +186,7 @@ def register(subparsers) -> None:
     a.add_argument("--store", default=None, help="HDF5 file to keep (and --resume) the sweep")
     a.add_argument("--resume", action="store_true", help="continue --store, skipping stored points")
     a.add_argument("--json", action="store_true", help="print the minima and comparison as JSON")
-    _add_run_options(a)
+    from nanoptera.sweeps.attenuation import MAP_ATOL, MAP_RTOL
+
+    _add_run_options(a, rtol=MAP_RTOL, atol=MAP_ATOL)  # the map's tolerances (docs/sweeps.md)
     a.set_defaults(func=_cmd_attenuation, option_of={"n_workers": "--workers"})
