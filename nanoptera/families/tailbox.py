@@ -12,14 +12,15 @@ length an unknown of the continuation problem::
     G(u; p, L) = 0                         (eqn7 on the box of length L, N points)
     g(u)       = kappa(u) - 2 pi (m + phi) = 0                       (tail phase condition)
 
-with ``kappa(u) = k_tail L`` the wavenumber of the far-field fit
-``R ~ a cos(k xi) + b sin(k xi) + d`` (nonlinear least squares in k, the fit of
-:func:`nanoptera.waves.tails.fit_tail`) taken over a *fixed index window*
-j0 <= j <= N/2 of the half grid xi_j = j L/N. In the index variable t = j/N the fit reads
-``a cos(kappa t) + b sin(kappa t) + d``, so kappa depends on u only: g has no L- or
+with ``kappa(u) = k_tail L`` the wavenumber of the far-field fit of a periodic wave train
+``R ~ d + sum_h a_h cos(h k xi) + b_h sin(h k xi)`` (:data:`TAIL_HARMONICS` harmonics; nonlinear
+least squares in k, started from the sinusoid of :func:`nanoptera.waves.tails.fit_tail`) taken
+over a *fixed index window* j0 <= j <= N/2 of the half grid xi_j = j L/N. In the index variable
+t = j/N the fit reads ``d + sum_h a_h cos(h kappa t) + ...``, so kappa depends on u only: g has no L- or
 p-derivative, and its gradient is exact by the implicit function theorem on the normal
 equations of the fit (:func:`tail_wavenumber`). This is the condition that
-``solve_wave(..., phase_reference="tail")`` solves by a secant iteration on L outside Newton,
+``solve_wave(..., phase_reference="tail")`` solves by a secant iteration on L outside Newton
+(with a single sinusoid, biased by the harmonics of a large tail: :func:`tail_wavenumber`),
 here part of the Newton system, so that the pseudo-arclength driver can go round folds.
 
 The condition degenerates where the tail vanishes (kappa is then undefined, dg/du ~ 1/tail):
@@ -77,7 +78,7 @@ def window_start(L: float, N: int) -> int:
 
 
 def tail_wavenumber(u: np.ndarray, j0: int, N: int, kappa0: float, *, gradient: bool = False,
-                    polish: int = 8, harmonics: int | None = None):
+                    polish: int = 8, harmonics: int | None = None, warm: bool = False):
     """kappa = k_tail L of the far-field fit of ``u`` on the index window j0 <= j <= N/2.
 
     The fit is the periodic wave train ``u_j ~ d + sum_{h=1}^{H} a_h cos(h kappa t_j) +
@@ -96,6 +97,10 @@ def tail_wavenumber(u: np.ndarray, j0: int, N: int, kappa0: float, *, gradient: 
     with the window start (xi0 = 6..12); with 8 harmonics 6e-6 and 5e-6
     (docs/families.md, "Independent check").
 
+    ``warm=True`` starts the Newton steps at ``kappa0`` itself (when it is known to be close, as
+    in :class:`TailBoxProblem`, whose kappa is at its target at a solution) and falls back to
+    the sinusoid start if they do not converge within one spectral spacing of ``kappa0``.
+
     Returns
     -------
     kappa : float
@@ -105,10 +110,23 @@ def tail_wavenumber(u: np.ndarray, j0: int, N: int, kappa0: float, *, gradient: 
     j = np.arange(j0, n, dtype=float)
     t = j / N
     y = np.asarray(u[j0:], dtype=float)
+    if warm:
+        got = _harmonic_fit(t, y, N, float(kappa0), polish, harmonics, gradient, strict=True)
+        if got is not None and abs(got[0] - kappa0) < 2 * math.pi / (t[-1] - t[0]):
+            return got if gradient else got[0]
     tf = _fit_tail_nonlinear(t, y, kappa0, xi_far=-1.0)  # all window points
     kap = float(tf.wavenumber)
-    if not math.isfinite(kap):
+    got = _harmonic_fit(t, y, N, kap, polish, harmonics, gradient) if math.isfinite(kap) else None
+    if got is None:
         return (math.nan, np.full(n, math.nan)) if gradient else math.nan
+    return got if gradient else got[0]
+
+
+def _harmonic_fit(t, y, N, kap, polish, harmonics, gradient, strict=False):
+    """Newton steps of the harmonic fit of :func:`tail_wavenumber` from ``kap``: (kappa, grad on
+    the full half grid or None); None if a step fails or (``strict``) they do not converge."""
+    n = N // 2 + 1
+    j0 = n - t.size
     H = TAIL_HARMONICS if harmonics is None else check_int("harmonics", harmonics, 1)
     # the window must over-determine the 2H + 2 unknowns, and h kappa stay below half the Nyquist
     H = max(1, min(H, (t.size - 2) // 4, int(math.pi * N / (2 * kap))))
@@ -135,17 +153,27 @@ def tail_wavenumber(u: np.ndarray, j0: int, N: int, kappa0: float, *, gradient: 
         return r, J, Hs
 
     ph0 = th_t * kap
-    c, *_ = np.linalg.lstsq(np.hstack([one, np.cos(ph0), np.sin(ph0)]), y, rcond=None)
-    th = np.concatenate([c, [kap]])
-    for _ in range(polish):
-        r, J, Hs = parts(th[:-1], th[-1])
-        step = np.linalg.solve(Hs, J.T @ r)
-        th = th + step
-        if abs(step[-1]) <= 1e-15 * abs(th[-1]):   # converged (quadratically): one step past round-off
-            break
+    X = np.hstack([one, np.cos(ph0), np.sin(ph0)])
+    try:
+        th = np.concatenate([np.linalg.solve(X.T @ X, X.T @ y), [kap]])   # the linear part at kap
+        for it in range(polish):
+            r, J, Hs = parts(th[:-1], th[-1])
+            step = np.linalg.solve(Hs, J.T @ r)
+            th = th + step
+            if abs(step[-1]) <= 1e-12 * abs(th[-1]):   # converged quadratically: one more step, done
+                r, J, Hs = parts(th[:-1], th[-1])
+                th = th + np.linalg.solve(Hs, J.T @ r)
+                break
+        else:
+            if strict:
+                return None
+    except np.linalg.LinAlgError:
+        return None
     kap = float(th[-1])
+    if not (math.isfinite(kap) and kap > 0):
+        return None
     if not gradient:
-        return kap
+        return kap, None
     _, J, Hs = parts(th[:-1], th[-1])
     e = np.zeros(th.size)
     e[-1] = 1.0
@@ -219,7 +247,8 @@ class TailBoxProblem:
     def _kappa_grad(self, u, p, s):
         key = (hash(np.ascontiguousarray(u).tobytes()), s, float(p["nu"]), float(p["c"]))
         if key != self._grad_key:
-            self._grad_val = tail_wavenumber(u, self.window, self.N, self._kappa0(p, s), gradient=True)
+            self._grad_val = tail_wavenumber(u, self.window, self.N, self._kappa0(p, s), gradient=True,
+                                             warm=True)
             self._grad_key = key
         return self._grad_val
 
@@ -240,7 +269,7 @@ class TailBoxProblem:
         if self.hold == "k0":
             g = s - 1.0
         else:
-            g = tail_wavenumber(u, self.window, self.N, self._kappa0(p, s)) - self.kappa_target
+            g = tail_wavenumber(u, self.window, self.N, self._kappa0(p, s), warm=True) - self.kappa_target
         return np.concatenate([G, [g]])
 
     def dres_ds(self, U, p) -> np.ndarray:
@@ -316,7 +345,7 @@ class TailBoxProblem:
         """kappa(u) = k_tail L (NaN when the fit fails)."""
         u, s = self.split(U)
         try:
-            return tail_wavenumber(u, self.window, self.N, self._kappa0(p, s))
+            return tail_wavenumber(u, self.window, self.N, self._kappa0(p, s), warm=True)
         except (np.linalg.LinAlgError, ValueError):
             return math.nan
 
