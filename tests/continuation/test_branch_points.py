@@ -65,7 +65,7 @@ def test_transcritical_switch_tangent_secant():
         other = switch_branch(Transcritical(), bp, "p", algorithm=alg,
                               options=dataclasses.replace(OPTS, max_steps=20, p_min=-0.5, p_max=0.5))
         u = np.array([other.solution(i)[0] for i in range(len(other))])
-        np.testing.assert_allclose(u, other["p"], atol=1e-11)   # second branch u = p
+        np.testing.assert_allclose(u, other["p"], rtol=0, atol=1e-11)   # second branch u = p
 
 
 def test_switch_rejects_non_bp():
@@ -117,7 +117,7 @@ def test_branch_point_on_curved_branch(method):
     assert second.success and len(second) > 5
     u = np.array([second.solution(i)[0] for i in range(len(second))])
     w = u - np.sin(second["p"])
-    np.testing.assert_allclose(w**2, second["p"] - P_C, atol=1e-11)
+    np.testing.assert_allclose(w**2, second["p"] - P_C, rtol=0, atol=1e-11)
     assert np.all(np.abs(w) > 0.05)
 
 

@@ -30,7 +30,7 @@ def test_circle_through_both_folds(alg):
                       options=dataclasses.replace(OPTS, max_steps=200, p_min=-2.0, p_max=2.0),
                       callback=lambda b: len(b.folds) >= 2 and b["p"][-1] > 0)
     u = np.array([br.solution(i)[0] for i in range(len(br))])
-    np.testing.assert_allclose(u**2 + br["p"]**2, 1.0, atol=1e-12)
+    np.testing.assert_allclose(u**2 + br["p"]**2, 1.0, rtol=0, atol=1e-12)
     folds = br.folds
     assert len(folds) >= 2
     assert abs(folds[0].param("p") - 1.0) < 1e-10 and abs(folds[1].param("p") + 1.0) < 1e-10
@@ -47,7 +47,7 @@ def test_parabola_fold_and_records():
                                                   p_min=-1.0),
                       monitors={"u": lambda u, p: u[0]})
     assert br.status == Status.P_BOUND
-    np.testing.assert_allclose(br["u"] ** 2, br["p"], atol=1e-12)
+    np.testing.assert_allclose(br["u"] ** 2, br["p"], rtol=0, atol=1e-12)
     assert len(br.folds) == 1 and abs(br.folds[0].param("p")) < 1e-12
     assert br["u"][-1] < 0 and abs(br["p"][-1] - (1.0 + 1e-12)) == 0.0   # landed on p_max
     for col in ("p", "s", "ds", "n_newton", "n_krylov", "norm", "fold_test", "bp_test", "u"):
@@ -67,7 +67,7 @@ def test_natural_stops_at_fold_arclength_passes():
 def test_natural_constant_predictor_and_work_counts():
     o = dataclasses.replace(OPTS, ds=0.1, ds_max=0.1, max_steps=5, detect_branch_points=False)
     br = continuation(Circle(), [1.0], {"p": 0.0}, "p", algorithm=Natural("constant"), options=o)
-    np.testing.assert_allclose(br["p"], 0.1 * np.arange(6), atol=1e-15)
+    np.testing.assert_allclose(br["p"], 0.1 * np.arange(6), rtol=0, atol=1e-15)
     assert np.all(br["n_newton"][1:] >= 2) and np.all(br["n_newton"][1:] <= 6)
 
 
@@ -86,7 +86,7 @@ def test_milestones_hit_exactly():
     sps = br.special("milestone")
     assert [sp.param("p") for sp in sps] == list(ms)
     assert all(br["p"][sp.index] == sp.param("p") and sp.tolerance_reached for sp in sps)
-    np.testing.assert_allclose(br.solution(sps[0].index)[0], math.sqrt(1 - 0.05**2), atol=1e-12)
+    np.testing.assert_allclose(br.solution(sps[0].index)[0], math.sqrt(1 - 0.05**2), rtol=0, atol=1e-12)
 
 
 def test_events_crossing_minimum_and_stop():
@@ -184,7 +184,7 @@ def test_step_adapts_to_the_corrector_work():
     ds, nit = br["ds"], br["n_newton"]
     pred = np.clip(ds[1:-1] * np.clip(3 / nit[1:-1], 0.6, 1.4), o.ds_min, o.ds_max)
     retries = np.log(ds[2:] / pred) / np.log(0.6)          # rejected tries before each step
-    np.testing.assert_allclose(retries, np.round(retries), atol=1e-9)
+    np.testing.assert_allclose(retries, np.round(retries), rtol=0, atol=1e-9)
     assert np.all(np.round(retries) >= 0)
     assert np.round(retries).sum() == br.info["n_rejected"] > 0
     assert np.any(ds[2:] > ds[1:-1]) and ds.max() == o.ds_max

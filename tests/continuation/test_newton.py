@@ -76,7 +76,7 @@ def test_gmres_against_direct_and_bordering_preconditioner_exact():
     np.testing.assert_allclose(x, np.linalg.solve(M, rhs), rtol=1e-9, atol=1e-12)
     assert conv and it <= 2                          # exact banded preconditioner + bordering
     z = A.psolve(rhs)
-    np.testing.assert_allclose(M @ z, rhs, atol=1e-9 * np.abs(M).max())
+    np.testing.assert_allclose(M @ z, rhs, rtol=0, atol=1e-9 * np.abs(M).max())
     # unpreconditioned full GMRES still solves it (n iterations)
     A.psolve = lambda r: r
     x2, it2, conv2, _ = _linalg.gmres(A, rhs, 1e-10, 2000, 61)

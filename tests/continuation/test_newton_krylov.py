@@ -80,7 +80,7 @@ def test_eisenstat_walker_saves_gmres_iterations_on_bratu():
     ew = newton(pb, u0, {"lam": 3.0}, NewtonOptions(tol=1e-9, krylov_rtol=1e-1),
                 method=NewtonKrylov(forcing="eisenstat-walker"))
     assert tight.converged and ew.converged
-    np.testing.assert_allclose(ew.u, tight.u, atol=1e-9)
+    np.testing.assert_allclose(ew.u, tight.u, rtol=0, atol=1e-9)
     assert ew.n_krylov < tight.n_krylov and ew.n_newton <= tight.n_newton + 2
 
 
