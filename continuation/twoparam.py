@@ -214,7 +214,7 @@ def _rel_step(rel: float, *groups) -> float | None:
 class EventCurveProblem(_Extended):
     """The curve of an :class:`Event` in the plane of two parameters (see the module docstring).
 
-    ``kind="crossing"``: ``U = (u, lam)``, residual ``(F, fn - level)``. ``"minimum"`` /
+    ``kind="crossing"``: ``U = (u, lam)``, residual ``(F, (fn - level) / gamma)``. ``"minimum"`` /
     ``"maximum"``: ``U = (u, w t_u, w t_p, lam)`` (size ``2 n + 2``, ``w = tangent_scale``) with
     the unit tangent ``t = (t_u, t_p)`` of the branch in ``lam`` among the unknowns, residual
     (E1)–(E4)::
@@ -223,6 +223,9 @@ class EventCurveProblem(_Extended):
         J t_u + F_lam t_p = 0                                (E2)
         (inner(t_u, t_u) + t_p^2 - 1) / 2 = 0                (E3)
         g = d fn / ds = D fn(u, lam)[t_u, t_p] = 0           (E4)
+
+    the row (E4) divided by ``gamma`` (:meth:`_row_scale`, the size of its Jacobian row at the
+    start, ``row_scale``), so that ``tol`` does not depend on the units of ``fn``;
 
     so the curve is the locus of extrema of ``fn`` along the ``lam``-branches, ``d fn / ds`` of
     :class:`Event`. ``g`` is the complex step (E4') ``Im fn(u + i k t_u, lam + i k t_p) / k``
@@ -286,6 +289,7 @@ class EventCurveProblem(_Extended):
         self.param_scale = 1.0 if param_scale is None else _checks.real(
             "param_scale", param_scale, 0.0, math.inf, lo_open=True)
         self._cs = None                  # complex step in use (decided at the first evaluation)
+        self._gs = None                  # the scale of the event row (fixed at the first one)
         self._key, self._lin = None, None
 
     # -- layout ------------------------------------------------------------------------------
@@ -407,6 +411,31 @@ class EventCurveProblem(_Extended):
             return self._im(u, lam, p, t_u, t_p)
         return self._dfn(u, lam, p, t_u, t_p, h)
 
+    def _row_scale(self, U, p) -> float:
+        """``gamma``: the size of the event row of the Jacobian, the largest ``|row . V|`` over
+        three random directions ``V`` of unit ``inner``, at the first point it sees (1 if that
+        is zero). The event row is ``(E4) / gamma`` (``(fn - level) / gamma`` for a crossing),
+        a distance in ``U`` to first order, so Newton's ``tol`` means the same for ``fn`` and
+        ``a fn``: unscaled, ``a = 1e-9`` met ``tol = 1e-12`` at the start and the curve was
+        never corrected. (The size of ``D fn`` would not do: at an extremum of ``fn`` along
+        the branch ``D fn`` may vanish, e.g. ``(x - mu)^2``.)"""
+        if self._gs is None:
+            U = np.asarray(U, dtype=float)
+            self._gs = 1.0
+            rng = np.random.default_rng(2)
+            g = 0.0
+            for _ in range(3):
+                V = rng.standard_normal(U.size)
+                V /= math.sqrt(max(self.inner(V, V), 1e-300))
+                g = max(g, abs(float(self.jvp(U, p, V)[-1])))
+            self._gs = g if g > 0.0 and math.isfinite(g) else 1.0
+        return self._gs
+
+    @property
+    def row_scale(self):
+        """``gamma`` of the event row (``None`` until the first evaluation fixes it)."""
+        return self._gs
+
     def condition(self, U, p) -> float:
         """The event condition at ``U``: ``fn - level`` (crossing) or (E4) (extremum kinds)."""
         U = np.asarray(U, dtype=float)
@@ -465,13 +494,15 @@ class EventCurveProblem(_Extended):
         U = np.asarray(U, dtype=float)
         if not self.extremum:
             u, lam = self.split(U)
-            return np.concatenate([self.pb.residual(u, self.full(lam, p)), [self.condition(U, p)]])
+            return np.concatenate([self.pb.residual(u, self.full(lam, p)),
+                                   [self.condition(U, p) / self._row_scale(U, p)]])
         u, t_u, t_p, lam = self._parts(U)
         q = self.full(lam, p)
         tang = (np.asarray(self.pb.jvp(u, q, t_u), dtype=float)
                 + np.asarray(self.pb.dres_dp(u, q, self.param), dtype=float) * t_p)
         norm = 0.5 * (float(self.pb.inner(t_u, t_u)) + t_p * t_p - 1.0)
-        return np.concatenate([self.pb.residual(u, q), tang, [norm, self.condition(U, p)]])
+        return np.concatenate([self.pb.residual(u, q), tang,
+                               [norm, self.condition(U, p) / self._row_scale(U, p)]])
 
     def jvp(self, U, p, V):
         """Extended Jacobian times ``V`` (see the class docstring for the differences)."""
@@ -489,7 +520,8 @@ class EventCurveProblem(_Extended):
                   - np.asarray(jvp(um, qm, v), dtype=float) - Flm * dl) / (2.0 * d["hb"])
         mid = second + np.asarray(jvp(u, q, a_u), dtype=float) + d["Fl"] * a_p
         nrm = float(self.pb.inner(d["t_u"], a_u)) + d["t_p"] * a_p
-        return np.concatenate([top, mid, [nrm, self._g_row(d, p, v, dl, a_u, a_p)]])
+        return np.concatenate([top, mid, [nrm, self._g_row(d, p, v, dl, a_u, a_p)
+                                          / self._row_scale(U, p)]])
 
     def _jvp_crossing(self, U, p, V):
         u, lam = self.split(U)
@@ -502,7 +534,7 @@ class EventCurveProblem(_Extended):
         else:
             h = self._step(u) / nv
             dg = (self._fn(u + h * v, lam + h * dl, p) - self._fn(u - h * v, lam - h * dl, p)) / (2 * h)
-        return np.concatenate([top, [dg]])
+        return np.concatenate([top, [dg / self._row_scale(U, p)]])
 
     def dres_dp(self, U, p, name):
         """Derivative of the extended residual in the free parameter ``name``."""
@@ -513,7 +545,7 @@ class EventCurveProblem(_Extended):
             pp, pm = dict(p), dict(p)
             pp[name] += k
             pm[name] -= k
-            dg = (self.condition(U, pp) - self.condition(U, pm)) / (2 * k)
+            dg = (self.condition(U, pp) - self.condition(U, pm)) / (2 * k * self._row_scale(U, p))
             return np.concatenate([self.pb.dres_dp(u, self.full(lam, p), name), [dg]])
         d = self._at(U, p)
         u, lam, hg, t_u, t_p = d["u"], d["lam"], d["hg"], d["t_u"], d["t_p"]
@@ -527,7 +559,8 @@ class EventCurveProblem(_Extended):
         dres = self.pb.dres_dp
         mid = (np.asarray(dres(up, qp, name), dtype=float)
                - np.asarray(dres(um, qm, name), dtype=float)) / (2.0 * d["hb"])
-        dg = (self._g(u, lam, pp, t_u, t_p, hg) - self._g(u, lam, pm, t_u, t_p, hg)) / (2 * k)
+        dg = ((self._g(u, lam, pp, t_u, t_p, hg) - self._g(u, lam, pm, t_u, t_p, hg))
+              / (2 * k * self._row_scale(U, p)))
         return np.concatenate([dres(u, d["q"], name), mid, [0.0, dg]])
 
     def inner(self, A, B):

@@ -70,7 +70,7 @@ def test_fold_problem_derivatives_against_exact_jacobian():
     np.testing.assert_allclose(R[n:2 * n], J @ phi, rtol=1e-12, atol=1e-9)
     cusp = FoldProblem(Cusp(), "lam", np.array([1.0]))
     Uc = cusp.join(np.array([0.7]), np.array([1.3]), 0.2)
-    np.testing.assert_allclose(cusp.dres_dp(Uc, {"mu": 1.1}, "mu"), [-0.7, -1.3, 0.0], atol=1e-9)
+    np.testing.assert_allclose(cusp.dres_dp(Uc, {"mu": 1.1}, "mu"), [-0.7, -1.3, 0.0], rtol=0, atol=1e-9)
 
 
 def test_event_curve_crossing_is_a_line():
@@ -82,7 +82,7 @@ def test_event_curve_crossing_is_a_line():
     o = ContinuationOptions(ds=0.05, ds_max=0.1, max_steps=40, p_min=0.0, p_max=2.0, newton=NOPT)
     curve = continue_event(Cusp(), pt, ev, "lam", "mu", options=o)
     assert curve.status == Status.P_BOUND, curve.message
-    np.testing.assert_allclose(curve["lam"], 0.125 - 0.5 * curve["mu"], atol=1e-10)
+    np.testing.assert_allclose(curve["lam"], 0.125 - 0.5 * curve["mu"], rtol=0, atol=1e-10)
     assert curve["mu"][-1] == 2.0
 
 
@@ -99,7 +99,7 @@ def test_event_curve_minimum():
                            options=dataclasses.replace(o, p_min=1.0, p_max=1.5, max_steps=30))
     assert curve.success, curve.message
     mu = curve["mu"]
-    np.testing.assert_allclose(curve["lam"], mu**3 - mu**2, atol=1e-10)   # achieved 3e-13
+    np.testing.assert_allclose(curve["lam"], mu**3 - mu**2, rtol=0, atol=1e-10)   # achieved 3e-13
 
 
 class Bratu2(Bratu):
@@ -211,6 +211,13 @@ def test_event_curve_problem_jacobian_against_exact(complex_ok):
     ext.residual(U, p)                             # decides the complex step (one probe)
     assert ext.complex_step is complex_ok
     ext.jvp(U, p, np.ones(2 * n + 2))              # per-point data (cached)
+    # the event row is divided by gamma, the size of its Jacobian row: between a twentieth of
+    # and the dual norm of the exact row in the metric of inner (h on the u blocks, 1 on scalars)
+    gam = ext.row_scale
+    weights = np.concatenate([np.full(2 * n, h), [1.0, 1.0]])
+    dual = np.sqrt(np.sum((K[-1] * scale) ** 2 / weights))
+    assert 0.05 * dual < gam <= dual * (1 + 1e-4), (gam, dual)
+    K[-1] /= gam
     # the g row: differences of step 1e-3 along t (O(h^2), a Jacobian error that only slows
     # Newton; achieved 1.2e-5 relative in both modes)
     rtol_g = 1e-4
@@ -224,11 +231,11 @@ def test_event_curve_problem_jacobian_against_exact(complex_ok):
     np.testing.assert_allclose(R[:n], D2 @ u + lam * e + mu * u, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(R[n:2 * n], J @ t_u + e * t_p, rtol=1e-12, atol=1e-9)
     assert abs(R[2 * n]) < 1e-13
-    assert abs(R[-1] - dphi * t_u[MID]) < (1e-14 if complex_ok else 1e-11)
+    assert abs(R[-1] * gam - dphi * t_u[MID]) < (1e-14 if complex_ok else 1e-11)
     Fmu = ext.dres_dp(U, p, "mu")                  # (u, t_u, 0, -e^(1+mu) t_u[m])
     np.testing.assert_allclose(Fmu[:n], u, rtol=1e-12)
     np.testing.assert_allclose(Fmu[n:2 * n], t_u, rtol=1e-7)
-    assert abs(Fmu[-1] + np.exp(1 + mu) * t_u[MID]) < 1e-7
+    assert abs(Fmu[-1] * gam + np.exp(1 + mu) * t_u[MID]) < 1e-7
 
 
 def test_event_curve_problem_options_rejected():
@@ -311,7 +318,7 @@ def test_event_curve_minimum_is_scale_invariant(complex_ok):
     assert curve.info["event_derivative"] == ("complex-step" if complex_ok else "difference")
     M = curve["mu"] / s**2
     assert M[-1] - M[0] > 0.01
-    np.testing.assert_allclose(curve["lam"] / s**3, M**3 - M**2, atol=1e-10)
+    np.testing.assert_allclose(curve["lam"] / s**3, M**3 - M**2, rtol=0, atol=1e-10)
 
 
 def test_continue_event_passes_the_curve_options_on():
@@ -330,7 +337,7 @@ def test_continue_event_passes_the_curve_options_on():
                            tangent_scale=0.5)
     assert curve.info["event_derivative"] == "difference" and curve.status == Status.P_BOUND
     mu = curve["mu"]
-    np.testing.assert_allclose(curve["lam"], mu**3 - mu**2, atol=1e-10)
+    np.testing.assert_allclose(curve["lam"], mu**3 - mu**2, rtol=0, atol=1e-10)
     t_u, t_p = EventCurveProblem(Cusp(), ev, "lam", tangent_scale=0.5).tangent(curve.solution(-1))
     assert abs(t_u[0] ** 2 + t_p**2 - 1) < 1e-10        # stored times 0.5, read back unit
 
@@ -377,3 +384,28 @@ def test_start_tangent_at_a_fold_of_the_branch():
     t = np.array([1 / 3.75, 1.0]) / np.hypot(1 / 3.75, 1.0)
     t_u, t_p = ext.tangent(U)
     np.testing.assert_allclose([t_u[0], t_p], t, rtol=1e-12)
+
+
+@pytest.mark.parametrize("a", [1e-9, 1.0, 1e6])
+def test_event_row_is_independent_of_the_units_of_fn(a):
+    """fn and a fn are the same event: the curve must not depend on a. Unscaled, the row (E4)
+    = a D fn[t] (and fn - level for a crossing) met tol = 1e-12 with a = 1e-9 at the start
+    point already: the curve was never corrected beyond the one-parameter location
+    (8.9e-11 against the closed form instead of 5e-13)."""
+    ev = Event("closest", lambda u, p: a * (np.exp(u[0]) - np.exp(p["mu"]) * u[0]), kind="minimum")
+    o = ContinuationOptions(ds=-0.05, ds_max=0.1, max_steps=80, p_min=-2.0, p_max=3.0, newton=NOPT)
+    pt = continuation(Cusp(), [1.6], {"lam": 1.6**3 - 1.2 * 1.6, "mu": 1.2}, "lam", options=o,
+                      events=[ev]).special("event", "closest")[0]
+    curve = continue_event(Cusp(), pt, ev, "lam", "mu",
+                           options=dataclasses.replace(o, ds=0.05, p_min=1.0, p_max=1.5, max_steps=30))
+    assert curve.status == Status.P_BOUND, curve.message
+    mu = curve["mu"]
+    np.testing.assert_allclose(curve["lam"], mu**3 - mu**2, rtol=0, atol=2e-12)   # a = 1: 5e-13
+    cross = Event("x_half", lambda u, p: a * u[0], level=0.5 * a)
+    br = continuation(Cusp(), [-1.2], {"lam": -1.0, "mu": 1.0}, "lam", options=OPTS, events=[cross])
+    pt = br.special("event", "x_half")[0]
+    pt = dataclasses.replace(pt, params={**pt.params, "lam": pt.params["lam"] + 1e-6})
+    line = continue_event(Cusp(), pt, cross, "lam", "mu", options=ContinuationOptions(
+        ds=0.05, ds_max=0.1, max_steps=40, p_min=1.0, p_max=2.0, newton=NOPT))
+    assert line.status == Status.P_BOUND, line.message
+    np.testing.assert_allclose(line["lam"], 0.125 - 0.5 * line["mu"], rtol=0, atol=1e-10)
