@@ -6,10 +6,11 @@
   the tail maximum), except the ones in ``LONG`` (named, with the reason);
 * every ``nanoptera ...`` command shown in a code block of ``README.md`` and ``docs/*.md``
   and in the docstrings of ``nanoptera/cli/*.py`` parses with the command line's own parser (renamed or removed options fail; nothing runs);
-* the README's Python example runs.
+* every Python block of ``README.md`` and ``docs/*.md`` runs (``NOT_RUN``: the blocks that are
+  listings, fragments or long runs, with the reason; some of them are checked by their imports).
 
-All of it takes a few seconds (measured: ~3 s for the docstrings, ~3 s for the README
-example, 0.5 s for the commands on the shared 2-core machine).
+All of it takes ~10-15 s on the shared 2-core machine (docstrings ~3 s, commands 0.5 s, the
+Python blocks ~8 s).
 """
 from __future__ import annotations
 
@@ -160,15 +161,43 @@ def test_documented_command_parses(where, command, capsys):
     assert getattr(args, "func", None) is not None, f"{where}: `{command}` names no subcommand"
 
 
-# --------------------------------------------------------------------------- README's Python
-def _python_blocks(text):
-    return re.findall(r"```python\n(.*?)```", text, flags=re.S)
+# --------------------------------------------------------------------------- Python examples
+# every ```python block of README.md and docs/*.md runs, except these (file, block index) ->
+# (what runs instead, why)
+NOT_RUN = {  # "imports": the block's first paragraph (its import statements) runs
+    ("docs/continuation.md", 1): ("imports", "a listing of signatures, not a program"),
+    ("docs/continuation.md", 2): ("nothing", "a fragment continuing a branch `br` of the text"),
+    ("docs/sweeps.md", 0): ("imports", "the 100 x 100 map: minutes on 2 cores"),
+    ("docs/sweeps.md", 1): ("nothing", "needs dask_jobqueue and a SLURM cluster"),
+}
 
 
-def test_readme_python_example_runs(tmp_path, monkeypatch, capsys):
-    blocks = _python_blocks((ROOT / "README.md").read_text())
-    assert blocks, "README.md shows no Python example"
-    monkeypatch.chdir(tmp_path)
-    for code in blocks:
-        exec(compile(code, "README.md", "exec"), {"__name__": "readme"})
-    assert capsys.readouterr().out.strip()
+def _python_blocks():
+    for path in DOC_FILES:
+        where = path.relative_to(ROOT).as_posix()
+        for i, code in enumerate(re.findall(r"```python\n(.*?)```", path.read_text(), flags=re.S)):
+            yield where, i, code
+
+
+PY_BLOCKS = list(_python_blocks())
+
+
+def test_the_docs_show_python():
+    assert ("README.md", 0) in {(f, i) for f, i, _ in PY_BLOCKS} and len(PY_BLOCKS) >= 8
+    assert set(NOT_RUN) <= {(f, i) for f, i, _ in PY_BLOCKS}, "a listed block no longer exists"
+
+
+@pytest.mark.parametrize("where, index, code", PY_BLOCKS, ids=[f"{f}[{i}]" for f, i, _ in PY_BLOCKS])
+def test_documented_python_runs(where, index, code, tmp_path, monkeypatch):
+    what = NOT_RUN.get((where, index), ("all",))[0]
+    if what == "nothing":
+        pytest.skip(NOT_RUN[(where, index)][1])
+    name = f"{where} (python block {index})"
+    if what == "imports":  # the block's first paragraph, which must be its imports
+        code = code.split("\n\n")[0]
+    tree = ast.parse(code, filename=name)
+    if what == "imports":
+        assert all(isinstance(node, (ast.Import, ast.ImportFrom)) for node in tree.body), \
+            f"{name}: its first paragraph is no longer its imports"
+    monkeypatch.chdir(tmp_path)  # examples that write files write them here
+    exec(compile(tree, name, "exec"), {"__name__": "doc_example"})
