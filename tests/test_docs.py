@@ -5,7 +5,8 @@
   example's expected first event was the anti-resonance, but that window's first event is
   the tail maximum), except the ones in ``LONG`` (named, with the reason);
 * every ``nanoptera ...`` command shown in a code block of ``README.md`` and ``docs/*.md``
-  and in the docstrings of ``nanoptera/cli/*.py`` parses with the command line's own parser (renamed or removed options fail; nothing runs);
+  and in the docstrings of ``nanoptera/cli/*.py`` parses with the command line's own parser
+  (renamed or removed options fail; nothing runs);
 * every Python block of ``README.md`` and ``docs/*.md`` runs (``NOT_RUN``: the blocks that are
   listings, fragments or long runs, with the reason; some of them are checked by their imports).
 
