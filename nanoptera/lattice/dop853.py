@@ -27,7 +27,7 @@ class DOP853:
     it).  The kernel uses the second-order structure (dX/dt = V): the position parts of
     the stages are combined from the accelerations through ``A^2`` (the Nystrom form of the
     same tableau, equal up to round-off), which halves the stored stages and their memory
-    traffic (14% less time per rhs on the paper's chain; docs/lattice.md).
+    traffic (14-15% less time per rhs on the paper's chain; docs/lattice.md).
 
     On the Hertz chain about 0.7-0.86 steps are rejected per accepted one (contacts opening
     and closing make the error estimate jump).  Hairer's PI (Gustafsson) step control
