@@ -52,7 +52,7 @@ def test_check_out_path_creates_parents_and_names_the_parameter(tmp_path):
 ])
 def test_cli_never_truncates_an_existing_output(tmp_path, capsys, argv):
     # refused before any computation (was: silently redrawn for the PNGs)
-    f = tmp_path / "old.png"
+    f = tmp_path / ("old.h5" if argv[0] == "sweep" else "old.png")
     f.write_bytes(b"keep me")
     assert main([str(f) if a == "{f}" else a for a in argv]) == 2
     err = capsys.readouterr().err
@@ -135,6 +135,10 @@ def test_simulate_json_with_nan_records_is_strict_json(capsys):
     (["sweep", "--eps", "1:0.1:3", "--nu", "0.1"], "--eps: stop must be greater than start"),
     (["sweep", "--eps", "0.1:1:-3", "--nu", "0.1"], "--eps count must be an integer in [1, "),
     (["map", "--contacts", "-1"], "--contacts must be an integer in [1, inf)"),
+    (["sweep", "--eps", "0.1", "--nu", "0.1", "--connect-timeout", "-1"],  # was ignored without --scheduler
+     "--connect-timeout: connect_timeout must be in (0, 600]"),
+    (["sweep", "--eps", "0.1", "--nu", "0.1", "--out", "res.csv"], "--out must name an HDF5 file (.h5, .hdf5, .nc)"),
+    (["attenuation-map", "--out", "m.png", "--store", "s.txt"], "--store must name an HDF5 file"),
     (["trace", "--param", "nu", "--start", "0.01", "--stop", "0.1", "--c", "1", "--ds", "-1"],
      "--ds: |ds| must be in [ds_min, ds_max]"),
 ])

@@ -82,9 +82,23 @@ class _Progress:
             self.bar.close()
 
 
+_HDF5_SUFFIXES = (".h5", ".hdf5", ".nc")
+
+
+def _check_store_name(name: str, path: str | None) -> None:
+    """The sweep store is HDF5: refuse ``--out results.csv`` before any run."""
+    from pathlib import Path
+
+    if path is not None and Path(path).suffix.lower() not in _HDF5_SUFFIXES:
+        raise ValueError(f"{name} must name an HDF5 file ({', '.join(_HDF5_SUFFIXES)}); got {path!r}")
+
+
 def _run(args, grid, observable, settings, store, desc):
+    from nanoptera._validation import check_real
     from nanoptera.sweeps import run_sweep
 
+    # checked here for every scheduler (run_sweep reads it only when it connects to one)
+    check_real("connect_timeout", args.connect_timeout, 0.0, 600.0, lo_open=True)
     bar = _Progress(not args.quiet, desc)
     try:
         return run_sweep(grid, observable, settings, store=store, resume=args.resume,
@@ -103,6 +117,7 @@ def _cmd_sweep(args) -> int:
     settings = _settings(args)
     if args.resume and args.out is None:
         raise ValueError("--resume needs --out FILE.h5")
+    _check_store_name("out", args.out)
     try:
         res = _run(args, grid, obs, settings, args.out, f"sweep {obs.name}")
     except ConnectionError as exc:
@@ -130,6 +145,7 @@ def _cmd_attenuation(args) -> int:
     settings = _settings(args, rtol=attenuation.MAP_RTOL, atol=attenuation.MAP_ATOL)
     if args.resume and args.store is None:
         raise ValueError("--resume needs --store FILE.h5")
+    _check_store_name("store", args.store)
     n = check_int("--n", args.n, 2, 10_000)
     grid = Grid.from_ranges(args.eps or f"0.01:1:{n}", args.nu or f"0.01:1:{n}")  # = map_grid(n)
     for option, axis in (("--eps", grid.eps), ("--nu", grid.nu)):
