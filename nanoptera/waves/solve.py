@@ -18,7 +18,11 @@ Pipeline (cold start):
    continue in nu from nu/4, nu/16, ... in boxes holding m_eff + 1/2 *measured* tail
    wavelengths (L = 2 pi (m_eff + 1/2)/k_tail, k_tail from the tail fit of the previous
    step), m_eff chosen so that the requested box holds between m_eff and m_eff + 1 of them,
-   then continue in L to the requested box.
+   then continue in L to the requested box; where those natural steps stop, pseudo-arclength
+   in L (:class:`~nanoptera.waves.problem.BoxLengthProblem`) tells a fold from a stall, and the
+   family from the other side (m_eff + 1/2 +- 1 measured wavelengths, continued the other way)
+   is tried. If both fold, the status is "box_fold" and the message gives both folds, the range
+   of boxes that hold the wave and two boxes to try (a k0 box and a tail-referenced one).
 
 Every result is classified ("solitary", "nanopteron", "zero", "periodic") and carries
 the real-space residual of eqn5/eqn6 at off-grid points; only a wave of kind
@@ -723,7 +727,23 @@ def _homotopy(box: Box, u_seed, seed_is_solitary, opts, backend, path, work):
     branch = _box_length_branch(box, reached.u_last, reached.s_last, opts, backend, path, work)
     if branch.u is not None:
         return branch.u, None
-    return None, _box_verdict(box, branch, L_end, m_eff, eff, L_end * k0 * ratio / (2 * math.pi))
+    # the other side: the family of the box holding one measured tail wavelength more (or less),
+    # continued in L the other way. Its wave has a larger tail, whose larger k_tail moves the box
+    # resonance out of the way (nu = 0.1, c = 1, (42, 0.75): 42.94 measured wavelengths, tail 12%)
+    d = 1 if box.L > L_end else -1
+    other = None
+    got = _tail_adapted_path(N, c, nu, m_eff + d, opts, backend, path, work) if m_eff + d >= 1 else None
+    if got is not None:
+        path.append(f"homotopy: the other side, from the box of {m_eff + d} + 1/2 measured tail wavelengths")
+        reached = _continue(lambda s: WaveProblem(N, L=s, backend=backend), got[0], got[1], box.L, lambda s: p,
+                            opts, path, "homotopy box length", work)
+        if reached.u is not None:
+            return reached.u, None
+        other = _box_length_branch(box, reached.u_last, reached.s_last, opts, backend, path, work)
+        if other.u is not None:
+            return other.u, None
+        other = (other, got[1], m_eff + d)
+    return None, _box_verdict(box, branch, L_end, m_eff, eff, L_end * k0 * ratio / (2 * math.pi), other)
 
 
 def _nu_continuation_following(box, opts, backend, path, work):
@@ -867,11 +887,12 @@ def _suggest_box(x_start: float, x_fold: float) -> tuple[int, float]:
 
 
 def _box_verdict(box: Box, branch: _LengthBranch, L_start: float, m_eff: int, eff: float,
-                 held_start: float) -> _BoxVerdict:
-    """The failure class and the advice, from the box-length branch of the homotopy's stage 3.
+                 held_start: float, other=None) -> _BoxVerdict:
+    """The failure class and the advice, from the box-length branches of the homotopy's stage 3.
 
     ``eff``: measured tail wavelengths in the requested box (estimated with the tail wavenumber of
-    the start); ``held_start``: those in the start box L_start (which holds the wave).
+    the start); ``held_start``: those in the start box L_start (which holds the wave); ``other``:
+    ``(branch, L_start, m)`` of the family continued from the other side, or None.
     """
     k0 = box.k0
 
@@ -891,9 +912,19 @@ def _box_verdict(box: Box, branch: _LengthBranch, L_start: float, m_eff: int, ef
     x_s, x_f, x_t = waves(L_start), waves(branch.fold_L), waves(box.L)
     m_s, phi_s = _suggest_box(x_s, x_f)
     lo, hi = sorted((x_s, x_f))
+    gap = ""
+    if other is not None:
+        o_branch, o_L, o_m = other
+        if math.isfinite(o_branch.fold_L):
+            x_o = waves(o_branch.fold_L)
+            gap = (f"; from the other side (the box of {o_m} + 1/2 measured tail wavelengths) the family folds "
+                   f"at m + phi = {x_o:.4f}: no wave of either family fits a box with m + phi between "
+                   f"{min(x_f, x_o):.4f} and {max(x_f, x_o):.4f}")
+        else:
+            gap = f"; from the other side (the box of {o_m} + 1/2 measured tail wavelengths) it stalled"
     return _BoxVerdict("box_fold", (
         f"{start}, the family folds at L = {branch.fold_L:.6g} (m + phi = {x_f:.4f} k0 wavelengths, tail/core "
-        f"{branch.fold_tail_ratio:.3g}) before the requested L = {box.L:.6g} (m + phi = {x_t:.4f}); {near}. "
+        f"{branch.fold_tail_ratio:.3g}) before the requested L = {box.L:.6g} (m + phi = {x_t:.4f}){gap}; {near}. "
         f"Boxes with m + phi in [{lo:.4f}, {hi:.4f}] hold it: try wavelengths={m_s}, box_phase={phi_s:.3f}, "
         f"or {tail_advice}"))
 

@@ -40,7 +40,7 @@ def test_small_stress_sweep():
         else:
             assert w.status in STATUS and w.status != "converged" and w.message.startswith(STATUS[w.status])
     n_conv = sum(r[3] == "converged" for r in records)
-    assert n_conv >= len(POINTS) - 1, records
+    assert n_conv == len(POINTS), records
 
 
 def test_box_fold_names_boxes_that_hold_the_wave():
@@ -49,7 +49,7 @@ def test_box_fold_names_boxes_that_hold_the_wave():
     # them, the family folds first (docs/benchmarks/waves.md, stress failures)
     w = _solve(0.2, 2.0, box_phase=0.5)
     assert w.status == "box_fold" and not w.converged
-    assert "folds at L = " in w.message and "near-resonant" not in w.message
+    assert "folds at L = " in w.message and "no wave of either family" in w.message
     m, phi, m_t, phi_t = ADVICE.search(w.message).groups()
     # the advised k0 box (inside the range the continuation passed through) holds the wave
     k0_box = _solve(0.2, 2.0, wavelengths=int(m), box_phase=float(phi))
@@ -69,3 +69,16 @@ def test_tail_reference_reaches_large_tails():
     assert w.converged and w.kind == "nanopteron"
     assert abs(w.tail_box_phase - 0.5) < 1e-6
     _check_converged(w)
+
+
+def test_other_side_family_fills_the_box():
+    # nu = 0.1, c = 1, (42, 0.75): continued from the box of 42 + 1/2 measured tail wavelengths
+    # the family folds at m + phi = 42.733 < 42.75; the family from 43 + 1/2 reaches the box
+    # with a larger tail (12% of the core instead of 1%) whose k_tail makes the box hold 42.94
+    # measured wavelengths (was line_search_failed)
+    w = _solve(0.1, 1.0, box_phase=0.75)
+    assert w.converged and w.kind == "nanopteron"
+    _check_converged(w)
+    assert any("the other side" in s for s in w.path)
+    held = w.tail.wavenumber * w.L / (2 * math.pi)
+    assert 42.5 < held < 43.0 and 0.05 < w.tail_amplitude / w.amplitude < 0.2
