@@ -177,7 +177,7 @@ CS_PARAM_STEP = 1e-5
 #: problem's ``inner`` on ``U``) the turning of the tangent counts ``TANGENT_SCALE^2`` as much as
 #: the motion of ``(u, lam)``; the residual rows (E2), (E3) stay in the tangent's own units.
 #: Measured (points to cover the same curve, w = 0.01 / 0.1 / 1): cusp ``(x - mu)^2``, mu 1.2 to
-#: 3: 84 / 84 / 84; Bratu2 n = 21, mu 0 to 2: 70 / 71 / 83 (complex step), 71 / 73 / 88
+#: 3: 84 / 84 / 84; Bratu2 n = 21, mu 0 to 2: 70 / 70 / 83 (complex step), 67 / 64 / 85
 #: (difference); errors independent of w. Not scale-invariant: on the cusp rescaled by
 #: ``s = 0.1`` (``|u| ~ 0.1``) w = 1 takes 41 points against 27 for 0.1 and 0.01.
 TANGENT_SCALE = 0.1
