@@ -94,7 +94,7 @@ def run(args) -> int:
         print(f"{res.message}; t_final = {res.t_final:g}")
         print(f"v_last_max = {out['v_last_max']:.12g} at t = {out['t_last_max']:.6g}")
         print(f"energy relative drift = {out['energy_relative_drift']:.3e}; "
-              f"{res.n_steps} steps ({res.n_rejected} rejected), {res.n_rhs} rhs, {res.wall_s:.3f} s")
+              f"{res.n_steps} accepted + {res.n_rejected} rejected steps, {res.n_rhs} rhs, {res.wall_s:.3f} s")
     return 0 if res.success else 1
 
 
