@@ -238,3 +238,55 @@ def test_cli_box_reference(capsys):
     assert s["points"] >= 2 and s["folds"] == []
     assert main([*argv, "--box-reference", "pole"]) == 2
     assert "box_reference must be one of" in capsys.readouterr().err
+
+
+def _period_held(nu, u, L, m, N, xi_far=6.0):
+    """Independent tail-held box: secant on L for kappa_period(u(L)) = 2 pi (m + 1/2), u(L) by
+    Newton on eqn7 in the fixed box L (no fit, no bordered system). -> (u, L, updates)."""
+    from nanoptera.waves.problem import WaveProblem
+
+    p = {"nu": nu, "c": C}
+    target = 2 * math.pi * (m + 0.5)
+    prev = None
+    for it in range(12):
+        r = newton(WaveProblem(N, L=L), u, p, TIGHT)
+        assert r.converged, (nu, L)
+        u = r.u
+        g = _period_kappa(u, N, xi_far, L) - target
+        if abs(g) < 1e-9 * target:
+            return u, L, it
+        L_new = L * (1 + g / target) if prev is None else L - g * (L - prev[0]) / (g - prev[1])
+        prev, L = (L, g), L_new
+    raise AssertionError(f"secant on L did not converge at nu = {nu}")
+
+
+def test_no_fold_by_an_independent_period_held_solver():
+    """Natural continuation of the period-held box (maxima spacing, secant on L) through the k0-box
+    folds (nu = 0.1468..0.1555), up and down: both directions converge at every nu, agree, and
+    agree with TailBoxProblem; L(nu) has no turning point (a fold would stop one direction or send
+    it to another branch). m = 11, N = 512 (L ~ 25)."""
+    m, N = 11, 512
+    nus = np.round(np.arange(0.140, 0.1701, 0.005), 10)
+    w = solve_wave(nus[0], C, wavelengths=m, box_phase=0.5, n_points=N, phase_reference="tail", warn=False)
+    up, u, L = [], w.u, w.L
+    for nu in nus:
+        u, L, _ = _period_held(float(nu), u, L, m, N)
+        up.append((u, L))
+    down = []
+    for nu in nus[::-1]:
+        u, L, _ = _period_held(float(nu), u, L, m, N)
+        down.append((u, L))
+    down = down[::-1]
+    Ls = np.array([x[1] for x in up])
+    for (u1, L1), (u2, L2) in zip(up, down):
+        assert abs(L1 / L2 - 1) < 1e-9 and np.max(np.abs(u1 - u2)) < 1e-7 * np.max(u1)
+    dL = np.diff(Ls)
+    assert np.all(dL > 0) and np.max(np.abs(np.diff(dL))) < 0.1 * np.min(dL)   # smooth (measured 0.032)
+    for nu, (u, L) in zip(nus[::3], up[::3]):
+        p = {"nu": float(nu), "c": C}
+        prob = TailBoxProblem(N, m, window=window_start(L, N))
+        r = newton(prob, prob.join(u, L / prob.L0(p)), p, TIGHT)
+        assert r.converged
+        # the two definitions of the tail's wavenumber (harmonic fit on j >= j0, maxima spacing from
+        # xi = 6) in this small box: L 6e-8..3.4e-7, amplitude 1.6e-7..2.3e-6 (nu = 0.14..0.17)
+        assert abs(prob.L(p, r.u) / L - 1) < 1e-6 and abs(np.max(r.u[:-1]) / np.max(u) - 1) < 5e-6
