@@ -426,5 +426,6 @@ class TailBoxProblem:
     def attrs(self) -> dict:
         a = self.family_problem().attrs()
         a["grid"].update(n_unknowns=self.n, box_reference="tail", hold=self.hold, window=self.window,
+                         tail_fit=f"periodic wave train, {TAIL_HARMONICS} harmonics, on j >= window",
                          unknowns="R on the half grid, then s = L/L0(p), L0 = 2 pi (m + phi)/k0")
         return a
