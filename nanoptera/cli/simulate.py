@@ -12,8 +12,8 @@ bead, both located on the integrator's dense output.
 
 Accuracy of the defaults (DOP853, rtol 1e-12, atol 1e-14), measured for N=125, K=40,
 V0=1 at 8 points (eps, nu) in [0.01, 1] x [0.004, 1] against rtol 3e-14: v_last_max to
-<= 4.2e-9 relative (paper's case eps=0.05, nu=0.128: 1e-9), primary peak amplitudes to
-<= 3.8e-10 relative, primary times to <= 5e-9 absolute. See docs/lattice.md."""
+<= 8.1e-9 relative (paper's case eps=0.05, nu=0.128: 9e-10), primary peak amplitudes to
+<= 7.5e-10 relative, primary times to <= 1.3e-8 absolute. See docs/lattice.md."""
 
 
 def register(subparsers) -> None:

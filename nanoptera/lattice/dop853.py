@@ -39,8 +39,8 @@ class DOP853:
     ----------
     rtol, atol : float
         Relative and absolute tolerances in (0, 1).  Defaults 1e-12, 1e-14: on 8 points
-        (eps~, nu) of the paper's setup V_N is then right to <= 4.2e-9 relative, the primary
-        peak amplitudes to <= 3.8e-10 and their times to <= 5e-9 (against rtol 3e-14;
+        (eps~, nu) of the paper's setup V_N is then right to <= 8.1e-9 relative, the primary
+        peak amplitudes to <= 7.5e-10 and their times to <= 1.3e-8 (against rtol 3e-14;
         docs/lattice.md).  The contact law is not smooth where contacts open and close, so
         the error is not proportional to rtol: rtol 1e-10 gives errors up to 2.6e-7.
     dt : float, optional

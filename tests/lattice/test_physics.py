@@ -126,7 +126,7 @@ def paper_case():
 
 def test_default_accuracy(paper_case):
     """Defaults are accurate: V_N and primary peak amplitudes to 1e-7 relative (measured:
-    9.6e-10 and 8.7e-11; docs/lattice.md), peak times to 1e-7 (measured 1.5e-9)."""
+    9.1e-10 and 7.5e-10; docs/lattice.md), peak times to 1e-7 (measured 1.1e-8)."""
     _, ref, d = paper_case
     assert d["v_last_max"] == pytest.approx(ref["v_last_max"], rel=1e-7)
     assert np.allclose(d["primary_amplitude"], ref["primary_amplitude"], rtol=1e-7, atol=0)
