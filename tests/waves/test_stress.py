@@ -52,11 +52,13 @@ def test_box_fold_names_boxes_that_hold_the_wave():
     assert "folds at L = " in w.message and "no wave of either family" in w.message
     m, phi, m_t, phi_t = ADVICE.search(w.message).groups()
     # the advised k0 box (inside the range the continuation passed through) holds the wave
-    k0_box = _solve(0.2, 2.0, wavelengths=int(m), box_phase=float(phi))
+    # (on the failure's grid: the default grid refinement would take most of the time)
+    k0_box = _solve(0.2, 2.0, wavelengths=int(m), box_phase=float(phi), n_points=w.N)
     assert k0_box.converged and k0_box.kind == "nanopteron"
     _check_converged(k0_box)
     # and so does the advised tail-referenced box
-    tail_box = _solve(0.2, 2.0, wavelengths=int(m_t), box_phase=float(phi_t), phase_reference="tail")
+    tail_box = _solve(0.2, 2.0, wavelengths=int(m_t), box_phase=float(phi_t), phase_reference="tail",
+                      n_points=w.N)
     assert tail_box.converged and tail_box.kind == "nanopteron"
     assert abs(tail_box.tail_box_phase - float(phi_t)) < 1e-6
     _check_converged(tail_box)
