@@ -210,9 +210,10 @@ class AttenuationMap:
         for name in PAPER_MINIMA:
             r = c[name]
             d = r["deepest_nearby"]
+            nearby = (f"deepest nearby {d['value']:.4f} at eps~={d['eps']:.3f}, nu={d['nu']:.3f}"
+                      if math.isfinite(d["value"]) else "no grid point of this map lies in its neighbourhood")
             lines.append(f"paper {name} region eps~={r['paper']['eps']}, nu={r['paper']['nu']}: "
-                         f"ours there {r['value_at_paper_point']:.4f}; deepest nearby "
-                         f"{d['value']:.4f} at eps~={d['eps']:.3f}, nu={d['nu']:.3f}")
+                         f"ours there {r['value_at_paper_point']:.4f}; {nearby}")
         return "\n".join(lines)
 
 

@@ -265,7 +265,7 @@ def connect(address: str, timeout: float = 5.0):
     timeout = check_real("connect_timeout", timeout, 0.0, 600.0, lo_open=True)
     def no_answer(exc):
         return ConnectionError(f"--scheduler {address}: no Dask scheduler answered within "
-                               f"{timeout:g} s ({type(exc).__name__}: {exc})")
+                               f"{timeout:g} s ({type(exc).__name__}{': ' + str(exc) if str(exc) else ''})")
 
     try:
         ident = _probe_scheduler(address, timeout)
@@ -355,6 +355,9 @@ def run_sweep(grid: Grid, observable="v_last_max", settings: RunSettings | None 
         raise ValueError("pass either client or scheduler, not both")
     if resume and store is None:
         raise ValueError("resume=True needs a store (--out FILE)")
+    for name, hook in (("progress", progress), ("on_start", on_start)):
+        if hook is not None and not callable(hook):
+            raise ValueError(f"{name} must be a callable or None; got {hook!r}")
 
     shape = grid.shape
     values = np.full(shape, np.nan)

@@ -86,3 +86,12 @@ def test_attenuation_map_command_checks_out_before_running(tmp_path, capsys):
     assert _main_quiet(["attenuation-map", "--out", str(tmp_path / "f.png"), "--eps", "0.05"]) == 2
     assert "--eps: a contour map needs at least 2 points" in capsys.readouterr().err
     assert not (tmp_path / "f.png").exists()
+
+
+def test_report_says_when_no_grid_point_lies_near_a_paper_region():
+    # a coarse map whose nu points miss the neighbourhood (0.75, 1] of the paper's nu = 0.9 region
+    x = np.array([0.01, 0.02, 0.03, 0.5])
+    nu = np.array([0.01, 0.02, 0.03, 0.04])
+    amap = AttenuationMap.from_values(x, nu, np.add.outer(x, nu), map_settings())
+    text = amap.report()
+    assert "nan" not in text and "no grid point of this map lies in its neighbourhood" in text

@@ -124,3 +124,10 @@ def test_interrupted_sweep_keeps_stored_chunks_and_resumes(tmp_path):
     assert r2.success and (r2.n_skipped, r2.n_computed) == (2, 4)
     np.testing.assert_array_equal(r2.values, _expected(g))
     assert (load(p).attempts == 1).all()
+
+
+def test_run_sweep_refuses_a_progress_that_is_not_callable():
+    with pytest.raises(ValueError, match="progress must be a callable"):
+        run_sweep(Grid([0.05], [0.05]), "v_last_max", scheduler="serial", progress=False)
+    with pytest.raises(ValueError, match="on_start must be a callable"):
+        run_sweep(Grid([0.05], [0.05]), "v_last_max", scheduler="serial", on_start=1)
