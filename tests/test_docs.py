@@ -34,13 +34,7 @@ LONG = {
     "nanoptera.sweeps.attenuation.attenuation_map": "the 100 x 100 map: ~60 s on 2 cores (docs/sweeps.md)",
 }
 # examples known to be stale: xfail(strict) so that the fix is noticed and the entry removed
-KNOWN_STALE = {
-    "nanoptera.families.store.BranchWriter":
-        "w.close(0, 'done') returns 0, which the example does not show (families/store.py)",
-    "nanoptera.families.trace.trace":
-        "the first event on nu in [0.02, 0.03] is the tail maximum 0.02193..., not the "
-        "anti-resonance 0.02598... the example expects (families/trace.py)",
-}
+KNOWN_STALE: dict = {}
 # modules never imported: they run something on import
 NOT_IMPORTED = {"nanoptera.__main__": "runs the command line"}
 

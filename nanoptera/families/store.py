@@ -443,8 +443,9 @@ class BranchWriter:
     >>> import tempfile, os
     >>> p = os.path.join(tempfile.mkdtemp(), "f.h5")
     >>> with BranchWriter(p, "b", param="nu") as w:
-    ...     w.append({"nu": 0.1, "amplitude": 1.0}, u=np.zeros(4))
+    ...     w.append({"nu": 0.1, "amplitude": 1.0}, u=np.zeros(4))   # the index of the point
     ...     w.close(0, "done")
+    0
     >>> read_branch(p, "b").records["nu"]
     array([0.1])
     """

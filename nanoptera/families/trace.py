@@ -463,8 +463,8 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
     --------
     >>> res = trace("nu", 0.02, 0.03, c=1.0, box=BoxOptions(n_points=256, L_target=30.0),
     ...             options=default_options(max_steps=20))              # doctest: +SKIP
-    >>> res.summary()["events"][0]["value"]                            # doctest: +SKIP
-    0.02598859...
+    >>> [round(e["value"], 6) for e in res.summary()["events"]]        # doctest: +SKIP
+    [0.021934, 0.025989, 0.03]
     """
     t0 = time.perf_counter()
     param = check_choice("param", param, PARAMETERS)
