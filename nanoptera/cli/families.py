@@ -157,6 +157,10 @@ def run_antiresonance(args) -> int:
     return 0 if r.found else 1
 
 
+#: what `verify` prints for a point's release_passed (None: the point was not released)
+_VERDICT = {True: "passed", False: "failed"}
+
+
 def run_verify(args) -> int:
     from nanoptera._validation import check_int, check_real
     from nanoptera.cli._common import emit_json
@@ -171,7 +175,8 @@ def run_verify(args) -> int:
         for row in out["points"]:
             print(f"point {row['point']:4d} {out['param']}={row[out['param']]:.6g}: speed error "
                   f"{row.get('release_speed_error', math.nan):.2e}, amplitude drift "
-                  f"{row.get('release_amplitude_drift', math.nan):.2e}, passed {row.get('release_passed')}"
+                  f"{row.get('release_amplitude_drift', math.nan):.2e}, "
+                  f"{_VERDICT.get(row.get('release_passed'), 'not released')}"
                   + (f" ({row['error']})" if "error" in row else ""))
     return 0 if out["all_passed"] else 1
 
