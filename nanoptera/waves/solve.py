@@ -598,7 +598,8 @@ def _solve_tail_referenced(box: Box, t0: float, *, tol, rs_tol, seed, homotopy, 
     if w is None:  # only the seed was tried (and failed), and no other start exists
         w = solve_wave(box.nu, box.c, wavelengths=m, box_phase=phi, **kw)
     tbox = Box(nu=box.nu, c=box.c, L=w.L, N=N)
-    status = "tail_phase_failed" if tried else w.status
+    # a k0 box refused as a start may be a converged wave: it is not one of this box
+    status = "tail_phase_failed" if tried or w.converged else w.status
     detail = f"{path[-1]}" if tried else f"no start: the k0 box (m={m}, phi={phi:g}): {w.message}"
     return _finish(tbox, WaveProblem(N, L=w.L, backend=backend), w.u, p, status, w.residual, w.newton, path, rs_tol,
                    backend, t0, work, wavelengths=m, box_phase=phi, phase_reference="tail", detail=detail)
@@ -929,6 +930,16 @@ def _box_verdict(box: Box, branch: _LengthBranch, L_start: float, m_eff: int, ef
         f"or {tail_advice}"))
 
 
+#: phase_reference="tail": largest |frac(k_tail L/2 pi) - phi| of a converged wave
+TAIL_PHASE_ATOL = 1e-6
+
+
+def _holds_phase(tf: TailFit, L: float, phi: float) -> bool:
+    """Whether the box of length L holds an integer + phi measured tail wavelengths."""
+    x = tf.wavenumber * L / (2 * math.pi) - phi
+    return math.isfinite(x) and abs(x - round(x)) <= TAIL_PHASE_ATOL
+
+
 def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t0, work, *,
             wavelengths=None, box_phase=None, phase_reference="k0", detail=None) -> Wave:
     nu, c, N, L = box.nu, box.c, box.N, box.L
@@ -952,6 +963,10 @@ def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t
             status = "trivial"
         elif not rs <= rs_tol:
             status = "under_resolved"
+        elif phase_reference == "tail" and kind == "nanopteron" and not _holds_phase(tf, L, box_phase):
+            status = "tail_phase_failed"  # a safety net: the box must hold m + phi measured wavelengths
+            detail = (f"the wave's box holds {tf.wavenumber * L / (2 * math.pi):.6f} measured tail wavelengths, "
+                      f"not {wavelengths} + {box_phase:g}")
     message = STATUS[status]
     if status == "trivial":
         message += f" (kind {kind})"
