@@ -413,17 +413,8 @@ def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: st
 
     Parameters
     ----------
-    problem : Problem
-    u : array_like
-        Initial guess.
-    p : mapping
-        Parameters (name -> float).
-    options : NewtonOptions
-    param, constraint :
-        With both given, ``p[param]`` is an unknown too and ``constraint`` (an
-        :class:`Arclength`) closes the system (the bordered corrector used by continuation).
-    min_iter : int
-        Newton iterations done even if the first residual is below ``tol``.
+    problem, u, p, options, param, constraint, min_iter :
+        As in :meth:`NewtonKrylov.solve`.
     method : NewtonKrylov, optional
         The strategy; default ``NewtonKrylov()`` (fixed forcing ``krylov_rtol``, full Newton
         steps, convergence in ``sqrt(inner(F, F))``): the continuation corrector.
