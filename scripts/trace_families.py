@@ -8,14 +8,18 @@ Writes (each to a temporary full-resolution file, then decimated with
 kept, every 10th solution (plus the last and those at special points), profiles every 2nd
 grid point):
 
-* ``data/families_nu_c1.h5``     -- nu-branch at c = 1 from nu = 0.005, round its fold, until
-  the tail amplitude exceeds 0.8 (N = 1024, L ~ 40, box phase 1/2, re-boxed);
-* ``data/families_c_nu005.h5``   -- c-branch at nu = 0.05 from c = 0.6 to c = 1.6;
+* ``data/families_nu_c1.h5``     -- nu-branch at c = 1 from nu = 0.005 to 0.3 in the default
+  box, held to the measured tail (``box_reference="tail"``; N = 1024, L ~ 40, box phase 1/2,
+  re-boxed; no fold; to the bound, tail 0.88 = 0.31 of the amplitude);
+* ``data/families_nu_c1_k0.h5``  -- the same branch in the k0-referenced box
+  (``box_reference="k0"``, the issue's recipe): round its fold (a box artifact) until the tail
+  reaches 1/2 of the amplitude;
+* ``data/families_c_nu005.h5``   -- c-branch at nu = 0.05 from c = 0.6 to c = 1.6 (default box);
 * ``data/families_antiresonance.h5`` -- the n = 1 anti-resonance curve nu(c) from c = 1
   towards c = 0.6 and towards c = 1.6 (two-parameter continuation of the tail minimum), with
   the formula nu_1(c) and the relative error as columns;
 * ``data/families_reference.h5`` -- a small reference branch (N = 384, L ~ 30, 40 steps from
-  nu = 0.02 at c = 1) that ``tests/families/test_reference.py`` re-traces and compares.
+  nu = 0.02 at c = 1, default box) that ``tests/families/test_reference.py`` re-traces and compares.
 """
 from __future__ import annotations
 
@@ -33,6 +37,7 @@ from nanoptera.families.trace import BoxOptions, default_options, trace
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 BOX = BoxOptions(n_points=1024, L_target=40.0)
+K0_BOX = BoxOptions(n_points=1024, L_target=40.0, box_reference="k0")
 REFERENCE_BOX = BoxOptions(n_points=384, L_target=30.0)
 REFERENCE = dict(param="nu", start=0.02, stop=0.3, c=1.0, max_steps=40)
 COMMAND = "python scripts/trace_families.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
@@ -48,16 +53,21 @@ def _decimated(make, dst: Path, every: int = 10, stride: int = 2) -> None:
     print(f"wrote {dst} ({dst.stat().st_size / 1e6:.2f} MB)", flush=True)
 
 
-def _branch(path: Path, label: str, param: str, start: float, stop: float, name: str, **fixed) -> None:
+def _branch(path: Path, label: str, param: str, start: float, stop: float, name: str, box=BOX, max_tail=0.8,
+            **fixed) -> None:
     t = time.perf_counter()
-    r = trace(param, start, stop, **fixed, box=BOX, options=default_options(max_steps=600, ds_max=0.01),
-              max_tail=0.8, out=path, name=name, command=COMMAND)
+    r = trace(param, start, stop, **fixed, box=box, options=default_options(max_steps=600, ds_max=0.01),
+              max_tail=max_tail, out=path, name=name, command=COMMAND)
     print(f"{label}:", {k: v for k, v in r.summary().items() if k != "events"}, f"{time.perf_counter() - t:.1f} s")
     print("  events:", [(e["type"], round(e["value"], 12)) for e in r.summary()["events"]], flush=True)
 
 
 def nu_branch(path: Path) -> None:
-    _branch(path, "nu-branch", "nu", 0.005, 0.3, "nu_c=1", c=1.0)
+    _branch(path, "nu-branch", "nu", 0.005, 0.3, "nu_c=1", max_tail=None, c=1.0)   # to the bound (tail 0.88)
+
+
+def nu_branch_k0(path: Path) -> None:
+    _branch(path, "nu-branch (k0 box)", "nu", 0.005, 0.3, "nu_c=1_k0", box=K0_BOX, c=1.0)
 
 
 def c_branch(path: Path) -> None:
@@ -92,7 +102,7 @@ def reference(path: Path) -> None:
     print("reference:", r.summary()["points"], "points", r.summary()["message"], flush=True)
 
 
-JOBS = {"nu": ("families_nu_c1.h5", nu_branch), "c": ("families_c_nu005.h5", c_branch),
+JOBS = {"nu": ("families_nu_c1.h5", nu_branch), "nu_k0": ("families_nu_c1_k0.h5", nu_branch_k0), "c": ("families_c_nu005.h5", c_branch),
         "curve": ("families_antiresonance.h5", curve), "reference": ("families_reference.h5", reference)}
 
 

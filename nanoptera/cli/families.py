@@ -52,9 +52,10 @@ def register(subparsers) -> None:
     p.add_argument("--canonical-every", type=int, default=0,
                    help="record the canonical tail (min over the box phase; ~a dozen solves) every K-th point")
     p.add_argument("--progress", action="store_true", help="show a progress bar")
-    p.add_argument("--box-reference", default="k0",
-                   help="what the box holds m + phi wavelengths of: k0 (the pole of eqn7; default) or tail "
-                        "(the measured tail wavenumber; the box length is solved with the branch)")
+    p.add_argument("--box-reference", default="tail",
+                   help="what the box holds m + phi wavelengths of: tail (the measured tail wavenumber, the box "
+                        "length solved with the branch; default: box independent, no fold at c = 1 to nu = 0.3) "
+                        "or k0 (the pole of eqn7, the issue's recipe; its c = 1 fold is a box artifact)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     _add_box_args(p)
     p.set_defaults(func=run_trace)
@@ -95,7 +96,7 @@ def _box(args):
     from nanoptera.families.trace import BoxOptions
 
     return BoxOptions(n_points=args.n_points, L_target=args.L_target, box_phase=args.box_phase,
-                      backend=args.backend, box_reference=getattr(args, "box_reference", "k0"))
+                      backend=args.backend, box_reference=getattr(args, "box_reference", "tail"))
 
 
 def _options(args, **kw):

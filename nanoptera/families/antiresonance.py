@@ -112,8 +112,16 @@ def locate_antiresonance(n: int = 1, c: float = 1.0, *, box: BoxOptions | None =
     >>> r = locate_antiresonance(1, 1.0, box=BoxOptions(n_points=384, L_target=30.0))  # doctest: +SKIP
     >>> abs(r.relative_error) < 1e-5                                                 # doctest: +SKIP
     True
+
+    Notes
+    -----
+    The search runs in the k0-referenced box (``box.box_reference`` is set to ``"k0"``): at an
+    anti-resonance the tail vanishes, where the tail-held box is undefined and a
+    ``box_reference="tail"`` branch is held at k0 anyway (its tail stays below
+    ``TAIL_HOLD_MIN`` over the window at n = 1, c = 1).
     """
     t0 = time.perf_counter()
+    box = dataclasses.replace(box or BoxOptions(), box_reference="k0")
     nf = nu_formula(n, c)
     w0 = check_real("window[0]", window[0], 0.0, 1.0, lo_open=True, hi_open=True)
     w1 = check_real("window[1]", window[1], 1.0, 10.0, lo_open=True)
@@ -209,7 +217,8 @@ def antiresonance_curve(n: int = 1, c0: float = 1.0, c_stop: float = 0.6, *, box
     The start is :func:`locate_antiresonance` at ``c0``; the curve is continued in ``c`` with
     the event condition d(tail amplitude)/d nu = 0 (no formula involved), then compared
     with nu_n(c) at every point. Along the curve k0 = 2 pi n, so the box (which follows the
-    tail) keeps its length.
+    tail) keeps its length. Like :func:`locate_antiresonance` it uses the k0-referenced box
+    (the tail vanishes on the curve).
     """
     t0 = time.perf_counter()
     c0 = check_real("c0", c0, 1.0 / (2 * math.pi * n), 10.0, lo_open=True)
@@ -221,7 +230,7 @@ def antiresonance_curve(n: int = 1, c0: float = 1.0, c_stop: float = 0.6, *, box
         raise RuntimeError(f"no anti-resonance to continue: {start.message}")
     sp = next(s for s in start.trace.branch.events
               if s.name in ("tail_minimum", "tail_maximum") and s.param("nu") == start.nu)
-    box = box or BoxOptions()
+    box = dataclasses.replace(box or BoxOptions(), box_reference="k0")
     fam = box.problem(sp.params, "nu", int(round(sp.data["monitors"]["wavelengths"])))
     mon = _Monitors()
     mon.problem = fam

@@ -80,11 +80,14 @@ class BoxOptions:
         Start of the far-field window of the tail fit (< L_target * L_min_ratio / 2).
     backend : str
         FFT backend (``"pyfftw"``, ``"scipy"``, ``"numpy"``).
-    box_reference : {"k0", "tail"}
-        ``"k0"``: the box holds m + phi wavelengths 2 pi/k0 (:class:`FamilyProblem`);
-        ``"tail"``: m + phi wavelengths of the measured tail, L an unknown of the continuation
-        (:class:`~nanoptera.families.tailbox.TailBoxProblem`; held at k0 until the tail exceeds
-        ``TAIL_HOLD_MIN`` of the amplitude).
+    box_reference : {"tail", "k0"}
+        ``"tail"`` (default): the box holds m + phi wavelengths of the measured tail, L an
+        unknown of the continuation (:class:`~nanoptera.families.tailbox.TailBoxProblem`; held
+        at k0 until the tail exceeds ``TAIL_HOLD_MIN`` of the amplitude): the branch is then box
+        independent to the grid error and has no fold at c = 1 up to nu = 0.3;
+        ``"k0"``: m + phi wavelengths 2 pi/k0 (:class:`FamilyProblem`), the issue's literal
+        recipe, whose tail phase drifts with m (the c = 1 nu-branch then folds at a nu that
+        moves with the box: docs/families.md, "Folds").
     """
 
     n_points: int = 1024
@@ -94,7 +97,7 @@ class BoxOptions:
     box_phase: float = 0.5
     tail_start: float = TAIL_START
     backend: str = "pyfftw"
-    box_reference: str = "k0"
+    box_reference: str = "tail"
 
     def __post_init__(self):
         n = check_int("n_points", self.n_points, 64)

@@ -5,9 +5,10 @@ import pytest
 
 from nanoptera.families.trace import BoxOptions, default_options
 
-#: N = 384 on L ~ 30 (dx ~ 0.08): the anti-resonance and the fold are resolved (the fold
-#: moves with the box, see docs/families.md)
-SMALL_BOX = BoxOptions(n_points=384, L_target=30.0)
+#: N = 384 on L ~ 30 (dx ~ 0.08): the anti-resonance and the fold are resolved. The k0-referenced
+#: box on purpose: its fold (a box artifact that moves with the box, docs/families.md "Folds") is
+#: what the fold-passing tests need; the default tail-referenced box has none at c = 1
+SMALL_BOX = BoxOptions(n_points=384, L_target=30.0, box_reference="k0")
 
 
 @pytest.fixture(scope="session")

@@ -88,3 +88,29 @@ def test_bad_input_message(argv, match, capsys, tmp_path):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "error:" in err and re.search(match, err)
+
+
+def test_default_trace_is_tail_referenced_and_has_no_fold(capsys, tmp_path):
+    """The issue's command on a small grid: the default box (held to the measured tail) runs
+    monotonically in nu to the bound, while ``--box-reference k0`` folds (a box artifact) and
+    ends where its tail reaches 1/2 of the amplitude. The anti-resonance is located on both,
+    and agrees with nu_1(1) = 1/(4 pi^2 - 1) (independent of either box)."""
+    import numpy as np
+
+    from nanoptera.families.trace import BoxOptions
+
+    assert BoxOptions().box_reference == "tail"
+    argv = ["trace", "--param", "nu", "--start", "0.02", "--stop", "0.3", "--c", "1", *SMALL, "--json"]
+    nu1 = 1.0 / (4 * np.pi ** 2 - 1)
+    rc, tail = _json(capsys, [*argv, "--out", str(tmp_path / "t.h5")])
+    assert rc == 0 and tail["folds"] == [] and tail["range"][1] == pytest.approx(0.3, abs=1e-12)
+    assert tail["message"].startswith("reached the bound nu=0.3")
+    from nanoptera.families.store import read_branch
+    st = read_branch(tmp_path / "t.h5")
+    assert st.attrs["grid"]["box_reference"] == "tail"
+    assert np.all(np.diff(st.records["nu"]) > 0)    # no fold: nu grows at every step (not the driver's test)
+    rc, k0 = _json(capsys, [*argv, "--box-reference", "k0"])
+    assert rc == 0 and len(k0["folds"]) == 1 and 0.1 < k0["folds"][0] < 0.2
+    for s in (tail, k0):
+        mins = [e["value"] for e in s["events"] if e["name"] == "tail_minimum"]
+        assert len(mins) == 1 and abs(mins[0] / nu1 - 1) < 1e-9

@@ -152,7 +152,7 @@ def test_tail_box_branch_has_no_fold_where_the_k0_box_folds(tail_branch):
     assert np.all(rec["tail_hold"] == 1.0)          # the tail is large from the start: held to it
     kap = np.asarray(rec["tail_wavenumber"]) * np.asarray(rec["L"])
     assert np.max(np.abs(kap - 2 * math.pi * (np.asarray(rec["wavelengths"]) + 0.5))) < 1e-8
-    k0box = trace("nu", 0.1, 0.2, c=C, box=BoxOptions(n_points=512, L_target=30.0),
+    k0box = trace("nu", 0.1, 0.2, c=C, box=BoxOptions(n_points=512, L_target=30.0, box_reference="k0"),
                   options=default_options(max_steps=60), with_tail_events=False)
     folds = k0box.summary()["folds"]
     assert folds and 0.15 < folds[0] < 0.17   # measured 0.16596 (from nu = 0.1; 0.15553 from 0.02)

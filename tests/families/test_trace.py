@@ -63,7 +63,7 @@ def test_stored_branch_reads_back_equal(nu_branch):
 
 
 def test_box_transfer_and_tail_fit():
-    box = BoxOptions(n_points=384, L_target=30.0)
+    box = BoxOptions(n_points=384, L_target=30.0, box_reference="k0")   # FamilyProblem's transfer
     p = {"nu": 0.05, "c": 1.0}
     fam, u = solve_start(box, p, "nu")
     other = fam.with_wavelengths(fam.wavelengths + 4)
