@@ -37,8 +37,7 @@ import numpy as np
 from .._validation import check_choice, check_int, check_real
 from ..waves import symbol
 from ..waves.problem import WaveProblem, hertz_force
-from ..waves.tails import far_field_start
-from ..waves.tails import fit_tail as _fit_tail_nonlinear
+from ..waves.tails import TAIL_HARMONICS, far_field_start, fit_wave_train
 from .problem import PARAMETERS, TAIL_START, FamilyProblem, fit_tail
 
 __all__ = ["TailBoxProblem", "tail_wavenumber", "HOLDS", "TAIL_HOLD_MIN", "SCALE_RANGE", "window_start",
@@ -52,9 +51,6 @@ HOLDS = ("k0", "tail")
 TAIL_HOLD_MIN = 1e-4
 #: admissible box scale s = L/L0 (the residual is NaN outside: a rejected predictor)
 SCALE_RANGE = (0.5, 2.0)
-#: harmonics of the far-field wave train fitted by :func:`tail_wavenumber` (a single sinusoid is
-#: biased by the harmonics of a nonlinear tail: see its docstring)
-TAIL_HARMONICS = 8
 #: weight of s in the inner product (s ~ 1; the u part is a mean over the grid)
 SCALE_WEIGHT = 1.0
 _SCALE = "box_scale"
@@ -81,21 +77,13 @@ def tail_wavenumber(u: np.ndarray, j0: int, N: int, kappa0: float, *, gradient: 
                     polish: int = 8, harmonics: int | None = None, warm: bool = False):
     """kappa = k_tail L of the far-field fit of ``u`` on the index window j0 <= j <= N/2.
 
-    The fit is the periodic wave train ``u_j ~ d + sum_{h=1}^{H} a_h cos(h kappa t_j) +
-    b_h sin(h kappa t_j)``, t_j = j/N, by least squares in (d, a_h, b_h, kappa), H =
-    :data:`TAIL_HARMONICS` (fewer where the window or the grid cannot carry them). Started from
-    the single sinusoid of :func:`nanoptera.waves.tails.fit_tail` (bounded around ``kappa0``,
-    e.g. k0 L) and polished by at most ``polish`` Newton steps on the normal equations J^T r = 0 with
-    the exact Hessian H = J^T J - sum_i r_i grad^2 f_i (so that kappa is a smooth function of u
-    to round-off). Its gradient follows from the implicit function theorem:
-    d theta/du = H^{-1} J^T, so grad kappa = J H^{-1} e_kappa on the window (0 elsewhere).
-
-    Why harmonics: a large tail is a *nonlinear* wave train (R_+^{3/2}), and a single sinusoid
-    fitted to it over a window that does not hold a whole number of periods is biased by the
-    harmonics: at c = 1, nu = 0.3 its kappa was 1.2e-4 (relative) above the period measured
-    independently (spacing of the far-field maxima, windowed FFT peak), and it moved by 1.7e-4
-    with the window start (xi0 = 6..12); with 8 harmonics 6e-6 and 5e-6
-    (docs/families.md, "Independent check").
+    The fit is :func:`nanoptera.waves.tails.fit_wave_train` (the periodic wave train with
+    :data:`TAIL_HARMONICS` harmonics, the measured tail wavenumber of the whole toolkit; why
+    harmonics: its docstring) in the index variable t_j = j/N, ``u_j ~ d + sum_h a_h cos(h kappa
+    t_j) + b_h sin(h kappa t_j)``, so that kappa depends on u only. Started from the single
+    sinusoid of :func:`nanoptera.waves.tails.fit_tail` bounded around ``kappa0`` (e.g. k0 L),
+    polished by at most ``polish`` Newton steps on the normal equations with the exact Hessian;
+    the gradient is exact by the implicit function theorem (0 outside the window).
 
     ``warm=True`` starts the Newton steps at ``kappa0`` itself (when it is known to be close, as
     in :class:`TailBoxProblem`, whose kappa is at its target at a solution) and falls back to
@@ -106,80 +94,11 @@ def tail_wavenumber(u: np.ndarray, j0: int, N: int, kappa0: float, *, gradient: 
     kappa : float
     grad : ndarray (only with ``gradient=True``), shape of ``u``
     """
-    n = u.size
-    j = np.arange(j0, n, dtype=float)
-    t = j / N
-    y = np.asarray(u[j0:], dtype=float)
-    if warm:
-        got = _harmonic_fit(t, y, N, float(kappa0), polish, harmonics, gradient, strict=True)
-        if got is not None and abs(got[0] - kappa0) < 2 * math.pi / (t[-1] - t[0]):
-            return got if gradient else got[0]
-    tf = _fit_tail_nonlinear(t, y, kappa0, xi_far=-1.0)  # all window points
-    kap = float(tf.wavenumber)
-    got = _harmonic_fit(t, y, N, kap, polish, harmonics, gradient) if math.isfinite(kap) else None
-    if got is None:
-        return (math.nan, np.full(n, math.nan)) if gradient else math.nan
-    return got if gradient else got[0]
-
-
-def _harmonic_fit(t, y, N, kap, polish, harmonics, gradient, strict=False):
-    """Newton steps of the harmonic fit of :func:`tail_wavenumber` from ``kap``: (kappa, grad on
-    the full half grid or None); None if a step fails or (``strict``) they do not converge."""
-    n = N // 2 + 1
-    j0 = n - t.size
-    H = TAIL_HARMONICS if harmonics is None else check_int("harmonics", harmonics, 1)
-    # the window must over-determine the 2H + 2 unknowns, and h kappa stay below half the Nyquist
-    H = max(1, min(H, (t.size - 2) // 4, int(math.pi * N / (2 * kap))))
-    h = np.arange(1, H + 1, dtype=float)
-    th_t = t[:, None] * h[None, :]
-
-    one = np.ones((t.size, 1))
-
-    def parts(c, kap):
-        ph = th_t * kap
-        co, si = np.cos(ph), np.sin(ph)
-        a, b = c[1:H + 1], c[H + 1:]
-        fk = (th_t * (b * co - a * si)).sum(axis=1)               # df/dkappa
-        J = np.hstack([one, co, si, fk[:, None]])
-        r = y - J[:, :-1] @ c
-        Hs = J.T @ J
-        # - sum r_i grad^2 f_i: d2f/da_h dk = -h t sin, d2f/db_h dk = h t cos,
-        # d2f/dk2 = -sum h^2 t^2 (a_h cos + b_h sin)
-        rt = r[:, None] * th_t
-        Hs[1:H + 1, -1] += (rt * si).sum(axis=0)
-        Hs[H + 1:2 * H + 1, -1] -= (rt * co).sum(axis=0)
-        Hs[-1, :-1] = Hs[:-1, -1]
-        Hs[-1, -1] += ((rt * th_t) * (a * co + b * si)).sum()
-        return r, J, Hs
-
-    ph0 = th_t * kap
-    X = np.hstack([one, np.cos(ph0), np.sin(ph0)])
-    try:
-        th = np.concatenate([np.linalg.solve(X.T @ X, X.T @ y), [kap]])   # the linear part at kap
-        for it in range(polish):
-            r, J, Hs = parts(th[:-1], th[-1])
-            step = np.linalg.solve(Hs, J.T @ r)
-            th = th + step
-            if abs(step[-1]) <= 1e-12 * abs(th[-1]):   # converged quadratically: one more step, done
-                r, J, Hs = parts(th[:-1], th[-1])
-                th = th + np.linalg.solve(Hs, J.T @ r)
-                break
-        else:
-            if strict:
-                return None
-    except np.linalg.LinAlgError:
-        return None
-    kap = float(th[-1])
-    if not (math.isfinite(kap) and kap > 0):
-        return None
-    if not gradient:
-        return kap, None
-    _, J, Hs = parts(th[:-1], th[-1])
-    e = np.zeros(th.size)
-    e[-1] = 1.0
-    grad = np.zeros(n)
-    grad[j0:] = J @ np.linalg.solve(Hs, e)
-    return kap, grad
+    t = np.arange(np.asarray(u).size, dtype=float) / N
+    fit = fit_wave_train(t, u, float(kappa0), xi_far=(j0 - 0.5) / N,
+                         harmonics=TAIL_HARMONICS if harmonics is None else harmonics,
+                         start="given" if warm else "sinusoid", max_steps=polish, gradient=gradient)
+    return (fit.wavenumber, fit.gradient) if gradient else fit.wavenumber
 
 
 class TailBoxProblem:

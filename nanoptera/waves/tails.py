@@ -1,8 +1,14 @@
-"""Tails of nanopterons: far-field sinusoid fit, residue prediction, canonical tail.
+"""Tails of nanopterons: far-field fits, residue prediction, canonical tail.
 
 * :func:`fit_tail` fits the far field (|xi| >= xi_far, away from the core) of an even
   box profile to ``A cos(k xi + theta) + b`` by nonlinear least squares seeded at k0
-  (A, theta, b by linear least squares inside, k by ``scipy.optimize.least_squares``).
+  (A, theta, b by linear least squares inside, k by ``scipy.optimize.least_squares``):
+  the tail amplitude and phase that :class:`~nanoptera.waves.Wave` reports.
+* :func:`fit_wave_train` fits the far field to a periodic wave train with
+  :data:`TAIL_HARMONICS` harmonics: *the* measured tail wavenumber k_tail of the toolkit, the
+  one that defines the tail-referenced boxes (``solve_wave(..., phase_reference="tail")`` and
+  :class:`nanoptera.families.TailBoxProblem`). A single sinusoid fitted to a nonlinear tail
+  over a window that does not hold a whole number of periods is biased by the harmonics.
 * :func:`residue_prediction`: the leading-order tail of the infinite-line
   principal-value solution. Near the pole M_R ~ r/(k - k0) with
   r = h(k0)/(2 c^4 k0) (:func:`~nanoptera.waves.symbol.pole_residue`); the PV inverse
@@ -24,7 +30,7 @@ import numpy as np
 
 from . import symbol
 
-__all__ = ["TailFit", "fit_tail", "far_field_start", "residue_prediction", "CanonicalTail", "canonical_tail"]
+__all__ = ["TailFit", "fit_tail", "WaveTrainFit", "fit_wave_train", "TAIL_HARMONICS", "far_field_start", "residue_prediction", "CanonicalTail", "canonical_tail"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -114,6 +120,216 @@ def fit_tail(xi: np.ndarray, R: np.ndarray, k0: float, *, xi_far: float | None =
     phase = math.atan2(-b, a)
     rms = float(np.sqrt(np.mean(r * r)))
     return TailFit(amp, phase, k, float(off), rms, rms / amp if amp > 0 else math.inf, xi_far, k0)
+
+
+#: harmonics of the far-field wave train fitted by :func:`fit_wave_train` (fewer where the window
+#: or the grid cannot carry them)
+TAIL_HARMONICS = 8
+#: starts of :func:`fit_wave_train`
+WAVE_TRAIN_STARTS = ("sinusoid", "given")
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class WaveTrainFit:
+    """Far-field fit ``R(xi) ~ offset + sum_h cos_h cos(h k xi) + sin_h sin(h k xi)`` (:func:`fit_wave_train`).
+
+    Attributes
+    ----------
+    wavenumber : float
+        k (nan if the fit failed).
+    offset : float
+    cos, sin : ndarray
+        a_h, b_h for h = 1..harmonics.
+    harmonics : int
+        H actually fitted.
+    rms : float
+        rms misfit over the window.
+    n_iter : int
+        Newton steps on the normal equations.
+    gradient : ndarray or None
+        dk/dR at the input points (0 outside the window), with ``gradient=True``.
+    status : {"converged", "max_iter", "failed"}
+    message : str
+    """
+
+    wavenumber: float
+    offset: float
+    cos: np.ndarray
+    sin: np.ndarray
+    harmonics: int
+    rms: float
+    n_iter: int
+    gradient: np.ndarray | None
+    status: str
+    message: str
+
+    @property
+    def converged(self) -> bool:
+        return self.status == "converged"
+
+
+def _failed_train(n, gradient, message) -> WaveTrainFit:
+    return WaveTrainFit(math.nan, math.nan, np.zeros(0), np.zeros(0), 0, math.nan, 0,
+                        np.full(n, math.nan) if gradient else None, "failed", message)
+
+
+def fit_wave_train(xi: np.ndarray, R: np.ndarray, k: float, *, xi_far: float | None = None,
+                   harmonics: int = TAIL_HARMONICS, start: str = "sinusoid", max_steps: int = 8,
+                   gradient: bool = False) -> WaveTrainFit:
+    """Wavenumber of the far field as a periodic wave train with harmonics (nonlinear least squares).
+
+    The far field ``xi >= xi_far`` is fitted to ``R ~ d + sum_{h=1}^{H} a_h cos(h k xi) +
+    b_h sin(h k xi)`` by least squares in (d, a_h, b_h, k). The start is the single sinusoid of
+    :func:`fit_tail` (k bounded to one spectral spacing 2 pi/(window length) around ``k``),
+    polished by at most ``max_steps`` Newton steps on the normal equations J^T r = 0 with the
+    exact Hessian J^T J - sum_i r_i grad^2 f_i, so that k is a smooth function of R to
+    round-off. Its gradient follows from the implicit function theorem: d theta/dR = H^{-1} J^T,
+    so grad k = J H^{-1} e_k on the window (0 elsewhere).
+
+    Why harmonics: a large tail is a *nonlinear* wave train (the Hertz force R_+^{3/2} of eqn7
+    is not analytic at 0), and a single sinusoid fitted to it over a window that does not hold
+    a whole number of periods is biased by the harmonics: at c = 1, nu = 0.3 the sinusoid's
+    k_tail was 1.2e-4 (relative) above the period measured independently (spacing of the
+    far-field maxima, windowed FFT peak), and moved by 1.7e-4 with the window start
+    (xi_far = 6..12); with 8 harmonics 6e-6 and 5e-6 (docs/families.md, "Independent check").
+    This is the wavenumber that defines the tail-referenced boxes (docs/waves.md).
+
+    Parameters
+    ----------
+    xi : ndarray
+        Uniformly spaced points (e.g. the half grid ``wave.xi_half``, or an index variable j/N).
+    R : ndarray
+        Profile at ``xi``.
+    k : float in (0, inf)
+        Wavenumber estimate (e.g. the pole k0 of eqn7), or the start itself (``start="given"``).
+    xi_far : float, optional
+        Start of the window (default :func:`far_field_start` of L = 2 xi[-1]; ``-inf``: all
+        points).
+    harmonics : int >= 1
+        H (reduced so that the window over-determines the 2H + 2 unknowns and H k stays below
+        half the Nyquist wavenumber pi/dxi).
+    start : {"sinusoid", "given"}
+        ``"given"``: Newton from ``k`` itself (when it is known to be close, e.g. a previous
+        measurement), falling back to the sinusoid start if it does not converge within one
+        spectral spacing of ``k``.
+    max_steps : int >= 1
+        Newton steps.
+    gradient : bool
+        Also return dk/dR.
+
+    Returns
+    -------
+    WaveTrainFit
+        ``status`` "failed" (wavenumber nan) for a window of < 8 points, a non-finite ``k`` or
+        a singular system; "max_iter" if the Newton steps did not settle to 1e-12 (relative).
+
+    Examples
+    --------
+    A non-sinusoidal periodic train over a window of a non-integer number of periods:
+
+    >>> import numpy as np
+    >>> xi = np.linspace(0.0, 40.0, 2001)
+    >>> R = (1 + 0.5 * np.cos(3.01 * xi + 0.4)) ** 1.5
+    >>> round(fit_wave_train(xi, R, 3.0, xi_far=6.0).wavenumber, 9)
+    3.01
+    >>> round(fit_tail(xi, R, 3.0, xi_far=6.0).wavenumber, 6)   # one sinusoid: biased
+    3.009883
+    """
+    from .._validation import check_choice, check_int
+
+    H = check_int("harmonics", harmonics, 1)
+    start = check_choice("start", start, WAVE_TRAIN_STARTS)
+    max_steps = check_int("max_steps", max_steps, 1)
+    xi = np.asarray(xi, dtype=float)
+    R = np.asarray(R, dtype=float)
+    if xi.ndim != 1 or R.shape != xi.shape:
+        raise ValueError(f"xi and R must be 1-D arrays of the same length; got shapes {xi.shape}, {R.shape}")
+    if xi_far is None:
+        xi_far = far_field_start(2 * float(xi[-1]))
+    sel = xi >= xi_far
+    j0 = int(np.argmax(sel)) if sel.any() else xi.size
+    x, y = xi[j0:], R[j0:]
+    if x.size < 8 or not math.isfinite(k) or not sel[j0:].all():
+        return _failed_train(xi.size, gradient, "the window needs >= 8 increasing points and k finite")
+    window = x[-1] - x[0]
+    if start == "given":
+        got = _train_newton(x, y, float(k), H, max_steps, gradient, strict=True)
+        if got is not None and abs(got[0] - k) < 2 * math.pi / window:
+            return _train_result(got, j0, xi.size)
+    kap = fit_tail(x, y, float(k), xi_far=-math.inf).wavenumber
+    got = _train_newton(x, y, kap, H, max_steps, gradient) if math.isfinite(kap) else None
+    if got is None:
+        return _failed_train(xi.size, gradient, "the harmonic fit failed (singular normal equations)")
+    return _train_result(got, j0, xi.size)
+
+
+def _train_result(got, j0, n) -> WaveTrainFit:
+    kap, th, H, rms, it, ok, g = got
+    grad = None
+    if g is not None:
+        grad = np.zeros(n)
+        grad[j0:] = g
+    return WaveTrainFit(kap, float(th[0]), th[1:H + 1].copy(), th[H + 1:2 * H + 1].copy(), H, rms, it, grad,
+                        "converged" if ok else "max_iter",
+                        f"{H} harmonics, {it} Newton steps" + ("" if ok else " (not settled to 1e-12)"))
+
+
+def _train_newton(x, y, kap, H, max_steps, gradient, strict=False):
+    """Newton steps of :func:`fit_wave_train` from ``kap``: (k, theta, H, rms, steps, settled,
+    grad on the window or None); None if a step fails or (``strict``) they do not settle."""
+    dx = (x[-1] - x[0]) / (x.size - 1)
+    # the window must over-determine the 2H + 2 unknowns, and h k stay below half the Nyquist
+    H = max(1, min(H, (x.size - 2) // 4, int(math.pi / (2 * kap * dx)) if kap > 0 else 1))
+    h = np.arange(1, H + 1, dtype=float)
+    th_t = x[:, None] * h[None, :]
+    one = np.ones((x.size, 1))
+
+    def parts(c, kap):
+        ph = th_t * kap
+        co, si = np.cos(ph), np.sin(ph)
+        a, b = c[1:H + 1], c[H + 1:]
+        fk = (th_t * (b * co - a * si)).sum(axis=1)               # df/dk
+        J = np.hstack([one, co, si, fk[:, None]])
+        r = y - J[:, :-1] @ c
+        Hs = J.T @ J
+        # - sum r_i grad^2 f_i: d2f/da_h dk = -h x sin, d2f/db_h dk = h x cos,
+        # d2f/dk2 = -sum h^2 x^2 (a_h cos + b_h sin)
+        rt = r[:, None] * th_t
+        Hs[1:H + 1, -1] += (rt * si).sum(axis=0)
+        Hs[H + 1:2 * H + 1, -1] -= (rt * co).sum(axis=0)
+        Hs[-1, :-1] = Hs[:-1, -1]
+        Hs[-1, -1] += ((rt * th_t) * (a * co + b * si)).sum()
+        return r, J, Hs
+
+    ph0 = th_t * kap
+    X = np.hstack([one, np.cos(ph0), np.sin(ph0)])
+    settled = False
+    try:
+        th = np.concatenate([np.linalg.solve(X.T @ X, X.T @ y), [kap]])   # the linear part at kap
+        for it in range(1, max_steps + 1):
+            r, J, Hs = parts(th[:-1], th[-1])
+            step = np.linalg.solve(Hs, J.T @ r)
+            th = th + step
+            if abs(step[-1]) <= 1e-12 * abs(th[-1]):   # converged quadratically: one more step, done
+                r, J, Hs = parts(th[:-1], th[-1])
+                th = th + np.linalg.solve(Hs, J.T @ r)
+                settled = True
+                break
+        if strict and not settled:
+            return None
+        kap = float(th[-1])
+        if not (math.isfinite(kap) and kap > 0):
+            return None
+        r, J, Hs = parts(th[:-1], th[-1])
+        rms = float(np.sqrt(np.mean(r * r)))
+        grad = None
+        if gradient:
+            e = np.zeros(th.size)
+            e[-1] = 1.0
+            grad = J @ np.linalg.solve(Hs, e)
+    except np.linalg.LinAlgError:
+        return None
+    return kap, th, H, rms, it, settled, grad
 
 
 def residue_prediction(xi: np.ndarray, R: np.ndarray, nu: float, c: float, *, xi_far: float | None = None) -> float:
