@@ -57,8 +57,10 @@ TOL = 1e-11
 
 
 def box() -> BoxOptions:
-    # no re-boxing on this branch (L grows from L_target to ~2.6 L_target)
-    return BoxOptions(n_points=N_POINTS, L_target=L_TARGET, L_min_ratio=0.85, L_max_ratio=10.0)
+    # no re-boxing on this branch (L grows from L_target to ~2.6 L_target); the k0-referenced box
+    # (bice solves the same fixed-m residual eqn7; its fold at nu = 0.1385 is a box artifact)
+    return BoxOptions(n_points=N_POINTS, L_target=L_TARGET, L_min_ratio=0.85, L_max_ratio=10.0,
+                      box_reference="k0")
 
 
 def run_ours(max_steps: int = 400, repeat: int = 3, branch_points: bool = True) -> dict:
