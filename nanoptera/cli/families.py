@@ -78,6 +78,11 @@ def register(subparsers) -> None:
     v.add_argument("--name", default=None, help="branch (default: the only one in the file)")
     v.add_argument("--every", type=int, default=10, help="release every K-th stored solution (default 10)")
     v.add_argument("--t-end", type=float, default=100.0, help="lattice run length (default 100)")
+    v.add_argument("--refine", type=int, default=1,
+                   help="re-converge each point on a grid K times finer in the same box (K in 1, 2, 4, 8, 16; "
+                        "tail box: the same m + phi measured wavelengths, L re-converged) and release that wave "
+                        "(default 1: the stored grid). Large tails need it: at c = 1, nu >= 0.21 the stored "
+                        "N = 1024 is under-resolved in the real-space residual")
     v.add_argument("--json", action="store_true", help="print one JSON object")
     v.set_defaults(func=run_verify)
 
@@ -169,12 +174,18 @@ def run_verify(args) -> int:
 
     every = check_int("every", args.every, 1)
     t_end = check_real("t_end", args.t_end, 0.0, math.inf, lo_open=True, hi_open=True)
-    out = verify_family(args.file, name=args.name, every=every, t_end=t_end)
+    out = verify_family(args.file, name=args.name, every=every, t_end=t_end, refine=args.refine)
     if args.json:
         emit_json(out)
     else:
         for row in out["points"]:
-            print(f"point {row['point']:4d} {out['param']}={row[out['param']]:.6g}: speed error "
+            if out["param"] not in row:  # the wave could not be rebuilt at all
+                print(f"point {row['point']:4d}: not released ({row['error']})")
+                continue
+            ref = row.get("refined")
+            grid = (f" [N = {ref['n_points']}: residual {row['real_space_residual']:.1e}, L {ref['L_change']:+.1e}, "
+                    f"amplitude {ref['amplitude_change']:+.1e}, tail {ref['tail_change']:+.1e}]") if ref else ""
+            print(f"point {row['point']:4d} {out['param']}={row[out['param']]:.6g}{grid}: speed error "
                   f"{row.get('release_speed_error', math.nan):.2e}, amplitude drift "
                   f"{row.get('release_amplitude_drift', math.nan):.2e}, "
                   f"{_VERDICT.get(row.get('release_passed'), 'not released')}"

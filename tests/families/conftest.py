@@ -25,3 +25,15 @@ def nu_branch(tmp_path_factory):
     res = trace("nu", 0.02, 0.3, c=1.0, box=SMALL_BOX, options=default_options(max_steps=70), out=path,
                 command="pytest")
     return res, path
+
+
+@pytest.fixture(scope="session")
+def tail_nu_branch(tmp_path_factory):
+    """The c = 1 nu-branch from 0.02 to the bound 0.3 in the default (tail-referenced) box on the
+    small grid: 51 points, no fold, tail up to 0.31 of the amplitude (stored in a file)."""
+    from nanoptera.families.trace import trace
+
+    path = tmp_path_factory.mktemp("tail") / "nu.h5"
+    box = BoxOptions(n_points=384, L_target=30.0)
+    res = trace("nu", 0.02, 0.3, c=1.0, box=box, out=path, command="pytest")
+    return res, path
