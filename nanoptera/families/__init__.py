@@ -3,7 +3,8 @@
 Public names::
 
     trace(param, start, stop, *, nu=, c=, options=, box=, out=, resume=, ...) -> TraceResult
-    BoxOptions(n_points=1024, L_target=40, L_min_ratio=0.8, L_max_ratio=1.25, box_phase=0.5, ...)
+    BoxOptions(n_points=1024, L_target=40, L_min_ratio=0.8, L_max_ratio=1.25, box_phase=0.5, ...,
+               box_reference="tail")   (the box holds m + phi measured tail wavelengths; "k0": 2 pi/k0)
     default_options(**changes) -> continuation.ContinuationOptions
     FamilyProblem(n_points, wavelengths, *, box_phase=0.5, ...)     (continuation.Problem + monitors)
     locate_antiresonance(n=1, c=1.0, *, box=) -> AntiresonanceResult
@@ -11,7 +12,8 @@ Public names::
     nu_formula(n, c)                      (nu_n(c) = 1/(4 pi^2 n^2 c^2 - 1), comparison only)
     store: BranchWriter, StoredBranch, save_branch, load_branch, read_branch, write_branch,
            list_branches, compact, repair, SCHEMA
-    verify_family(path, every=, t_end=)   (release stored points on the lattice)
+    verify_family(path, every=, t_end=, refine=, points=)   (release stored points on the lattice,
+                                          refine: re-converged on a K-times finer grid first)
     plot_family(path, out)                (matplotlib imported on call)
 
 See ``docs/families.md`` (the HDF5 schema included).
