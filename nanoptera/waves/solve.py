@@ -46,7 +46,7 @@ from .box import DEFAULT_DX, Box, NearResonanceWarning
 from .newton import NewtonOptions, NewtonResult, newton_krylov
 from .pego_english import pego_english
 from .problem import BoxLengthProblem, WaveProblem
-from .tails import TailFit, fit_tail, far_field_start
+from .tails import TailFit, far_field_start, fit_tail, fit_wave_train
 
 __all__ = ["Wave", "solve_wave", "classify", "KINDS", "RS_TOL", "STATUS", "PHASE_REFERENCES", "TAIL_BOX_RTOL"]
 
@@ -108,7 +108,12 @@ class Wave:
     amplitude : float
         Maximum of the continuum profile R(xi) (spectral interpolation + Newton on R').
     tail_amplitude, tail_phase : float
-        From the far-field fit ``tail`` (:class:`~nanoptera.waves.tails.TailFit`).
+        From the far-field sinusoid fit ``tail`` (:class:`~nanoptera.waves.tails.TailFit`).
+    k_tail : float
+        The measured tail wavenumber: the far-field wave train with harmonics
+        (:func:`~nanoptera.waves.tails.fit_wave_train`), the wavenumber that the box of
+        ``phase_reference="tail"`` and :attr:`tail_box_phase` refer to (nan without a tail
+        fit). ``tail.wavenumber`` is the single sinusoid's, biased by the tail's harmonics.
     residual : float
         Relative residual ||G||_inf/||R||_inf of the spectral system.
     real_space_residual : float
@@ -152,6 +157,7 @@ class Wave:
     n_newton_total: int = 0
     n_krylov_total: int = 0
     phase_reference: str = "k0"
+    k_tail: float = math.nan
 
     @property
     def converged(self) -> bool:
@@ -167,8 +173,8 @@ class Wave:
 
     @property
     def tail_box_phase(self) -> float:
-        """Box phase seen by the tail: frac(k_tail L / (2 pi)), k_tail the fitted wavenumber."""
-        x = self.tail.wavenumber * self.L / (2 * math.pi)
+        """Box phase seen by the tail: frac(k_tail L / (2 pi)), k_tail = :attr:`k_tail` (wave train)."""
+        x = self.k_tail * self.L / (2 * math.pi)
         return x - math.floor(x) if math.isfinite(x) else math.nan
 
     @property
@@ -193,7 +199,8 @@ class Wave:
             "wavelengths": self.wavelengths, "box_phase": self.box_phase, "k0": self.k0,
             "phase_reference": self.phase_reference, "tail_box_phase": self.tail_box_phase,
             "amplitude": self.amplitude, "tail_amplitude": self.tail_amplitude, "tail_phase": self.tail_phase,
-            "tail_wavenumber": self.tail.wavenumber, "tail_fit_quality": self.tail.quality,
+            "tail_wavenumber": self.k_tail, "tail_sinusoid_wavenumber": self.tail.wavenumber,
+            "tail_fit_quality": self.tail.quality,
             "residual": self.residual, "real_space_residual": self.real_space_residual,
             "kind": self.kind, "status": self.status, "message": self.message, "converged": self.converged,
             "newton_iterations": self.n_newton_total, "krylov_iterations": self.n_krylov_total,
@@ -381,7 +388,9 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
     phase_reference : {"k0", "tail"}
         What ``wavelengths + box_phase`` count. ``"k0"`` (default): wavelengths 2 pi/k0 of the
         pole of eqn7, L = 2 pi (m + phi)/k0. ``"tail"``: wavelengths 2 pi/k_tail of the
-        measured tail (the fitted wavenumber, which exceeds k0 by a finite-amplitude shift),
+        measured tail (:attr:`Wave.k_tail`, the far-field wave train with harmonics of
+        :func:`~nanoptera.waves.tails.fit_wave_train`, as in
+        :class:`nanoptera.families.TailBoxProblem`; it exceeds k0 by a finite-amplitude shift),
         L = 2 pi (m + phi)/k_tail solved self-consistently (the k0 box first, then
         L <- 2 pi (m + phi)/k_tail(L) with Newton warm starts until L changes by less than
         :data:`TAIL_BOX_RTOL`). The tail then has the same phase relative to the core in
@@ -555,7 +564,7 @@ def _solve_tail_referenced(box: Box, t0: float, *, tol, rs_tol, seed, homotopy, 
             work.newton += w.n_newton_total
             work.krylov += w.n_krylov_total
             first.append(w)
-            held = w.tail.wavenumber * w.L / (2 * math.pi)  # measured tail wavelengths in the k0 box
+            held = w.k_tail * w.L / (2 * math.pi)  # measured tail wavelengths in the k0 box
             if not w.converged:
                 path.append(f"phase reference tail: k0 box (m={m}, phi={phase:g}) {w.status}")
                 return None
@@ -613,8 +622,9 @@ def _tail_referenced_box(box: Box, u, m: int, phi: float, opts, backend, path, w
     """Make the box hold m + phi *measured* tail wavelengths: L = 2 pi (m + phi)/k_tail(L).
 
     Secant iteration on g(L) = 2 pi (m + phi)/k_tail(L) - L (a fixed-point step first) from
-    the box ``box`` (solution ``u``): k_tail from the far-field fit
-    (:func:`~nanoptera.waves.tails.fit_tail`); each new box is solved by Newton from the
+    the box ``box`` (solution ``u``): k_tail from the far-field wave-train fit
+    (:func:`~nanoptera.waves.tails.fit_wave_train`, the wavenumber of
+    :class:`nanoptera.families.TailBoxProblem` too); each new box is solved by Newton from the
     previous profile on the fixed index grid (natural continuation in L when the jump is too
     large for one Newton solve). An update moves L by at most :data:`TAIL_BOX_MAX_UPDATE` tail
     wavelengths (a secant through two nearly equal g can point far away: at nu = 0.3, c = 3
@@ -629,22 +639,27 @@ def _tail_referenced_box(box: Box, u, m: int, phi: float, opts, backend, path, w
     res = work(prob, u, p, opts)  # the NewtonResult of the current box (0 steps: u solves it)
     prev = None
     best = (math.inf, L, math.nan)  # (|g|, L, measured tail wavelengths) closest to the target
+
+    def closest():
+        return (f"closest: L = {best[1]:.6g} holds {best[2]:.4f} measured tail wavelengths; the measured phase "
+                f"may not reach {phi:g} on this branch")
     for it in range(max_iter):
         tf = fit_tail(prob.grid(p), u, box.k0)
-        if not (math.isfinite(tf.wavenumber) and tf.amplitude > SOLITARY_RATIO * abs(u[0])):
+        k_t = _k_tail(prob.grid(p), u, tf)
+        if not (math.isfinite(k_t) and tf.amplitude > SOLITARY_RATIO * abs(u[0])):
             path.append("phase reference tail: no measurable tail, k0 box kept")
             return Box(nu=nu, c=c, L=L, N=N), res
-        g = 2 * math.pi * (m + phi) / tf.wavenumber - L
+        g = 2 * math.pi * (m + phi) / k_t - L
         if abs(g) < best[0]:
-            best = (abs(g), L, tf.wavenumber * L / (2 * math.pi))
+            best = (abs(g), L, k_t * L / (2 * math.pi))
         if abs(g) <= TAIL_BOX_RTOL * L:
             path.append(f"phase reference tail: L = {L:.12g} holds {m} + {phi:g} tail wavelengths "
-                        f"(k_tail/k0 = {tf.wavenumber / box.k0:.8f}) after {it} updates")
+                        f"(k_tail/k0 = {k_t / box.k0:.8f}) after {it} updates")
             return Box(nu=nu, c=c, L=L, N=N), res
         L_new = L + g
         if prev is not None and g != prev[1]:
             L_new = L - g * (L - prev[0]) / (g - prev[1])
-        cap = TAIL_BOX_MAX_UPDATE * 2 * math.pi / tf.wavenumber
+        cap = TAIL_BOX_MAX_UPDATE * 2 * math.pi / k_t
         L_new = min(max(L_new, L - cap), L + cap)
         prev = (L, g)
         prob = WaveProblem(N, L=L_new, backend=backend)
@@ -653,14 +668,15 @@ def _tail_referenced_box(box: Box, u, m: int, phi: float, opts, backend, path, w
             u_c = _continue(lambda s: WaveProblem(N, L=s, backend=backend), u, L, L_new, lambda s: p, opts, path,
                             "phase reference tail: box length", work).u
             if u_c is None:
+                path.append(f"phase reference tail: the box length continuation to L = {L_new:.6g} stopped "
+                            f"({closest()})")
                 return None
             res = work(prob, u_c, p, opts)
             if not res.converged:
+                path.append(f"phase reference tail: Newton failed at L = {L_new:.6g} ({closest()})")
                 return None
         u, L = res.u, L_new
-    path.append(f"phase reference tail: box length not settled in {max_iter} updates (closest: L = {best[1]:.6g} "
-                f"holds {best[2]:.4f} measured tail wavelengths; the measured phase may not reach {phi:g} on "
-                "this branch)")
+    path.append(f"phase reference tail: box length not settled in {max_iter} updates ({closest()})")
     return None
 
 
@@ -806,8 +822,9 @@ def _tail_adapted_path(N, c, nu_t, m_eff, opts, backend, path, work):
         r = work(prob, u, ps, step_opts)
         if _is_wave(prob, r, ps):
             tf = fit_tail(prob.grid(ps), r.u, symbol.k0(nn, c))
-            if math.isfinite(tf.wavenumber) and tf.amplitude > 1e-12 * r.u[0]:
-                ratio = tf.wavenumber / symbol.k0(nn, c)
+            k_t = _k_tail(prob.grid(ps), r.u, tf)
+            if math.isfinite(k_t) and tf.amplitude > 1e-12 * r.u[0]:
+                ratio = k_t / symbol.k0(nn, c)
             nu, u, L = nn, r.u, Lg
             if r.n_newton <= 5:
                 dnu *= 1.3
@@ -934,9 +951,18 @@ def _box_verdict(box: Box, branch: _LengthBranch, L_start: float, m_eff: int, ef
 TAIL_PHASE_ATOL = 1e-6
 
 
-def _holds_phase(tf: TailFit, L: float, phi: float) -> bool:
-    """Whether the box of length L holds an integer + phi measured tail wavelengths."""
-    x = tf.wavenumber * L / (2 * math.pi) - phi
+def _k_tail(xi: np.ndarray, u: np.ndarray, tf: TailFit) -> float:
+    """The measured tail wavenumber of the half-grid profile ``u``: the far-field wave train
+    (:func:`~nanoptera.waves.tails.fit_wave_train`, on the window of ``tf``) started at the
+    sinusoid's wavenumber of ``tf`` (:func:`~nanoptera.waves.tails.fit_tail`); nan without one."""
+    if not (math.isfinite(tf.wavenumber) and tf.amplitude > 0):
+        return math.nan
+    return fit_wave_train(xi, u, tf.wavenumber, xi_far=tf.xi_far, start="given").wavenumber
+
+
+def _holds_phase(k_tail: float, L: float, phi: float) -> bool:
+    """Whether the box of length L holds an integer + phi measured tail wavelengths 2 pi/k_tail."""
+    x = k_tail * L / (2 * math.pi) - phi
     return math.isfinite(x) and abs(x - round(x)) <= TAIL_PHASE_ATOL
 
 
@@ -953,19 +979,20 @@ def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t
     if np.all(np.isfinite(u)):
         _, amp = interp.continuum_max(Y, L, u)
         tf = fit_tail(xi_h, u, box.k0)
+        k_t = _k_tail(xi_h, u, tf)
         rs = interp.real_space_residual(u, S_h, nu, c, L, backend=backend)
         kind = classify(amp, tf.amplitude, c, float(np.max(np.abs(u))), tf.quality)
     else:
-        amp, rs, kind = math.nan, math.nan, "zero"
+        amp, rs, kind, k_t = math.nan, math.nan, "zero", math.nan
         tf = TailFit(math.nan, math.nan, math.nan, math.nan, math.nan, math.nan, far_field_start(L), box.k0)
     if status == "converged":
         if kind not in ("solitary", "nanopteron"):
             status = "trivial"
         elif not rs <= rs_tol:
             status = "under_resolved"
-        elif phase_reference == "tail" and kind == "nanopteron" and not _holds_phase(tf, L, box_phase):
+        elif phase_reference == "tail" and kind == "nanopteron" and not _holds_phase(k_t, L, box_phase):
             status = "tail_phase_failed"  # a safety net: the box must hold m + phi measured wavelengths
-            detail = (f"the wave's box holds {tf.wavenumber * L / (2 * math.pi):.6f} measured tail wavelengths, "
+            detail = (f"the wave's box holds {k_t * L / (2 * math.pi):.6f} measured tail wavelengths, "
                       f"not {wavelengths} + {box_phase:g}")
     message = STATUS[status]
     if status == "trivial":
@@ -982,4 +1009,5 @@ def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t
                 tail_amplitude=tf.amplitude, tail_phase=tf.phase, tail=tf, residual=resid,
                 real_space_residual=rs, kind=kind, status=status, message=message, newton=newton_res,
                 path=tuple(path), wall_s=time.perf_counter() - t0, u=u,
-                n_newton_total=work.newton, n_krylov_total=work.krylov, phase_reference=phase_reference)
+                n_newton_total=work.newton, n_krylov_total=work.krylov, phase_reference=phase_reference,
+                k_tail=k_t)

@@ -1,9 +1,12 @@
-"""Tails: the fit, box independence, canonical tail vs the residue prediction, anti-resonance."""
+"""Tails: the fits, box independence, canonical tail vs the residue prediction, anti-resonance."""
+
+import math
 
 import numpy as np
 import pytest
 
 from nanoptera.waves import canonical_tail, fit_tail, residue_prediction, solve_wave, symbol
+from nanoptera.waves.tails import fit_wave_train
 
 
 def test_fit_recovers_a_sinusoid():
@@ -15,6 +18,92 @@ def test_fit_recovers_a_sinusoid():
     assert tf.phase == pytest.approx(0.7, abs=1e-6)
     assert tf.offset == pytest.approx(2e-4, rel=1e-5)
     assert tf.quality < 1e-6
+
+
+def _train(xi, k):
+    """A periodic, non-sinusoidal train (all harmonics, decaying like those of R_+^{3/2}) on a
+    core that the window must leave out."""
+    return 0.3 + 0.05 * (1 + 0.5 * np.cos(k * xi - 0.4)) ** 1.5 + np.exp(-xi ** 2)
+
+
+@pytest.mark.parametrize("k", [3.01, 3.047])
+def test_wave_train_fit_recovers_a_non_sinusoidal_train(k):
+    """fit_wave_train recovers k of a known non-sinusoidal train over a window of a non-integer
+    number of periods to 1e-9 (measured 5e-12, 2e-12); the single sinusoid of fit_tail, on the same
+    window, is off by 5.8e-5 and 3.3e-7 (relative, it depends on where the window ends in the
+    period), the bias the harmonics remove."""
+    xi = np.linspace(0.0, 40.0, 2001)
+    R = _train(xi, k)
+    fit = fit_wave_train(xi, R, 3.0, xi_far=6.0)
+    assert fit.converged and fit.harmonics == 8
+    assert abs(fit.wavenumber - k) < 1e-9 * k
+    assert abs(fit_tail(xi, R, 3.0, xi_far=6.0).wavenumber - k) > 1e-7 * k
+    # a start close to the answer ("given") lands on the same k; one harmonic is the sinusoid's bias
+    assert abs(fit_wave_train(xi, R, k + 1e-3, xi_far=6.0, start="given").wavenumber - k) < 1e-9 * k
+    assert abs(fit_wave_train(xi, R, 3.0, xi_far=6.0, harmonics=1).wavenumber - k) > 1e-7 * k
+
+
+def test_wave_train_fit_of_a_finite_train_and_its_gradient():
+    """A train of exactly 3 harmonics is fitted to round-off (coefficients too); the gradient dk/dR
+    (implicit function theorem) agrees with a central difference and vanishes off the window."""
+    xi = np.linspace(0.0, 30.0, 1201)
+    k = 2.71
+    R = 0.1 + 0.02 * np.cos(k * xi) - 0.01 * np.sin(2 * k * xi) + 0.004 * np.cos(3 * k * xi)
+    fit = fit_wave_train(xi, R, 2.7, xi_far=5.0, gradient=True)
+    assert abs(fit.wavenumber - k) < 1e-12 * k and fit.rms < 1e-13
+    assert fit.offset == pytest.approx(0.1, abs=1e-12)
+    assert np.allclose(fit.cos[:3], [0.02, 0.0, 0.004], atol=1e-12)
+    assert np.allclose(fit.sin[:3], [0.0, -0.01, 0.0], atol=1e-12)
+    assert np.all(fit.gradient[xi < 5.0] == 0.0)
+    rng = np.random.default_rng(5)
+    v = rng.standard_normal(xi.size) * (xi >= 5.0)
+    h = 1e-6
+    fd = (fit_wave_train(xi, R + h * v, 2.7, xi_far=5.0).wavenumber
+          - fit_wave_train(xi, R - h * v, 2.7, xi_far=5.0).wavenumber) / (2 * h)
+    assert abs(fd - np.dot(fit.gradient, v)) < 1e-6 * abs(fd)
+
+
+def test_wave_train_fit_bad_input_and_degenerate_window():
+    xi = np.linspace(0.0, 30.0, 301)
+    R = np.cos(2.0 * xi)
+    with pytest.raises(ValueError, match="harmonics"):
+        fit_wave_train(xi, R, 2.0, harmonics=0)
+    with pytest.raises(ValueError, match="start"):
+        fit_wave_train(xi, R, 2.0, start="k0")
+    with pytest.raises(ValueError, match="max_steps"):
+        fit_wave_train(xi, R, 2.0, max_steps=0)
+    with pytest.raises(ValueError, match="same length"):
+        fit_wave_train(xi, R[:-1], 2.0)
+    for fit in (fit_wave_train(xi, R, 2.0, xi_far=29.5), fit_wave_train(xi, R, math.inf, gradient=True)):
+        assert fit.status == "failed" and math.isnan(fit.wavenumber)
+    assert np.all(np.isnan(fit.gradient))
+
+
+@pytest.mark.parametrize("nu, phi", [(0.1, 0.5), (0.2, 0.75)])
+def test_tail_box_is_the_family_tail_box(nu, phi):
+    """solve_wave(phase_reference="tail") and the families' TailBoxProblem hold the same measured
+    wavenumber (fit_wave_train), so they give the same box: Newton on the extended system (u, s)
+    from the solve_wave wave stays there, L to 1e-9 (measured 1e-12 at nu = 0.1; with the former
+    single-sinusoid box 3.6e-7). (nu = 0.2: the box (21, 0.5) has no such wave on this branch, the
+    measured count folds before 21.5; (21, 0.75) does.)"""
+    from continuation import NewtonOptions, newton
+    from nanoptera.families import TailBoxProblem
+    from nanoptera.families.tailbox import window_start
+
+    N, m, c = 1024, 21, 1.0
+    w = solve_wave(nu, c, wavelengths=m, box_phase=phi, phase_reference="tail", n_points=N, warn=False,
+                   rs_tol=1e-3)   # dx ~ 0.05: the small grid is under-resolved at rs_tol 1e-4, not the point here
+    assert w.converged and "holds" in w.path[-1]
+    assert w.L * w.k_tail / (2 * math.pi) == pytest.approx(m + phi, abs=1e-8)
+    p = {"nu": nu, "c": c}
+    prob = TailBoxProblem(N, m, box_phase=phi, window=window_start(w.L, N))
+    assert abs(prob.measured_kappa(prob.join(w.u, w.L / prob.L0(p)), p) - 2 * math.pi * (m + phi)) < 1e-8
+    r = newton(prob, prob.join(w.u, w.L / prob.L0(p)), p,
+               NewtonOptions(tol=1e-12, max_iter=20, krylov_rtol=1e-13, krylov_maxiter=400, krylov_restart=80))
+    assert r.converged
+    u, s = prob.split(r.u)
+    assert abs(prob.L_of(p, s) / w.L - 1) < 1e-9
+    assert np.max(np.abs(u - w.u)) < 1e-8 * w.u[0]
 
 
 def test_tail_wavenumber_near_k0():
@@ -51,7 +140,8 @@ def test_box_independence_at_fixed_tail_phase():
         for w in (a, b):
             # the box holds m + phi fitted tail wavelengths, and even symmetry about xi = L/2 then
             # fixes the fitted tail phase to pi (1 - phi) mod pi (independent of the iteration)
-            assert w.L * w.tail.wavenumber / (2 * np.pi) == pytest.approx(w.wavelengths + phi, abs=1e-8)
+            assert w.L * w.k_tail / (2 * np.pi) == pytest.approx(w.wavelengths + phi, abs=1e-8)
+            assert w.tail_box_phase == pytest.approx(phi, abs=1e-8)
             dth = (w.tail_phase - np.pi * (1 - phi)) % np.pi
             assert min(dth, np.pi - dth) < 1e-4
         assert abs(a.tail_amplitude - b.tail_amplitude) / b.tail_amplitude < tol
