@@ -96,8 +96,9 @@ def test_tail_wavenumber_of_a_nonlinear_wave_train():
 
 def test_solution_holds_the_measured_period(point):
     """Newton on (u, s) from the k0 box lands on a box of m + phi tail *periods*, measured
-    independently (spacing of the far-field maxima). solve_wave(phase_reference="tail") holds
-    the single-sinusoid wavenumber of waves.tails.fit_tail instead: close, with that fit's bias."""
+    independently (spacing of the far-field maxima). solve_wave(phase_reference="tail") holds the
+    same wave-train wavenumber (waves.tails.fit_wave_train, since 4f3c59a; before, the single
+    sinusoid of waves.tails.fit_tail, 1.3e-6 off the period): the same box and wave."""
     prob, U_ref, p, w = point
     k0_wave = solve_wave(p["nu"], C, wavelengths=prob.wavelengths, box_phase=0.5, n_points=prob.N, warn=False)
     r = newton(prob, prob.lift(k0_wave.u), p, TIGHT)
@@ -109,8 +110,8 @@ def test_solution_holds_the_measured_period(point):
     assert abs(mo["tail_wavenumber"] * mo["L"] - target) < 1e-9
     for xi_far in (6.0, 8.0):   # L ~ 23.6: 3-4 maxima on each side of L/2
         assert abs(_period_kappa(u, prob.N, xi_far, L) / target - 1) < 4e-7       # measured 2.3e-7, 4e-8
-    assert abs(_period_kappa(w.u, prob.N, 8.0, w.L) / target - 1) > 8e-7         # solve_wave's: 1.3e-6
-    assert abs(L / w.L - 1) < 1e-5 and np.max(np.abs(u - w.u)) < 1e-4 * np.max(u)
+    assert abs(_period_kappa(w.u, prob.N, 8.0, w.L) / target - 1) < 4e-7         # solve_wave's: 4e-8
+    assert abs(L / w.L - 1) < 1e-9 and np.max(np.abs(u - w.u)) < 1e-9 * np.max(u)  # measured 1e-11, 3e-11
     assert s < 1.0  # the measured tail is shorter than 2 pi/k0 (k_tail > k0)
 
 
