@@ -813,11 +813,17 @@ def _tail_adapted_path(N, c, nu_t, m_eff, opts, backend, path, work):
         path.append(f"homotopy: no start for the tail-adapted nu-continuation (m={m_eff})")
         return None
     ratio, dnu, steps = 1.0, nu, 0
+    held = m_eff + 0.5  # measured tail wavelengths in the box of the last accepted step
+    failed = False
     while nu < nu_t and steps < 200:
         steps += 1
         nn = min(nu + dnu, nu_t)
         ps = {"nu": nn, "c": c}
-        Lg = L_for(nn, ratio)
+        # the box of m_eff + 1/2 measured wavelengths; after a failed step the held count goes
+        # linearly in nu to m_eff + 1/2 at nu_t instead, so that a shorter step is also a smaller
+        # change of the box (k_tail/k0 can jump by 2 % between steps: nu = 0.2, c = 2)
+        x = held + (m_eff + 0.5 - held) * (nn - nu) / (nu_t - nu) if failed else m_eff + 0.5
+        Lg = 2 * math.pi * x / (symbol.k0(nn, c) * ratio)
         prob = WaveProblem(N, L=Lg, backend=backend)
         r = work(prob, u, ps, step_opts)
         if _is_wave(prob, r, ps):
@@ -826,10 +832,12 @@ def _tail_adapted_path(N, c, nu_t, m_eff, opts, backend, path, work):
             if math.isfinite(k_t) and tf.amplitude > 1e-12 * r.u[0]:
                 ratio = k_t / symbol.k0(nn, c)
             nu, u, L = nn, r.u, Lg
+            held, failed = L * symbol.k0(nu, c) * ratio / (2 * math.pi), False
             if r.n_newton <= 5:
                 dnu *= 1.3
         else:
             dnu /= 2
+            failed = True
             if dnu < 1e-6 * nu_t:
                 break
     if nu < nu_t:
