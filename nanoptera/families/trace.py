@@ -11,10 +11,12 @@ continuation restarts from it along the same orientation. Folds are detected (si
 dp/ds) and passed; the tail amplitude's local minima are located as events
 (``"tail_minimum"``, see :func:`tail_events`).
 
-With ``BoxOptions(box_reference="tail")`` the box holds m + phi wavelengths of the *measured*
-tail instead (:class:`~nanoptera.families.tailbox.TailBoxProblem`: L an unknown of the
-continuation); a branch is held at k0 while its tail is below ``TAIL_HOLD_MIN`` of the amplitude
-and then switched to the tail hold at one point (like a re-boxing).
+By default (``BoxOptions(box_reference="tail")``) the box holds m + phi wavelengths of the
+*measured* tail instead (:class:`~nanoptera.families.tailbox.TailBoxProblem`: L an unknown of
+the continuation); a branch is held at k0 while its tail is below ``TAIL_HOLD_MIN`` of the
+amplitude and then switched to the tail hold at one point (like a re-boxing). The k0 box above
+(``box_reference="k0"``) is the issue's literal recipe; its tail phase drifts with m, so its
+c = 1 nu-branch folds at a nu that moves with the box (docs/families.md, "Folds").
 
 Every accepted point is appended to an HDF5 family file (:mod:`nanoptera.families.store`)
 as it comes; ``resume=True`` continues a stored branch from its last point.
