@@ -178,7 +178,8 @@ def verify_family(path, *, name: str | None = None, every: int = 10, t_end: floa
         if info is not None:
             row["refined"] = info
         if not wave.converged:
-            row["error"] = f"stored solution did not pass the wave check: {wave.message}"
+            row["error"] = (f"{'stored' if info is None else 'refined'} solution did not pass the wave check: "
+                            f"{wave.message}")
         else:
             row.update(verify(wave, t_end=t_end).summary())
         row["wall_s"] = time.perf_counter() - t1
