@@ -112,8 +112,9 @@ class Wave:
     k_tail : float
         The measured tail wavenumber: the far-field wave train with harmonics
         (:func:`~nanoptera.waves.tails.fit_wave_train`), the wavenumber that the box of
-        ``phase_reference="tail"`` and :attr:`tail_box_phase` refer to (nan without a tail
-        fit). ``tail.wavenumber`` is the single sinusoid's, biased by the tail's harmonics.
+        ``phase_reference="tail"`` and :attr:`tail_box_phase` refer to (nan for a wave
+        without a measurable tail, e.g. solitary). ``tail.wavenumber`` is the single
+        sinusoid's, biased by the tail's harmonics.
     residual : float
         Relative residual ||G||_inf/||R||_inf of the spectral system.
     real_space_residual : float
@@ -962,8 +963,9 @@ TAIL_PHASE_ATOL = 1e-6
 def _k_tail(xi: np.ndarray, u: np.ndarray, tf: TailFit) -> float:
     """The measured tail wavenumber of the half-grid profile ``u``: the far-field wave train
     (:func:`~nanoptera.waves.tails.fit_wave_train`, on the window of ``tf``) started at the
-    sinusoid's wavenumber of ``tf`` (:func:`~nanoptera.waves.tails.fit_tail`); nan without one."""
-    if not (math.isfinite(tf.wavenumber) and tf.amplitude > 0):
+    sinusoid's wavenumber of ``tf`` (:func:`~nanoptera.waves.tails.fit_tail`); nan without a
+    measurable tail (amplitude <= :data:`SOLITARY_RATIO` of the core: a solitary wave)."""
+    if not (math.isfinite(tf.wavenumber) and tf.amplitude > SOLITARY_RATIO * abs(float(u[0]))):
         return math.nan
     return fit_wave_train(xi, u, tf.wavenumber, xi_far=tf.xi_far, start="given").wavenumber
 

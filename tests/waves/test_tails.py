@@ -83,9 +83,9 @@ def test_wave_train_fit_bad_input_and_degenerate_window():
 def test_tail_box_is_the_family_tail_box(nu, phi):
     """solve_wave(phase_reference="tail") and the families' TailBoxProblem hold the same measured
     wavenumber (fit_wave_train), so they give the same box: Newton on the extended system (u, s)
-    from the solve_wave wave stays there, L to 1e-9 (measured 1e-12 at nu = 0.1; with the former
-    single-sinusoid box 3.6e-7). (nu = 0.2: the box (21, 0.5) has no such wave on this branch, the
-    measured count folds before 21.5; (21, 0.75) does.)"""
+    from the solve_wave wave stays there (1 step), L to 1e-9 (measured 1.0e-12 at nu = 0.1,
+    6.3e-11 at nu = 0.2; with the former single-sinusoid box 3.6e-7 and 2.9e-5). (nu = 0.2: the box
+    (21, 0.5) has no such wave on this branch, the measured count folds before 21.5; (21, 0.75) does.)"""
     from continuation import NewtonOptions, newton
     from nanoptera.families import TailBoxProblem
     from nanoptera.families.tailbox import window_start
@@ -93,7 +93,7 @@ def test_tail_box_is_the_family_tail_box(nu, phi):
     N, m, c = 1024, 21, 1.0
     w = solve_wave(nu, c, wavelengths=m, box_phase=phi, phase_reference="tail", n_points=N, warn=False,
                    rs_tol=1e-3)   # dx ~ 0.05: the small grid is under-resolved at rs_tol 1e-4, not the point here
-    assert w.converged and "holds" in w.path[-1]
+    assert w.converged and "holds" in w.path[-1], w.path
     assert w.L * w.k_tail / (2 * math.pi) == pytest.approx(m + phi, abs=1e-8)
     p = {"nu": nu, "c": c}
     prob = TailBoxProblem(N, m, box_phase=phi, window=window_start(w.L, N))
