@@ -787,6 +787,10 @@ def _nu_continuation_following(box, opts, backend, path, work):
                      "homotopy nu", work).u
 
 
+#: _tail_adapted_path: failed steps in a row after which a halved step also shrinks the box change
+BLEND_AFTER = 3
+
+
 def _tail_adapted_path(N, c, nu_t, m_eff, opts, backend, path, work):
     """Continuation in nu from a small nu to nu_t in boxes L = 2 pi (m_eff + 1/2)/k_tail.
 
@@ -815,15 +819,15 @@ def _tail_adapted_path(N, c, nu_t, m_eff, opts, backend, path, work):
         return None
     ratio, dnu, steps = 1.0, nu, 0
     held = m_eff + 0.5  # measured tail wavelengths in the box of the last accepted step
-    failed = False
+    n_failed = 0  # failed steps since the last accepted one
     while nu < nu_t and steps < 200:
         steps += 1
         nn = min(nu + dnu, nu_t)
         ps = {"nu": nn, "c": c}
-        # the box of m_eff + 1/2 measured wavelengths; after a failed step the held count goes
-        # linearly in nu to m_eff + 1/2 at nu_t instead, so that a shorter step is also a smaller
-        # change of the box (k_tail/k0 can jump by 2 % between steps: nu = 0.2, c = 2)
-        x = held + (m_eff + 0.5 - held) * (nn - nu) / (nu_t - nu) if failed else m_eff + 0.5
+        # the box of m_eff + 1/2 measured wavelengths; after BLEND_AFTER failed steps the held count
+        # goes linearly in nu to m_eff + 1/2 at nu_t instead, so that a shorter step is also a
+        # smaller change of the box (k_tail/k0 can jump by 2 % between steps: nu = 0.2, c = 2)
+        x = (held + (m_eff + 0.5 - held) * (nn - nu) / (nu_t - nu)) if n_failed >= BLEND_AFTER else m_eff + 0.5
         Lg = 2 * math.pi * x / (symbol.k0(nn, c) * ratio)
         prob = WaveProblem(N, L=Lg, backend=backend)
         r = work(prob, u, ps, step_opts)
@@ -833,12 +837,12 @@ def _tail_adapted_path(N, c, nu_t, m_eff, opts, backend, path, work):
             if math.isfinite(k_t) and tf.amplitude > 1e-12 * r.u[0]:
                 ratio = k_t / symbol.k0(nn, c)
             nu, u, L = nn, r.u, Lg
-            held, failed = L * symbol.k0(nu, c) * ratio / (2 * math.pi), False
+            held, n_failed = L * symbol.k0(nu, c) * ratio / (2 * math.pi), 0
             if r.n_newton <= 5:
                 dnu *= 1.3
         else:
             dnu /= 2
-            failed = True
+            n_failed += 1
             if dnu < 1e-6 * nu_t:
                 break
     if nu < nu_t:

@@ -30,7 +30,8 @@ import numpy as np
 
 from . import symbol
 
-__all__ = ["TailFit", "fit_tail", "WaveTrainFit", "fit_wave_train", "TAIL_HARMONICS", "far_field_start", "residue_prediction", "CanonicalTail", "canonical_tail"]
+__all__ = ["TailFit", "fit_tail", "WaveTrainFit", "fit_wave_train", "TAIL_HARMONICS", "far_field_start",
+           "residue_prediction", "CanonicalTail", "canonical_tail"]
 
 
 @dataclasses.dataclass(frozen=True)
