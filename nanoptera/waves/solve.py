@@ -31,6 +31,7 @@ the real-space residual of eqn5/eqn6 at off-grid points; only a wave of kind
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 import typing
@@ -158,7 +159,13 @@ class Wave:
     n_newton_total: int = 0
     n_krylov_total: int = 0
     phase_reference: str = "k0"
-    k_tail: float = math.nan
+
+    @functools.cached_property
+    def k_tail(self) -> float:
+        """The measured tail wavenumber (wave train with harmonics): see the class docstring."""
+        if self.u is None or not np.all(np.isfinite(self.u)):
+            return math.nan
+        return _k_tail(self.xi_half, self.u, self.tail)
 
     @property
     def converged(self) -> bool:
@@ -993,18 +1000,18 @@ def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t
     if np.all(np.isfinite(u)):
         _, amp = interp.continuum_max(Y, L, u)
         tf = fit_tail(xi_h, u, box.k0)
-        k_t = _k_tail(xi_h, u, tf)
         rs = interp.real_space_residual(u, S_h, nu, c, L, backend=backend)
         kind = classify(amp, tf.amplitude, c, float(np.max(np.abs(u))), tf.quality)
     else:
-        amp, rs, kind, k_t = math.nan, math.nan, "zero", math.nan
+        amp, rs, kind = math.nan, math.nan, "zero"
         tf = TailFit(math.nan, math.nan, math.nan, math.nan, math.nan, math.nan, far_field_start(L), box.k0)
     if status == "converged":
         if kind not in ("solitary", "nanopteron"):
             status = "trivial"
         elif not rs <= rs_tol:
             status = "under_resolved"
-        elif phase_reference == "tail" and kind == "nanopteron" and not _holds_phase(k_t, L, box_phase):
+        elif phase_reference == "tail" and kind == "nanopteron" and not _holds_phase(
+                k_t := _k_tail(xi_h, u, tf), L, box_phase):
             status = "tail_phase_failed"  # a safety net: the box must hold m + phi measured wavelengths
             detail = (f"the wave's box holds {k_t * L / (2 * math.pi):.6f} measured tail wavelengths, "
                       f"not {wavelengths} + {box_phase:g}")
@@ -1023,5 +1030,4 @@ def _finish(box, prob, u, p, status, resid, newton_res, path, rs_tol, backend, t
                 tail_amplitude=tf.amplitude, tail_phase=tf.phase, tail=tf, residual=resid,
                 real_space_residual=rs, kind=kind, status=status, message=message, newton=newton_res,
                 path=tuple(path), wall_s=time.perf_counter() - t0, u=u,
-                n_newton_total=work.newton, n_krylov_total=work.krylov, phase_reference=phase_reference,
-                k_tail=k_t)
+                n_newton_total=work.newton, n_krylov_total=work.krylov, phase_reference=phase_reference)
