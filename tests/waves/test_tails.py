@@ -130,10 +130,11 @@ def test_box_independence_fixed_phase():
 def test_box_independence_at_fixed_tail_phase():
     """phase_reference="tail": the box holds m + phi wavelengths of the *measured* tail, so the
     tail has the same phase relative to the core in every box and its amplitude is box
-    independent. Measured (m vs 1.5 m): nu = 0.05, phi = 0.3: 2.3e-5 (k0-referenced: 2.0e-3);
-    nu = 0.1, phi = 0.3: 6.1e-7 (1.2e-2); nu = 0.1, phi = 0.7: 2.3e-5 (35%, and the k0 box
-    m = 60 does not converge); nu = 0.2, phi = 0.3: 2.5e-5 (51%)."""
-    for nu, m, phi, tol in ((0.05, 58, 0.3, 1e-4), (0.1, 40, 0.3, 5e-6), (0.1, 40, 0.7, 1e-4)):
+    independent. Measured (m vs 1.5 m), with the wave-train k_tail (fit_wave_train): nu = 0.05,
+    phi = 0.3: 3.2e-7 (with the single sinusoid: 2.3e-5; k0-referenced: 2.0e-3); nu = 0.1,
+    phi = 0.3: 4.9e-7 (6.1e-7; 1.2e-2); nu = 0.1, phi = 0.7: 3.1e-6 (2.3e-5; 72%); nu = 0.2,
+    phi = 0.3: 3.7e-5 (2.5e-5; 51%)."""
+    for nu, m, phi, tol in ((0.05, 58, 0.3, 3e-6), (0.1, 40, 0.3, 3e-6), (0.1, 40, 0.7, 3e-5)):
         a = solve_wave(nu, 1.0, wavelengths=m, box_phase=phi, phase_reference="tail")
         b = solve_wave(nu, 1.0, wavelengths=3 * m // 2, box_phase=phi, phase_reference="tail")
         assert a.converged and b.converged and a.phase_reference == "tail"
