@@ -13,15 +13,16 @@ length an unknown of the continuation problem::
     g(u)       = kappa(u) - 2 pi (m + phi) = 0                       (tail phase condition)
 
 with ``kappa(u) = k_tail L`` the wavenumber of the far-field fit of a periodic wave train
-``R ~ d + sum_h a_h cos(h k xi) + b_h sin(h k xi)`` (:data:`TAIL_HARMONICS` harmonics; nonlinear
-least squares in k, started from the sinusoid of :func:`nanoptera.waves.tails.fit_tail`) taken
+``R ~ d + sum_h a_h cos(h k xi) + b_h sin(h k xi)`` (:func:`nanoptera.waves.tails.fit_wave_train`,
+8 harmonics; nonlinear least squares in k, started from the sinusoid of
+:func:`nanoptera.waves.tails.fit_tail`) taken
 over a *fixed index window* j0 <= j <= N/2 of the half grid xi_j = j L/N. In the index variable
 t = j/N the fit reads ``d + sum_h a_h cos(h kappa t) + ...``, so kappa depends on u only: g has no L- or
 p-derivative, and its gradient is exact by the implicit function theorem on the normal
 equations of the fit (:func:`tail_wavenumber`). This is the condition that
 ``solve_wave(..., phase_reference="tail")`` solves by a secant iteration on L outside Newton
-(with a single sinusoid, biased by the harmonics of a large tail: :func:`tail_wavenumber`),
-here part of the Newton system, so that the pseudo-arclength driver can go round folds.
+(with the same wave-train fit: the two boxes agree in L to 1e-12 at nu = 0.1), here part of
+the Newton system, so that the pseudo-arclength driver can go round folds.
 
 The condition degenerates where the tail vanishes (kappa is then undefined, dg/du ~ 1/tail):
 a problem can *hold* its box at k0 instead (``hold="k0"``: g = s - 1, the box of

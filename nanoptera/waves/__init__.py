@@ -9,7 +9,7 @@ Public names::
     newton_krylov(problem, u0, p, NewtonOptions(...)) -> NewtonResult   (continuation.NewtonKrylov,
                                                          wave settings; status 'collapsed' etc.)
     pego_english(problem, u0, p, ...) -> PegoEnglishResult
-    Box, fit_tail, residue_prediction, symbol (the multiplier of eqn7/eqn8), fft backends
+    Box, fit_tail, fit_wave_train, residue_prediction, symbol (the multiplier of eqn7/eqn8), fft backends
 """
 from . import symbol
 from .box import Box, NearResonanceWarning
@@ -17,7 +17,7 @@ from .newton import NewtonOptions, NewtonResult, newton_krylov, gmres
 from .pego_english import PegoEnglishResult, pego_english
 from .problem import WaveProblem
 from .solve import RS_TOL, Wave, classify, solve_wave
-from .tails import CanonicalTail, TailFit, canonical_tail, fit_tail, residue_prediction
+from .tails import CanonicalTail, TailFit, WaveTrainFit, canonical_tail, fit_tail, fit_wave_train, residue_prediction
 
 
 def __getattr__(name):
@@ -30,4 +30,4 @@ def __getattr__(name):
 
 __all__ = ["solve_wave", "Wave", "canonical_tail", "CanonicalTail", "verify", "ReleaseResult", "WaveProblem",
            "NewtonOptions", "NewtonResult", "newton_krylov", "gmres", "pego_english", "PegoEnglishResult",
-           "Box", "NearResonanceWarning", "TailFit", "fit_tail", "residue_prediction", "classify", "symbol", "RS_TOL"]
+           "Box", "NearResonanceWarning", "TailFit", "fit_tail", "WaveTrainFit", "fit_wave_train", "residue_prediction", "classify", "symbol", "RS_TOL"]
