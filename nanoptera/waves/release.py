@@ -38,7 +38,33 @@ from .._validation import check_real
 from . import interp
 from .tails import fit_tail
 
-__all__ = ["ReleaseResult", "ReleaseTolerances", "verify", "release_state", "window"]
+__all__ = ["ReleaseResult", "ReleaseTolerances", "verify", "release_state", "window", "tail_period",
+           "disturbance_speed"]
+
+
+def tail_period(wave) -> float:
+    """Period 2 pi/k of the released front tail: k = ``wave.k_tail`` (the wave-train fit with
+    harmonics, :func:`~nanoptera.waves.tails.fit_wave_train`) where finite, else the far-field
+    sinusoid's ``wave.tail.wavenumber``; nan for a wave without a tail."""
+    k = wave.k_tail if wave.kind == "nanopteron" else math.nan
+    if not math.isfinite(k):
+        k = wave.tail.wavenumber
+    return 2 * math.pi / k if math.isfinite(k) and k > 0 else math.nan
+
+
+def disturbance_speed(wave) -> float:
+    """Upper bound of the speed at which a disturbance runs through the released tail.
+
+    The chain's end tapers the kept front tail; that defect travels back into the tail (measured
+    0.58 sites per time unit at nu = 0.212, c = 1, tail 0.092 of the core) and, where it meets
+    the core, the core's amplitude starts to drift (docs/waves.md, "Release of large-tail
+    waves"). The tail is a nonlinear wave train of the Hertz contacts (eqn5: no linear
+    stiffness), so its "sound speed" is that of the outer chain linearized at the tail's crest
+    strain A: stiffness (3/2) A^{1/2}, speed v = ((3/2) A^{1/2})^{1/2} (0.83 at nu = 0.212; the
+    resonators only slow it down). 0 for a wave without a tail.
+    """
+    a = wave.tail_amplitude if wave.kind == "nanopteron" else 0.0
+    return math.sqrt(1.5 * math.sqrt(a)) if a > 0 and math.isfinite(a) else 0.0
 
 
 def window(xi, W: float, T: float):
@@ -117,8 +143,8 @@ def _site_values(wave, xi, front: str):
     from .tails import far_field_start
 
     xi = np.asarray(xi, dtype=float).copy()
-    if front == "keep" and wave.kind == "nanopteron" and math.isfinite(wave.tail.wavenumber):
-        lam = 2 * math.pi / wave.tail.wavenumber
+    lam = tail_period(wave)
+    if front == "keep" and wave.kind == "nanopteron" and math.isfinite(lam):
         a = far_field_start(wave.L)
         far = xi > a
         xi[far] = a + np.mod(xi[far] - a, lam)
@@ -245,7 +271,10 @@ def verify(wave, t_end: float = 200.0, *, W: float | None = None, T: float = 10.
     c, amp = wave.c, wave.amplitude
     travel = int(math.ceil(c * t_end))
     j0 = int(math.ceil(W)) + 5
-    n_beads = j0 + travel + int(math.ceil(W)) + 10 + int(math.ceil(T))
+    # the kept front tail: the defect at the chain's end (its taper) runs back at <= v and must
+    # not meet the core before t_end (measured: at nu = 0.212 it did at t = 89 on the old chain)
+    ahead = int(math.ceil(disturbance_speed(wave) * t_end)) if front == "keep" else 0
+    n_beads = j0 + travel + ahead + int(math.ceil(W)) + 10 + int(math.ceil(T))
     chain, state = release_state(wave, n_beads, j0, W, T, front)
     times = tuple(np.linspace(0.0, t_end, n_snapshots))
     sim = simulate(chain, t_end, initial=state, rtol=rtol, atol=atol,

@@ -69,3 +69,39 @@ def test_cli_verify_refine_prints_the_fine_grid(tail_nu_branch, capsys):
     assert len(out) == 2 and rc == 1
     assert "[N = 768: residual" in out[0] and out[0].endswith("passed")
     assert "nu=0.3 [N = 768" in out[1] and "not released" in out[1] and "exceeds rs_tol" in out[1]
+
+
+def test_large_tail_release_outruns_the_chain_end(tail_nu_branch):
+    """nu = 0.212 (tail 0.092 of the core), re-converged on 8 N: on the chain verify used to build
+    (the kept front tail ending W + 20 sites ahead of the core's final position) the tapered
+    end of the tail sends a defect back through the tail (measured 0.58 sites per time unit,
+    below the bound disturbance_speed = 0.83) that meets the core at t ~ 89 and the amplitude
+    drifts (8e-3 at t = 100, measured). verify now lengthens the chain ahead by
+    disturbance_speed * t_end: drift 7e-6, speed error 5e-7 at t = 100 (measured)."""
+    from nanoptera.lattice import PrimaryPeaks, Snapshots, simulate
+    from nanoptera.waves import verify
+    from nanoptera.waves.release import disturbance_speed, release_state
+
+    _, path = tail_nu_branch
+    st, j = _row_near(path, 0.212)
+    _, rec, wave, _ = refined_wave(st, j, 8)
+    assert wave.converged and wave.tail_amplitude > 0.09 * wave.amplitude
+    t_end, W = 100.0, min(wave.L / 2, 60.0)
+    j0 = int(math.ceil(W)) + 5
+    runs = {}
+    for extra in (0, 120):  # the old layout, and 120 beads more ahead
+        n = j0 + 100 + int(math.ceil(W)) + 20 + extra
+        chain, state = release_state(wave, n, j0, W)
+        runs[extra] = simulate(chain, t_end, initial=state, rtol=1e-11, atol=1e-14,
+                               record=(PrimaryPeaks(max_peaks=1, threshold=0.5 * wave.amplitude),
+                                       Snapshots(tuple(np.linspace(0, 60, 7)))))
+    n_old = runs[0].records["snapshot_strain"].shape[1]
+    pa = np.asarray(runs[0].records["primary_amplitude"])[j0 + 3:j0 + 97]
+    assert np.max(np.abs(pa - wave.amplitude)) / wave.amplitude > 1e-3  # the old release drifted
+    # the two chains differ only behind a front that left the end at t = 0 no faster than the bound
+    S0, S1 = runs[0].records["snapshot_strain"], runs[120].records["snapshot_strain"][:, :n_old]
+    for t, a, b in zip(runs[0].records["snapshot_t"][1:], S0[1:], S1[1:]):
+        first = np.nonzero(np.abs(a - b) > 1e-6 * wave.amplitude)[0][0]
+        assert n_old - 1 - first < disturbance_speed(wave) * t + 12  # 12: the taper T + 2
+    r = verify(wave, t_end=t_end)
+    assert r.passed and r.amplitude_drift < 1e-4 and r.speed_error < 1e-5

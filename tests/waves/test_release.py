@@ -5,7 +5,7 @@ import pytest
 from nanoptera.lattice import Chain, PrimaryPeaks, simulate
 from nanoptera.lattice.diagnostics import hertz_ratio
 from nanoptera.waves import solve_wave, verify
-from nanoptera.waves.release import release_state, window
+from nanoptera.waves.release import disturbance_speed, release_state, tail_period, window
 
 
 def test_nu0_wave_is_the_lattice_solitary_wave():
@@ -47,7 +47,8 @@ def test_release_state_is_the_wave():
 @pytest.mark.parametrize("nu", [0.01, 0.05, 0.1])
 def test_released_wave_keeps_speed_and_amplitude(nu):
     """Over 200 time units: speed to 1e-4 and core amplitude to 1e-3 (measured: nu=0.01 5e-13 / 4e-13,
-    nu=0.05 3e-8 / 7e-8, nu=0.1 8e-7 / 6e-5)."""
+    nu=0.05 3e-8 / 2e-8, nu=0.1 8e-7 / 5e-6; before the chain was lengthened ahead by
+    disturbance_speed * t_end the nu = 0.1 drift was 6e-5: the defect from the chain's end)."""
     w = solve_wave(nu, 1.0)
     r = verify(w, t_end=200.0)
     assert r.simulation.success
@@ -64,3 +65,15 @@ def test_cutting_the_front_tail_makes_the_core_radiate():
     w = solve_wave(0.1, 1.0)
     r = verify(w, t_end=100.0, front="truncate")
     assert r.amplitude_drift > 1e-2 and not r.passed
+
+
+def test_tail_period_and_disturbance_speed():
+    """The released front tail repeats 2 pi/k_tail (the wave-train fit, not the biased sinusoid);
+    the chain-end defect's speed bound is the Hertz sound speed at the tail's crest strain
+    ((3/2) A^{1/2})^{1/2}, zero without a tail."""
+    w = solve_wave(0.1, 1.0)
+    assert w.kind == "nanopteron" and np.isfinite(w.k_tail)
+    assert tail_period(w) == 2 * np.pi / w.k_tail
+    assert disturbance_speed(w) == pytest.approx((1.5 * w.tail_amplitude ** 0.5) ** 0.5, rel=1e-15)
+    s = solve_wave(0.0, 1.0)
+    assert np.isnan(tail_period(s)) and disturbance_speed(s) == 0.0
