@@ -9,14 +9,17 @@ j between beads j and j+1 (0-based), the core at contact j0::
 (R, R', S, S' at the sites by spectral interpolation). Displacements and velocities are
 cumulative sums from the far end, X_j = sum_{l >= j} Delta_l (and likewise V, x, v).
 
-The tail oscillators have no group velocity in the lab frame (the Hertz contact has no
-linear stiffness; each bead-resonator pair oscillates at omega = sqrt(1 + 1/nu) =
+In the small-amplitude limit the tail oscillators have no group velocity in the lab frame
+(the Hertz contact has no linear stiffness; each bead-resonator pair oscillates at omega = sqrt(1 + 1/nu) =
 c k0): the core of the symmetric wave absorbs the tail ahead of it and leaves the tail
 behind it. A wave whose front tail is cut off therefore radiates (measured: amplitude
 drift 3e-3 at nu = 0.05, 19% at nu = 0.1 over 200 time units). So by default
 (``front="keep"``) the front tail is continued over the whole chain ahead as the
 periodic repetition of one measured tail period 2 pi/k_tail of the far field
-(xi >= xi_far), tapered only at the chain's end; the back tail is truncated smoothly by
+(xi >= xi_far; the period from ``wave.k_tail``, :func:`tail_period`), tapered only at the
+chain's end; that tapered end sends a defect back through the tail (at <= :func:`disturbance_speed`),
+so :func:`verify` puts the end ceil(v t_end) sites further ahead than the core travels
+(docs/waves.md, "Release of large-tail waves"); the back tail is truncated smoothly by
 the window w(xi) = 1 for xi >= -(W - T), cos^2 taper to 0 at xi = -W (default
 W = min(L/2, 60), T = 10). ``front="truncate"`` windows both sides (the chain ahead of
 the wave then is at rest).
@@ -246,6 +249,9 @@ def verify(wave, t_end: float = 200.0, *, W: float | None = None, T: float = 10.
     wave : Wave
         A converged wave from :func:`~nanoptera.waves.solve.solve_wave`.
     t_end : float in (0, inf)
+        Run length; the chain holds the core's travel c t_end, plus (front tail kept)
+        ceil(v t_end) sites, v = :func:`disturbance_speed`, so that the defect from the chain's
+        end does not reach the core before t_end.
     W, T : float
         Window half-width and taper length (lattice sites) of the released tails.
     front : {"keep", "truncate"}
