@@ -123,7 +123,8 @@ def main():
                    for i in range(len(base["ts"]))], dtype=float)
     sel = (base["ts"] > 10) & (base["ts"] < 70)
     v = np.polyfit(base["ts"][sel], fr[sel], 1)[0]
-    print(f"defect from the chain's end runs back at {v:.3f} sites/time unit (bound {rel.disturbance_speed(w):.3f});"
+    print(f"defect from the chain's end runs back at {v:.3f} sites/time unit "
+          f"(bound {rel.disturbance_speed(w):.3f});"
           f" it meets the core at t = {(end - base['j0']) / (w.c + v):.1f} (old layout; drift onset "
           f"{onset(base):.0f})")
     print("\n(c) growth of a 1e-8 random perturbation of the initial data (core, |j - s| <= 10), chain +120 ahead")
