@@ -101,7 +101,8 @@ def main():
               f"sinusoid k {w.tail.wavenumber:.9f}, v bound {rel.disturbance_speed(w):.3f}")
     w = waves[0.212]
     print("\n(a)/(b) nu = 0.212, t_end = 100: setup variations (old verify layout + ahead/behind beads)")
-    print("| variation | n_beads | onset t (drift > 1e-4) | drift t < 50 | drift t < 100 | energy drift | momentum drift |")
+    print("| variation | n_beads | onset t (drift > 1e-4) | drift t < 50 | drift t < 100 | energy drift "
+          "| momentum drift |")
     print("|---|---|---|---|---|---|---|")
     rows = [("old layout", {}), ("W = 16", dict(W=16)), ("W = 21", dict(W=21)), ("T = 5", dict(T=5)),
             ("+60 behind", dict(behind=60)), ("+60 ahead", dict(ahead=60)), ("rtol 1e-13", dict(rtol=1e-13)),
