@@ -7,6 +7,14 @@ from nanoptera.waves import WaveProblem, symbol
 from nanoptera.waves.problem import BoxLengthProblem
 
 
+def _central_dres_dp(prob, u, p, name, eps=1e-6):
+    """dG/dp[name] by a central difference of the residual (the independent reference)."""
+    q1, q2 = dict(p), dict(p)
+    q1[name] += eps
+    q2[name] -= eps
+    return (prob.residual(u, q1) - prob.residual(u, q2)) / (2 * eps)
+
+
 def _profile(prob, p):
     x = prob.grid(p)
     u = 1.6 * np.exp(-x ** 2 / 3) - 0.02 * np.cos(2.9 * x)  # has R < 0 parts (the kink of R_+)
@@ -57,11 +65,7 @@ def test_jvp_against_dense_jacobian(prob):
 @pytest.mark.parametrize("name", ["nu", "c"])
 def test_dres_dp_against_central_difference(prob, name):
     u = _profile(prob, P)
-    eps = 1e-6
-    q1, q2 = dict(P), dict(P)
-    q1[name] += eps
-    q2[name] -= eps
-    fd = (prob.residual(u, q1) - prob.residual(u, q2)) / (2 * eps)
+    fd = _central_dres_dp(prob, u, P, name)
     an = prob.dres_dp(u, P, name)
     assert np.max(np.abs(fd - an)) < 1e-7 * max(1.0, np.max(np.abs(an)))
 
@@ -119,11 +123,7 @@ def test_box_length_problem_dres_dp_against_central_difference(name):
     prob = BoxLengthProblem(96, 20.0, backend="numpy")
     p = dict(P, box_scale=1.07)
     u = _profile(prob, p)
-    eps = 1e-6
-    q1, q2 = dict(p), dict(p)
-    q1[name] += eps
-    q2[name] -= eps
-    fd = (prob.residual(u, q1) - prob.residual(u, q2)) / (2 * eps)
+    fd = _central_dres_dp(prob, u, p, name)
     an = prob.dres_dp(u, p, name)
     assert np.max(np.abs(an)) > 1e-3  # not a vacuous comparison
     assert np.max(np.abs(fd - an)) < 1e-7 * max(1.0, np.max(np.abs(an)))
