@@ -359,7 +359,7 @@ def damaged(tmp):
         if how == "missing eps":
             import h5py
             with h5py.File(p, "r+") as f:
-                del f["value"].attrs["DIMENSION_LIST"]
+                del f[f.attrs["observable"]].attrs["DIMENSION_LIST"]
                 del f["eps"]
         else:
             _damage(p, how)

@@ -12,6 +12,7 @@ Examples
 (100, 100)
 """
 from .attenuation import AttenuationMap, attenuation_map, find_minima
+from .dataset import open_dataset
 from .engine import SweepResult, compute_chunk, connect, default_chunk_size, run_sweep
 from .grid import Grid, parse_range
 from .observables import (OBSERVABLES, Observable, PointResult, RunSettings, get_observable,
@@ -22,7 +23,7 @@ from .store import SweepData, SweepStore, load
 __all__ = [
     "Grid", "parse_range", "RunSettings", "PointResult", "Observable", "OBSERVABLES",
     "register_observable", "get_observable", "SweepResult", "run_sweep", "compute_chunk",
-    "connect", "default_chunk_size", "SweepStore", "SweepData", "load",
+    "connect", "default_chunk_size", "SweepStore", "SweepData", "load", "open_dataset",
     "attenuation_map", "AttenuationMap", "find_minima", "PointStatus", "SweepStatus",
 ]
 

@@ -9,7 +9,7 @@ every 2-D dataset has dimensions ``(eps, nu)`` attached as HDF5 dimension scales
                       sessions (how many sweep sessions have written to the file)
     /eps   (n_eps,)   float64 dimension scale (eps~ of eq. 32)
     /nu    (n_nu,)    float64 dimension scale (mass ratio)
-    /value (n_eps, n_nu) float64  the observable, NaN where not done
+    /<observable> (n_eps, n_nu) float64  the observable (e.g. /v_last_max), NaN where not done
     /done  (n_eps, n_nu) uint8    1 once the point is stored (written last)
     /status        int8     SimulationResult.status of the run (-128: not run)
     /n_rhs         int64    right-hand-side evaluations of the run
@@ -21,6 +21,8 @@ every 2-D dataset has dimensions ``(eps, nu)`` attached as HDF5 dimension scales
 
 Every dataset has ``long_name`` and ``units`` attributes (``"1"``: dimensionless model
 units; ``"s"`` for wall_s, cpu_s and computed_at, seconds since 1970-01-01 UTC).
+The observable's dataset is named after it (format version 2); files of format
+version 1 call it ``/value`` and are read (and resumed) as they are.
 
 Safety
 ------
@@ -62,7 +64,10 @@ __all__ = ["SweepStore", "SweepData", "load"]
 _RESUME_HINT = "pass --resume (resume=True) to continue it"
 
 FORMAT = "nanoptera-sweep"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+
+#: the key of the observable among the per-point fields (its dataset is named after the observable)
+VALUE = "value"
 
 #: per-point fields: name -> (dtype, fill value)
 FIELDS = {
@@ -81,7 +86,7 @@ FIELDS = {
 _OPTIONAL = ("cpu_s",)
 
 _FIELD_DOCS = {
-    "value": "observable value",
+    "value": "the observable",
     "status": "SimulationResult.status (1 settled by event, 0 reached t_max, <0 failed, -128 not run)",
     "n_rhs": "right-hand-side evaluations",
     "wall_s": "wall-clock seconds of the run on its worker",
@@ -94,6 +99,33 @@ _FIELD_DOCS = {
 
 #: units of the fields (the model is dimensionless: kappa = 1, unit masses; "1" = model units)
 _FIELD_UNITS = {"wall_s": "s", "cpu_s": "s", "computed_at": "s"}
+
+#: long_name of the grid's dimension scales
+_GRID_DOCS = {"eps": "coupling eps~ (eq. 32)", "nu": "mass ratio nu (eq. 2)"}
+
+#: names an observable's dataset cannot take
+_RESERVED = frozenset(("eps", "nu", *FIELDS))
+
+
+def value_dataset(observable: str, format_version: int = FORMAT_VERSION) -> str:
+    """The name of the dataset holding ``observable`` in a file of ``format_version``.
+
+    >>> value_dataset("v_last_max"), value_dataset("v_last_max", 1)
+    ('v_last_max', 'value')
+    """
+    if int(format_version) < 2:
+        return VALUE
+    if observable in _RESERVED or not observable.isidentifier():
+        raise ValueError(f"observable: {observable!r} cannot name a dataset of a sweep file "
+                         f"(a Python identifier other than {', '.join(sorted(_RESERVED))})")
+    return observable
+
+
+def observable_units(observable: str) -> str:
+    """The ``units`` of a registered observable (its ``units`` attribute; ``"1"``: model units)."""
+    from .observables import OBSERVABLES
+
+    return str(getattr(OBSERVABLES.get(observable), "units", "1"))
 
 
 @dataclass(frozen=True)
@@ -138,11 +170,15 @@ class SweepStore:
             a = file.attrs
             if a.get("format") != FORMAT:
                 raise StoreDamagedError(f"{self.path} is not a nanoptera sweep file (format attribute missing)")
-            missing = [k for k in ("eps", "nu", *FIELDS) if k not in file and k not in _OPTIONAL]
+            self.observable = str(a["observable"])
+            self.format_version = int(a.get("format_version", 1))
+            self._names = {k: k for k in FIELDS}
+            self._names[VALUE] = value_dataset(self.observable, self.format_version)
+            missing = [self._names[k] for k in FIELDS if self._names[k] not in file and k not in _OPTIONAL]
+            missing = [k for k in ("eps", "nu") if k not in file] + missing
             if missing:
                 raise damaged(self.path, f"the sweep file lacks {', '.join(missing)}")
             self.grid = Grid(_read(file, "eps"), _read(file, "nu"))
-            self.observable = str(a["observable"])
             self.settings = RunSettings.from_attrs(a)
         except StoreDamagedError:
             self.close()
@@ -253,10 +289,27 @@ class SweepStore:
         """Flat indices (``nu`` fastest) of the points not yet stored, increasing."""
         return np.flatnonzero(~self.done_mask().ravel())
 
+    @property
+    def value_name(self) -> str:
+        """The name of the dataset holding the observable (``observable``; ``"value"`` in old files)."""
+        return self._names[VALUE]
+
+    def described(self, key: str) -> dict[str, str]:
+        """The ``long_name`` and ``units`` stored on the dataset of field ``key`` (or of ``eps``, ``nu``)."""
+        name = self._names.get(key, key)
+        a = self._f[name].attrs if name in self._f else {}
+        if key in _GRID_DOCS:
+            default = (_GRID_DOCS[key], "1")
+        elif key == VALUE:
+            default = (self.observable, observable_units(self.observable))
+        else:
+            default = (_FIELD_DOCS[key], _FIELD_UNITS.get(key, "1"))
+        return {"long_name": str(a.get("long_name", default[0])), "units": str(a.get("units", default[1]))}
+
     def write(self, indices, fields: dict) -> None:
         """Store finished points ``indices`` (flat) with per-point ``fields`` arrays.
 
-        ``fields`` holds ``value``, ``status``, ``n_rhs``, ``wall_s`` (and optionally
+        ``fields`` holds ``value`` (the observable), ``status``, ``n_rhs``, ``wall_s`` (and optionally
         ``cpu_s``); ``attempts``,
         ``session``, ``computed_at`` and ``done`` are maintained here. Raises
         ``RuntimeError`` if any point is already stored (stored data is never overwritten).
@@ -278,11 +331,12 @@ class SweepStore:
                 raise RuntimeError(f"refusing to overwrite stored point(s) in row {i} of {self.path}")
         now = time.time()
         f = self._f
-        per_point = {k: np.asarray(fields[k])[order] for k in ("value", "status", "n_rhs", "wall_s", "cpu_s")
-                     if k in fields and k in f}  # files written before cpu_s existed lack it
+        names = self._names
+        per_point = {k: np.asarray(fields[k])[order] for k in (VALUE, "status", "n_rhs", "wall_s", "cpu_s")
+                     if k in fields and names[k] in f}  # files written before cpu_s existed lack it
         for i, j0, j1, sl in runs:
             for k, v in per_point.items():
-                f[k][i, j0:j1] = v[sl].astype(FIELDS[k][0])
+                f[names[k]][i, j0:j1] = v[sl].astype(FIELDS[k][0])
             f["attempts"][i, j0:j1] = f["attempts"][i, j0:j1] + 1
             f["session"][i, j0:j1] = self.session
             f["computed_at"][i, j0:j1] = now
@@ -293,7 +347,8 @@ class SweepStore:
 
     def read(self) -> SweepData:
         f = self._f
-        arrays = {k: _read(f, k) if k in f else np.full(self.grid.shape, fill, dtype=dtype)
+        names = self._names
+        arrays = {k: _read(f, names[k]) if names[k] in f else np.full(self.grid.shape, fill, dtype=dtype)
                   for k, (dtype, fill) in FIELDS.items()}
         arrays["done"] = arrays["done"].astype(bool)
         attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
@@ -311,6 +366,7 @@ def _read(f: h5py.File, name: str) -> np.ndarray:
 
 def _write_new(path: Path, grid: Grid, observable: str, settings: RunSettings, description: str) -> None:
     """Write a new store under a temporary name and link it to ``path`` if that is still free."""
+    value_name = value_dataset(observable)
     tmp = path.with_name(path.name + f".creating-{os.getpid()}")
     with h5py.File(tmp, "w") as f:  # default libver: a killed writer leaves no "open for write" flag
         f.attrs["format"] = FORMAT
@@ -326,17 +382,17 @@ def _write_new(path: Path, grid: Grid, observable: str, settings: RunSettings, d
                              fletcher32=True)
         n = f.create_dataset("nu", data=np.asarray(grid.nu, dtype=np.float64), chunks=grid.nu.shape,
                              fletcher32=True)
-        e.attrs["long_name"] = "coupling eps~ (eq. 32)"
-        n.attrs["long_name"] = "mass ratio nu (eq. 2)"
+        e.attrs["long_name"] = _GRID_DOCS["eps"]
+        n.attrs["long_name"] = _GRID_DOCS["nu"]
         e.attrs["units"] = n.attrs["units"] = "1"
         e.make_scale("eps")
         n.make_scale("nu")
         for name, (dtype, fill) in FIELDS.items():
-            d = f.create_dataset(name, data=np.full(grid.shape, fill, dtype=dtype),
+            d = f.create_dataset(value_name if name == VALUE else name, data=np.full(grid.shape, fill, dtype=dtype),
                                  fillvalue=fill, chunks=(1, grid.shape[1]), fletcher32=True)
-            d.attrs["long_name"] = (_FIELD_DOCS[name] if name != "value"
+            d.attrs["long_name"] = (_FIELD_DOCS[name] if name != VALUE
                                     else f"{observable}: {description}" if description else observable)
-            d.attrs["units"] = _FIELD_UNITS.get(name, "1")
+            d.attrs["units"] = observable_units(observable) if name == VALUE else _FIELD_UNITS.get(name, "1")
             d.dims[0].attach_scale(e)
             d.dims[1].attach_scale(n)
     try:

@@ -37,19 +37,19 @@ def _garbage(p, offset, size):
 
 
 def test_a_damaged_point_is_detected(sweep_file, capsys):
-    with h5py.File(sweep_file) as f:  # the chunk of row 0 of /value
-        off = f["value"].id.get_chunk_info(0).byte_offset
+    with h5py.File(sweep_file) as f:  # the chunk of row 0 of /v_last_max
+        off = f["v_last_max"].id.get_chunk_info(0).byte_offset
     _garbage(sweep_file, off + 4, 8)
-    with pytest.raises(StoreDamagedError, match="/value"):
+    with pytest.raises(StoreDamagedError, match="/v_last_max"):
         load(sweep_file)
     assert main(["check", str(sweep_file)]) == 1
-    assert "/value" in capsys.readouterr().err
+    assert "/v_last_max" in capsys.readouterr().err
 
 
 def _damage(p, how, damage):
     if how == "no-eps":
         with h5py.File(p, "r+") as f:
-            del f["value"].attrs["DIMENSION_LIST"]
+            del f["v_last_max"].attrs["DIMENSION_LIST"]
             del f["eps"]
     else:
         damage(p, how)
