@@ -380,6 +380,29 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
     >>> r.success, 0 < r.records["v_last_max"] < 1
     (True, True)
     """
+    t_end, integ, initial, record, max_energy_drift = _checked_call(
+        chain, t_end, initial, record, method, rtol, atol, dt, stop, v0, max_energy_drift)
+    y = initial.to_flat(chain)
+    obs, names = _observer_arrays(record, stop, chain, initial, y, t_end)
+    e0, m0 = _k.energy_momentum(y, chain.n_beads, chain.n_resonators, chain.resonator_index, chain.eps,
+                                chain.nu, chain.p)
+    stats, wall = _integrate(integ, chain, y, t_end, obs)
+    t_final, n_steps, n_rej, n_rhs, code = stats
+    e1, m1 = _k.energy_momentum(y, chain.n_beads, chain.n_resonators, chain.resonator_index, chain.eps,
+                                chain.nu, chain.p)
+    status, msg = _outcome(LatticeStatus.from_code(code), integ, y, e0, e1, t_final, t_end, max_energy_drift)
+    rec = _records(obs, names, chain)
+    return SimulationResult(
+        status=status, message=msg, t_final=float(t_final), records=rec,
+        n_steps=int(n_steps), n_rejected=int(n_rej), n_rhs=int(n_rhs), wall_s=wall,
+        final_state=InitialState.from_flat(chain, y), chain=chain, method=integ,
+        energy_initial=float(e0), energy_final=float(e1),
+        momentum_initial=float(m0), momentum_final=float(m1))
+
+
+def _checked_call(chain, t_end, initial, record, method, rtol, atol, dt, stop, v0, max_energy_drift):
+    """The arguments of :func:`simulate`, checked: ``(t_end, integrator, initial, record,
+    max_energy_drift)`` with the defaults filled in (a one-line ValueError otherwise)."""
     if not isinstance(chain, Chain):
         raise ValueError(f"chain must be a Chain; got {type(chain).__name__}")
     t_end = check_real("t_end", t_end, 0.0, math.inf, lo_open=True, hi_open=True)
@@ -390,25 +413,23 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
     if not isinstance(initial, InitialState):
         raise ValueError(f"initial must be an InitialState; got {type(initial).__name__}")
     check_budget("n_beads", chain.n_beads, nbytes=_bytes_per_bead(integ) * chain.n_beads)
-    y = initial.to_flat(chain)
     if record is None:
         record = (PrimaryPeaks(), LastBeadMaxVelocity())
     elif not isinstance(record, (list, tuple)):
         record = (record,)
     if stop is not None and not isinstance(stop, LastBeadSettled):
         raise ValueError(f"stop must be None or LastBeadSettled(); got {stop!r}")
+    return t_end, integ, initial, record, max_energy_drift
 
-    N = chain.n_beads
-    M = chain.n_resonators
-    ridx = chain.resonator_index
+
+def _integrate(integ, chain: Chain, y: np.ndarray, t_end: float, obs: tuple):
+    """Run the integrator's kernel on the flat state ``y`` (in place) from 0 to ``t_end``:
+    ``(stats, wall_s)`` with stats = [t_final, n_steps, n_rejected, n_rhs, status code]."""
+    N, M, ridx = chain.n_beads, chain.n_resonators, chain.resonator_index
     rpos = np.full(N, -1, dtype=np.int64)
     rpos[ridx] = np.arange(M)
-    p = chain.p
-    hertz = p == 1.5
-    obs, names = _observer_arrays(record, stop, chain, initial, y, t_end)
-    e0, m0 = _k.energy_momentum(y, N, M, ridx, chain.eps, chain.nu, p)
     stats = np.zeros(5)
-    common = (N, M, ridx, rpos, chain.eps, chain.nu, p, hertz, obs, stats)
+    common = (N, M, ridx, rpos, chain.eps, chain.nu, chain.p, chain.p == 1.5, obs, stats)
     t0 = time.perf_counter()
     if isinstance(integ, DOP853):
         _k.dop853_run(y, 0.0, t_end, integ.rtol, integ.atol,
@@ -417,10 +438,12 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
                       max_factor=integ.max_factor)
     else:
         _k.symplectic_run(y, 0.0, t_end, integ.dt, integ.weights, integ.max_steps, *common)
-    wall = time.perf_counter() - t0
-    t_final, n_steps, n_rej, n_rhs, status = stats
-    status = LatticeStatus.from_code(status)
-    e1, m1 = _k.energy_momentum(y, N, M, ridx, chain.eps, chain.nu, p)
+    return stats, time.perf_counter() - t0
+
+
+def _outcome(status: LatticeStatus, integ, y, e0, e1, t_final, t_end, max_energy_drift):
+    """The run's final status and message: a success with a non-finite state or an energy drift
+    above ``max_energy_drift`` is a failure; failures name the time reached."""
     if status.success and not (math.isfinite(e1) and np.all(np.isfinite(y))):
         status = LatticeStatus.NON_FINITE
     drift = abs(e1 - e0) / abs(e0) if e0 != 0 else 0.0
@@ -433,11 +456,4 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
         msg = f"{msg} at t = {t_final:.17g} (t_end = {t_end:g})"
     elif status == LatticeStatus.STOPPED_BY_EVENT:
         msg = f"stopped by event LastBeadSettled at t = {t_final:.17g}"
-
-    rec = _records(obs, names, chain)
-    return SimulationResult(
-        status=status, message=msg, t_final=float(t_final), records=rec,
-        n_steps=int(n_steps), n_rejected=int(n_rej), n_rhs=int(n_rhs), wall_s=wall,
-        final_state=InitialState.from_flat(chain, y), chain=chain, method=integ,
-        energy_initial=float(e0), energy_final=float(e1),
-        momentum_initial=float(m0), momentum_final=float(m1))
+    return status, msg
