@@ -19,9 +19,18 @@ _ROLE = re.compile(r":(?:py:)?(?:class|func|meth|mod|data|attr|exc|obj|const):(<
 
 
 def public_modules(package: str) -> list[str]:
-    """The public modules of ``package`` (its files not starting with ``_``), in name order."""
+    """The public modules of ``package`` (its files and subpackages not starting with ``_``, a
+    subpackage followed by its own modules), in name order."""
     folder = ROOT.joinpath(*package.split("."))
-    return [f"{package}.{p.stem}" for p in sorted(folder.glob("*.py")) if not p.stem.startswith("_")]
+    out = []
+    for p in sorted(folder.iterdir()):
+        if p.name.startswith("_"):
+            continue
+        if p.suffix == ".py":
+            out.append(f"{package}.{p.stem}")
+        elif (p / "__init__.py").is_file():
+            out += [f"{package}.{p.name}", *public_modules(f"{package}.{p.name}")]
+    return out
 
 
 def expand(markdown: str) -> str:

@@ -49,7 +49,9 @@ def test_every_package_has_an_api_page_that_lists_all_its_modules():
         page = [t for t in pages.values() if f"<!-- every public module of {package} -->" in t]
         assert page, f"no page in docs/api/ says <!-- every public module of {package} -->"
         expanded = hooks.expand(page[0])
-        modules = {p.stem for p in ROOT.joinpath(*package.split(".")).glob("*.py") if not p.stem.startswith("_")}
+        folder = ROOT.joinpath(*package.split("."))
+        modules = {p.stem for p in folder.glob("*.py") if not p.stem.startswith("_")}
+        modules |= {p.parent.name for p in folder.glob("*/__init__.py") if not p.parent.name.startswith("_")}
         assert modules and all(f"::: {package}.{m}\n" in expanded for m in modules), package
 
 
