@@ -10,9 +10,11 @@ from .events import Event
 from .branch import Branch, SpecialPoint, Status
 from .newton import NewtonKrylov, NewtonResult, NewtonStatus, newton
 from .driver import BranchIterator, continuation
+from .steps import adapted_step, rejected_step
 from .context import Context, Point
 from .switching import switch_branch
-from .twoparam import FoldProblem, EventCurveProblem, continue_fold, continue_event
+from .twoparam import (FoldProblem, EventCurveProblem, CrossingCurveProblem, ExtremumCurveProblem,
+                       continue_fold, continue_event)
 from .checks import JvpCheck, check_jvp
 from .spectrum import ArnoldiSpectrum, DenseSpectrum, ProblemSpectrum, Spectrum
 from ._linalg import Operator, gmres
@@ -20,6 +22,7 @@ from ._linalg import Operator, gmres
 __all__ = ["Problem", "Params", "NewtonOptions", "ContinuationOptions", "Natural",
            "PseudoArclength", "Event", "Branch", "SpecialPoint", "Status", "NewtonResult",
            "NewtonKrylov", "NewtonStatus", "newton", "continuation", "switch_branch",
-           "FoldProblem", "EventCurveProblem", "continue_fold", "continue_event", "JvpCheck", "check_jvp", "Operator", "gmres",
+           "FoldProblem", "EventCurveProblem", "CrossingCurveProblem", "ExtremumCurveProblem", "continue_fold", "continue_event", "JvpCheck", "check_jvp", "Operator", "gmres",
            "Spectrum", "DenseSpectrum", "ArnoldiSpectrum", "ProblemSpectrum",
-           "ContinuationAlgorithm", "BranchIterator", "Context", "Point"]
+           "ContinuationAlgorithm", "BranchIterator", "Context", "Point", "adapted_step",
+           "rejected_step"]

@@ -2,12 +2,43 @@
 monitors and events of the base problem, the checks of the algorithm and options."""
 from __future__ import annotations
 
+import numpy as np
+
 from .algorithms import check_algorithm
 from .branch import Branch, Status
 from .driver import continuation
 from .events import Event
 from .newton import newton
 from .options import ContinuationOptions
+
+
+class _Extended:
+    """What every extended (two-parameter) system shares: the base problem ``pb``, the
+    parameter ``param`` that became an unknown (the last entry of ``U``), the relative
+    difference step ``eps`` and the base preconditioner on a ``u`` block.
+
+    An extended system is a :class:`~continuation.Problem` in ``U`` with, besides, ``split(U)``
+    (its blocks), ``join(...)`` (the inverse) and ``full(lam, p)`` (the base problem's
+    parameters at ``U[-1] = lam``): :class:`~continuation.FoldProblem`,
+    :class:`~continuation.CrossingCurveProblem` and :class:`~continuation.ExtremumCurveProblem`.
+    :func:`run_extended` runs any of them through the driver."""
+
+    def __init__(self, problem, param: str, eps: float):
+        self.pb, self.param, self.eps = problem, str(param), float(eps)
+        self._pre = getattr(problem, "precondition", None)
+
+    def full(self, lam, p):
+        """The base problem's parameters: ``p`` with ``param`` set to ``lam``."""
+        q = dict(p)
+        q[self.param] = float(lam)
+        return q
+
+    def _step(self, x) -> float:
+        return self.eps * max(1.0, float(np.max(np.abs(x))) if np.size(x) else 1.0)
+
+    def _pre_u(self, u, q, r):
+        return r if self._pre is None else np.asarray(self._pre(u, q, r), dtype=float)
+
 
 def wrap(fns: dict, ext, n):
     """Monitors/events of the base problem evaluated on the extended unknown."""

@@ -37,6 +37,7 @@ from .events import Event
 from .newton import NewtonResult, _norm, bordered_jacobian, linear_failure, newton
 from .options import ContinuationOptions
 from .protocol import Problem
+from .steps import adapted_step, rejected_step
 
 __all__ = ["continuation", "BranchIterator"]
 
@@ -383,7 +384,7 @@ class BranchIterator:
                 return new
             first_why = first_why or (self.ds, why)
             self.branch.info["n_rejected"] += 1
-            self.ds *= options.ds_shrink
+            self.ds = rejected_step(self.ds, options)
             if self.ds < options.ds_min:
                 msg = (f"step rejected down to ds_min={options.ds_min:g} at point "
                        f"{len(self.branch) - 1} ({self.param}={cur.lam:.12g}): {why}")
@@ -455,10 +456,7 @@ class BranchIterator:
             return end
         if self.callback is not None and self.callback(branch):
             return Status.CALLBACK_STOP, f"stopped by the callback at point {len(branch) - 1}"
-        # -- step-size adaptation from the corrector's work
-        factor = options.newton_target / n_it if n_it > 0 else options.ds_grow
-        factor = min(max(factor, options.ds_shrink), options.ds_grow)
-        self.ds = min(max(self.ds * factor, options.ds_min), options.ds_max)
+        self.ds = adapted_step(self.ds, n_it, options)     # from the corrector's work
         if len(branch) > options.max_steps:
             return Status.MAX_STEPS, f"{options.max_steps} steps done"
         return None

@@ -11,8 +11,7 @@ import math
 import numpy as np
 
 from . import _checks
-from ._derivatives import _Extended
-from ._extended import check_run, run_extended
+from ._extended import _Extended, check_run, run_extended
 from .algorithms import PseudoArclength
 from .branch import Branch, SpecialPoint
 from .newton import _norm

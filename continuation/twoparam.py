@@ -12,7 +12,8 @@ control, test functions, events, milestones) applies to them.
   matrix-free: its Jacobian applies ``J`` to ``v`` and ``w`` and the second derivative
   ``d/dε J(u + ε v, lam + ε dlam) phi`` by a central difference of ``jvp``. Preconditioner:
   the problem's on both ``u`` blocks. A fold of the fold curve in the free parameter is a cusp.
-* :class:`EventCurveProblem` – ``F(u, lam) = 0`` and ``g = 0``: for ``kind="crossing"``
+* :class:`EventCurveProblem` (a :class:`CrossingCurveProblem` or an
+  :class:`ExtremumCurveProblem`, by the event's kind) – ``F(u, lam) = 0`` and ``g = 0``: for ``kind="crossing"``
   ``g = fn - level`` in ``U = (u, lam)``; for ``"minimum"``/``"maximum"`` the unit tangent
   ``t = (t_u, t_p)`` of the ``lam``-branch joins the unknowns, ``U = (u, t_u, t_p, lam)``, with
   ``J t_u + F_lam t_p = 0``, ``|t| = 1`` and ``g = d fn/ds = D fn [t] = 0`` (the locus of
@@ -24,7 +25,8 @@ from __future__ import annotations
 
 from ._derivatives import (CS_PARAM_STEP, CS_STEP, DERIVATIVES, F2_STEP, G_JAC_STEP,  # noqa: F401
                            G_PARAM_STEP, G_STEP, TANGENT_SCALE)
-from .eventcurve import EventCurveProblem, continue_event
+from .eventcurve import CrossingCurveProblem, EventCurveProblem, ExtremumCurveProblem, continue_event
 from .fold import FoldProblem, continue_fold
 
-__all__ = ["FoldProblem", "EventCurveProblem", "continue_fold", "continue_event"]
+__all__ = ["FoldProblem", "EventCurveProblem", "CrossingCurveProblem", "ExtremumCurveProblem",
+           "continue_fold", "continue_event"]

@@ -3,8 +3,8 @@
 A resumed branch continues as the interrupted run would have: from its last stored point, in
 the box of that point (its wavelength count, its tail hold and fit window), oriented by the
 secant through the last two points of that box, with the step the driver would have taken
-next -- and switched to the tail hold or re-boxed first if the run was killed between a point
-and that change of box.
+next (:func:`continuation.adapted_step`, the driver's own rule) -- and switched to the tail
+hold or re-boxed first if the run was killed between a point and that change of box.
 """
 from __future__ import annotations
 
@@ -13,14 +13,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from continuation import Branch, ContinuationOptions
+from continuation import Branch, ContinuationOptions, adapted_step
 
 from .options import BoxOptions
 from .rebox import needs_rebox, needs_tail_hold, rebox, switch_hold, transfer_direction
 from .status import TraceStatus
 from .store import BranchWriter, list_branches, read_branch, stored_to_branch
 
-__all__ = ["Start", "resume_start", "next_ds"]
+__all__ = ["Start", "resume_start"]
 
 
 @dataclass
@@ -60,16 +60,6 @@ class Start:
     resumed_from: int | None = None
     finished: bool = False
     status: TraceStatus | None = None
-
-
-def next_ds(ds: float, n_newton: float, opt: ContinuationOptions) -> float:
-    """The step after an accepted point of step ``ds`` that took ``n_newton`` Newton
-    iterations: :func:`continuation.continuation`'s step-size adaptation (the factor
-    ``newton_target / n_newton`` clipped to ``[ds_shrink, ds_grow]``, the step to
-    ``[ds_min, ds_max]``)."""
-    factor = opt.newton_target / n_newton if n_newton > 0 else opt.ds_grow
-    factor = min(max(factor, opt.ds_shrink), opt.ds_grow)
-    return min(max(abs(ds) * factor, opt.ds_min), opt.ds_max)
 
 
 #: the stored statuses after which a branch is complete (returned as it is, not resumed)
@@ -118,7 +108,7 @@ def resume_start(path, name: str, param: str, other: str, fixed: float, box: Box
     else:
         fold_test = rec["fold_test"][last]
         row = (np.zeros_like(u), math.copysign(1.0, fold_test) if fold_test else direction)
-    ds = next_ds(rec["ds"][last], rec["n_newton"][last], opt) if last else abs(opt.ds)
+    ds = adapted_step(rec["ds"][last], rec["n_newton"][last], opt) if last else abs(opt.ds)
     last_rec = {k: float(v[last]) for k, v in rec.items()}
     if needs_tail_hold(box, fam, last_rec):
         # killed between the last point and the switch to the tail hold: switch as the run

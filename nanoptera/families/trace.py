@@ -36,7 +36,8 @@ from typing import Sequence
 
 import numpy as np
 
-from continuation import Branch, ContinuationOptions, Event, PseudoArclength, Status, continuation
+from continuation import (Branch, ContinuationOptions, Event, PseudoArclength, Status, adapted_step,
+                          continuation)
 
 from .._validation import check_choice, check_int, check_out_path, check_real
 from .._version import __version__
@@ -46,7 +47,7 @@ from .options import PARAM_RANGES, BoxOptions, default_options
 from .problem import PARAMETERS
 from .rebox import solve_start
 from .recorder import SegmentRecorder
-from .resume import Start, next_ds, resume_start, resumed_writer
+from .resume import Start, resume_start, resumed_writer
 from .status import TraceStatus
 from .stops import default_rules
 from .store import BranchWriter
@@ -298,7 +299,7 @@ def _segments(req: _Request, st: Start, recorder: SegmentRecorder, mon: _Monitor
         if new is None:
             return rule.failed, why, n_segments
         j = len(seg) - 1
-        ds = next_ds(seg.records["ds"][j], seg.records["n_newton"][j], opt)
+        ds = adapted_step(seg.records["ds"][j], seg.records["n_newton"][j], opt)
         p = seg.point_params(j)
         fam, u = new, u_new
 

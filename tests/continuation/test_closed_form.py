@@ -191,6 +191,28 @@ def test_step_adapts_to_the_corrector_work():
     assert np.any(ds[2:] > ds[1:-1]) and ds.max() == o.ds_max
 
 
+def test_the_driver_takes_the_steps_of_the_public_step_rule():
+    """continuation.adapted_step / rejected_step are the driver's own rule: each recorded step is
+    adapted_step of the step before (times rejected_step for each rejected try), and the step the
+    driver would take next (info["last_ds"], what a resumed trace of nanoptera.families starts
+    with) is adapted_step of the last one."""
+    from continuation import adapted_step, rejected_step
+    from continuation.examples import Bratu
+    o = ContinuationOptions(ds=0.05, ds_max=0.2, max_steps=30, newton_target=3, ds_grow=1.4,
+                            ds_shrink=0.6, detect_branch_points=False,
+                            newton=NewtonOptions(tol=1e-10))
+    br = continuation(Bratu(40), np.zeros(40), {"lam": 0.0}, "lam", options=o)
+    ds, nit = br["ds"], br["n_newton"]
+    n_rejected = 0
+    for k in range(1, len(br) - 1):
+        step = adapted_step(ds[k], nit[k], o)
+        while step > ds[k + 1] * (1 + 1e-12):
+            step, n_rejected = rejected_step(step, o), n_rejected + 1
+        assert step == pytest.approx(ds[k + 1], rel=1e-14), k
+    assert n_rejected == br.info["n_rejected"] > 0
+    assert br.info["last_ds"] == adapted_step(ds[-1], nit[-1], o)
+
+
 def test_branch_iterator_is_the_driver_one_step_at_a_time():
     """Each next of BranchIterator is one accepted step; run to the end it gives the branch
     continuation() gives (same points, special points and status)."""

@@ -254,6 +254,25 @@ def test_event_curve_problem_options_rejected():
         EventCurveProblem(Cusp(), Event("x", lambda u, p: u[0]), "lam").tangent(np.zeros(2))
 
 
+def test_event_curve_problem_is_the_class_of_the_event_kind():
+    """EventCurveProblem(...) makes the curve class of the event's kind; a class given an event
+    of the other kind refuses it; the crossing kind has U = (u, lam), the extremum kinds
+    U = (u, w t_u, w t_p, lam)."""
+    from continuation import CrossingCurveProblem, ExtremumCurveProblem
+    cross, ext = Event("x", lambda u, p: u[0]), Event("m", lambda u, p: u[0] ** 2, kind="minimum")
+    a, b = EventCurveProblem(Cusp(), cross, "lam"), EventCurveProblem(Cusp(), ext, "lam")
+    assert type(a) is CrossingCurveProblem and type(b) is ExtremumCurveProblem
+    assert isinstance(a, EventCurveProblem) and isinstance(b, EventCurveProblem)
+    assert a.start([1.0], {"lam": 0.5}).size == 2
+    assert b.start([1.0], {"lam": 0.5}, [0.6], 0.8).size == 4
+    with pytest.raises(ValueError, match="event must be of a kind"):
+        CrossingCurveProblem(Cusp(), ext, "lam")
+    with pytest.raises(ValueError, match="event must be of a kind"):
+        ExtremumCurveProblem(Cusp(), cross, "lam")
+    with pytest.raises(ValueError, match="event must be an Event"):
+        EventCurveProblem(Cusp(), "x", "lam")
+
+
 def test_unknown_parameter_names_rejected():
     from continuation import switch_branch
     fold = cusp_folds().folds[0]
