@@ -93,7 +93,7 @@ BAD_CLI = [
     ("map --nu 0", ["map", "--nu", "0"]),
     ("map --n-contacts 1000000000", ["map", "--n-contacts", "1000000000"]),
     ("sweep --eps 1:0:3", ["sweep", "--eps", "1:0:3", "--nu", "0.5"]),
-    ("sweep --out r.csv", ["sweep", "--eps", "0.1", "--nu", "0.5", "--out", "{tmp}/r.csv"]),
+    ("sweep --store r.csv", ["sweep", "--eps", "0.1", "--nu", "0.5", "--store", "{tmp}/r.csv"]),
     ("sweep --scheduler tcp://127.0.0.1:99999", ["sweep", "--eps", "0.1", "--nu", "0.5", "--scheduler",
                                                   "tcp://127.0.0.1:99999"]),
     ("attenuation-map --n 1", ["attenuation-map", "--out", "{tmp}/m.png", "--n", "1"]),
@@ -174,7 +174,7 @@ def kills(tmp):
     record("SIGKILL", "trace killed, then --resume", got and rc == 0 and b.complete and b.n_points >= n,
            f"{n} points at the kill, {b.n_points} after --resume (exit {rc})")
     out = tmp / "s.h5"
-    argv = ["sweep", "--eps", "0.02:0.5:4", "--nu", "0.05:0.9:4", "--out", str(out), "--scheduler", "serial",
+    argv = ["sweep", "--eps", "0.02:0.5:4", "--nu", "0.05:0.9:4", "--store", str(out), "--scheduler", "serial",
             "--chunk-size", "1", "--quiet", "--n-beads", "60", "--n-plain", "20"]
     p = subprocess.Popen(PY + argv, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     t0 = time.monotonic()
@@ -253,7 +253,7 @@ def dask_faults(tmp):
     try:
         time.sleep(4)
         probe_cli("Dask fault", "scheduler without any live worker (--no-worker-timeout 5)",
-                  base + ["--scheduler", address, "--no-worker-timeout", "5", "--out", str(tmp / "nw.h5")], 3, 60)
+                  base + ["--scheduler", address, "--no-worker-timeout", "5", "--store", str(tmp / "nw.h5")], 3, 60)
         from nanoptera.sweeps import load
 
         for label, victim, limit in (("every worker killed mid-sweep", "worker", 60),
@@ -401,7 +401,7 @@ def concurrency(tmp):
         from nanoptera.sweeps import load
         d = load(out)
         ok_runs += sorted(codes) == [0, 2] and d.done.all() and d.sessions == 1
-    record("concurrency", "two sweeps creating the same --out (3 trials)", ok_runs == 3,
+    record("concurrency", "two sweeps creating the same --store (3 trials)", ok_runs == 3,
            f"{ok_runs} of 3 trials: one exit 0 with the whole grid, one exit 2")
 
 

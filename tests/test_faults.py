@@ -53,7 +53,7 @@ def _one_line(capsys, rc, code):
 
 @pytest.mark.timeout(60)  # it used to wait for ever
 def test_a_service_that_talks_first_is_not_a_scheduler(banner_server, capsys, tmp_path):
-    rc = main([*SWEEP, "--scheduler", banner_server, "--connect-timeout", "3", "--out", str(tmp_path / "s.h5")])
+    rc = main([*SWEEP, "--scheduler", banner_server, "--connect-timeout", "3", "--store", str(tmp_path / "s.h5")])
     line = _one_line(capsys, rc, 3)
     assert "not a Dask scheduler" in line
 
@@ -74,7 +74,7 @@ def test_a_cluster_without_workers_stops_with_a_message(tmp_path, capsys):
             run_sweep(Grid([0.1], [0.5, 0.6]), scheduler=cluster.scheduler_address, no_worker_timeout=2,
                       store=tmp_path / "s.h5")
         rc = main([*SWEEP, "--scheduler", cluster.scheduler_address, "--no-worker-timeout", "1",
-                   "--out", str(tmp_path / "t.h5")])
+                   "--store", str(tmp_path / "t.h5")])
         line = _one_line(capsys, rc, 3)
         assert "0 of 2 points stored" in line and "--resume" in line
 

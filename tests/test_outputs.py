@@ -48,7 +48,7 @@ def test_check_out_path_creates_parents_and_names_the_parameter(tmp_path):
     ["simulate", "--n-beads", "10", "--n-plain", "4", "--t-end", "5", "--plot", "{f}"],
     ["wave", "--nu", "0.05", "--c", "1", "--plot", "{f}"],
     ["attenuation-map", "--out", "{f}", "--n", "2", "--scheduler", "serial", "--quiet"],
-    ["sweep", "--eps", "0.1", "--nu", "0.1", "--out", "{f}", "--scheduler", "serial", "--quiet"],
+    ["sweep", "--eps", "0.1", "--nu", "0.1", "--store", "{f}", "--scheduler", "serial", "--quiet"],
 ])
 def test_cli_never_truncates_an_existing_output(tmp_path, capsys, argv):
     # refused before any computation (was: silently redrawn for the PNGs)
@@ -56,7 +56,7 @@ def test_cli_never_truncates_an_existing_output(tmp_path, capsys, argv):
     f.write_bytes(b"keep me")
     assert main([str(f) if a == "{f}" else a for a in argv]) == 2
     err = capsys.readouterr().err
-    assert "already exists" in err and ("--plot" in err or "--out" in err) and "\n" not in err.strip()
+    assert "already exists" in err and ("--plot" in err or "--out" in err or "--store" in err) and "\n" not in err.strip()
     assert f.read_bytes() == b"keep me"
 
 
@@ -137,7 +137,7 @@ def test_simulate_json_with_nan_records_is_strict_json(capsys):
     (["map", "--n-contacts", "-1"], "--n-contacts must be an integer in [1, inf)"),
     (["sweep", "--eps", "0.1", "--nu", "0.1", "--connect-timeout", "-1"],  # was ignored without --scheduler
      "--connect-timeout: connect_timeout must be in (0, 600]"),
-    (["sweep", "--eps", "0.1", "--nu", "0.1", "--out", "res.csv"], "--out must name an HDF5 file (.h5, .hdf5, .nc)"),
+    (["sweep", "--eps", "0.1", "--nu", "0.1", "--store", "res.csv"], "--store must name an HDF5 file (.h5, .hdf5, .nc)"),
     (["attenuation-map", "--out", "m.png", "--store", "s.txt"], "--store must name an HDF5 file"),
     (["trace", "--param", "nu", "--start", "0.01", "--stop", "0.1", "--c", "1", "--ds", "-1"],
      "--ds: |ds| must be in [ds_min, ds_max]"),

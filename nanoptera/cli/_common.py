@@ -7,13 +7,19 @@ import sys
 
 __all__ = ["emit_json", "to_jsonable", "option_names", "name_the_option", "check_store_name",
            "HDF5_SUFFIXES", "add_quiet", "progress_bar", "compile_note", "COMPILE_NOTE",
-           "add_allow_large"]
+           "add_allow_large", "add_alias"]
 
 
 def add_allow_large(parser) -> None:
     """The ``--allow-large`` option (run what exceeds the memory or time budget)."""
     parser.add_argument("--allow-large", action="store_true",
                         help="run a request beyond this machine's memory or time budget anyway")
+
+
+def add_alias(parser, alias: str, dest: str, **kwargs) -> None:
+    """A hidden option ``alias`` writing into ``dest`` (an older spelling of an option, kept so
+    that scripts keep working; ``--help`` shows only the option named after the keyword)."""
+    parser.add_argument(alias, dest=dest, default=argparse.SUPPRESS, help=argparse.SUPPRESS, **kwargs)
 
 
 #: the file names an HDF5 store may have
@@ -59,7 +65,10 @@ def option_names(parser: argparse.ArgumentParser) -> dict[str, str]:
     for action in parser._actions:
         long = [s for s in action.option_strings if s.startswith("--")]
         if long and action.dest not in ("help", argparse.SUPPRESS):
-            names[action.dest] = long[0]
+            if action.help == argparse.SUPPRESS:  # a hidden alias: the shown option names it
+                names.setdefault(action.dest, long[0])
+            else:
+                names[action.dest] = long[0]
     return names
 
 

@@ -20,8 +20,8 @@ def _figure_key(name: str):
     return (int(m.group(1)), m.group(2)) if m else (10_000, name)
 
 
-def run_figures(out_dir, quick: bool = False, only=None, log=None) -> dict:
-    """Make every discovered figure in ``out_dir``; return a report (made, failed, files, seconds)."""
+def run_figures(out, quick: bool = False, only=None, log=None) -> dict:
+    """Make every discovered figure in ``out``; return a report (made, failed, files, seconds)."""
     from nanoptera._validation import check_out_dir
     from nanoptera.figures import discover
 
@@ -32,15 +32,15 @@ def run_figures(out_dir, quick: bool = False, only=None, log=None) -> dict:
         if unknown:
             raise ValueError(f"--only: unknown figure(s) {unknown}; available: {names}")
         names = [n for n in names if n in set(only)]
-    out_dir = check_out_dir("out", out_dir)
-    report = {"out": str(out_dir), "quick": bool(quick), "made": [], "failed": {}, "files": {},
+    out = check_out_dir("out", out)
+    report = {"out": str(out), "quick": bool(quick), "made": [], "failed": {}, "files": {},
               "seconds": {}, "missing_files": {}}
     for name in names:
         t0 = time.perf_counter()
         if log:
             log(f"[figures] {name} ...")
         try:
-            paths = [Path(p) for p in (figures[name](out_dir, quick) or [])]
+            paths = [Path(p) for p in (figures[name](out, quick) or [])]
         except Exception as exc:  # one broken maker must not stop the others
             report["failed"][name] = f"{type(exc).__name__}: {exc}"
             if log:
@@ -56,11 +56,11 @@ def run_figures(out_dir, quick: bool = False, only=None, log=None) -> dict:
             report["failed"][name] = "maker returned missing files"
             continue
         report["made"].append(name)
-        report["files"][name] = [str(p.relative_to(out_dir)) if p.is_relative_to(out_dir) else str(p)
+        report["files"][name] = [str(p.relative_to(out)) if p.is_relative_to(out) else str(p)
                                  for p in paths]
         if log:
             log(f"[figures] {name}: {', '.join(report['files'][name])} ({dt:.1f} s)")
-    _write_captions(out_dir, names, captions, report)
+    _write_captions(out, names, captions, report)
     return report
 
 

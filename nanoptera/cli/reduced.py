@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from ._common import add_quiet, compile_note
+from ._common import add_alias, add_quiet, compile_note
 
 #: the lattice tolerance of --compare (nanoptera.lattice.accuracy: the errors it buys are far below
 #: the reduced models' errors against the lattice, 1e-3 and more)
@@ -27,9 +27,10 @@ def register(subparsers) -> None:
     p.add_argument("--nu", type=float, default=0.05, help="mass ratio nu (> 0)")
     p.add_argument("--n-contacts", type=int, default=60,
                    help="resonator contacts to predict (>= 1; with --compare at most n_beads - n_plain - 1)")
-    p.add_argument("--a0", type=float, default=None,
+    p.add_argument("--peak0", type=float, default=None,
                    help="interface peak strain to start from (default: measured with --compare, "
                         "else the peak of the unit-impulse solitary wave, 0.7423)")
+    add_alias(p, "--a0", "peak0", type=float)
     p.add_argument("--compare", action="store_true", help="run the lattice and compare")
     p.add_argument("--n-beads", type=int, default=125, help="lattice length for --compare (eq. (30), the impact problem)")
     p.add_argument("--n-plain", type=int, default=40, help="plain beads before the interface (--compare)")
@@ -59,10 +60,10 @@ def _check_args(args: argparse.Namespace) -> None:
     n = check_int("--n-contacts", args.n_contacts, 1)
     check_budget("--n-contacts", n, nbytes=MAP_BYTES_PER_CONTACT * n, seconds=MAP_SECONDS_PER_CONTACT * n,
                  what="every reduction iterated over each contact, one printed row per contact")
-    if args.a0 is not None:
+    if args.peak0 is not None:
         if args.compare:
-            raise ValueError("--a0 cannot be combined with --compare (the lattice gives the interface peak)")
-        check_real("--a0", args.a0, 0.0, math.inf, lo_open=True, hi_open=True)
+            raise ValueError("--peak0 cannot be combined with --compare (the lattice gives the interface peak)")
+        check_real("--peak0", args.peak0, 0.0, math.inf, lo_open=True, hi_open=True)
     if args.compare:
         n_beads = check_int("--n-beads", args.n_beads, 8)
         n_plain = check_int("--n-plain", args.n_plain, 2, n_beads - 5)
@@ -93,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
                                 "tolerance": tolerance_record(COMPARE_RTOL, COMPARE_ATOL)},
                     "errors": cmp.errors, "summary": cmp.summary})
     else:
-        peak0 = UNIT_IMPULSE_PEAK if args.a0 is None else args.a0
+        peak0 = UNIT_IMPULSE_PEAK if args.peak0 is None else args.peak0
         preds = predict(peak0, args.eps, args.nu, args.n_contacts)
     out["peak0"] = peak0
     out["predictions"] = {k: {"description": REDUCTIONS[k], **v.as_dict()} for k, v in preds.items()}

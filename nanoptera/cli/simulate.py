@@ -5,7 +5,7 @@ import argparse
 
 from nanoptera.lattice import METHOD_NAMES
 
-from ._common import add_quiet, compile_note
+from ._common import add_alias, add_quiet, compile_note
 
 _HELP = """Simulate the impact of bead 1 (X_1'(0) = V0, the kick of eq. (31)) on the locally
 resonant chain (eq. (30), the impact problem): beads 1..K plain, K+1..N with a resonator (eps = kappa~, mass ratio nu).
@@ -23,10 +23,11 @@ default lattice tolerance is chosen for its use and stated with its error in --h
 def register(subparsers) -> None:
     p = subparsers.add_parser("simulate", help="simulate an impact on the locally resonant chain",
                               description=_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--n-beads", "--beads", type=int, default=125, dest="n_beads",
-                   help="number of beads N (>= 2; default 125)")
-    p.add_argument("--n-plain", "--plain", type=int, default=40, dest="n_plain",
+    p.add_argument("--n-beads", type=int, default=125, help="number of beads N (>= 2; default 125)")
+    add_alias(p, "--beads", "n_beads", type=int)
+    p.add_argument("--n-plain", type=int, default=40,
                    help="beads 1..K carry no resonator (0..N; default 40; K = N: plain Hertz chain)")
+    add_alias(p, "--plain", "n_plain", type=int)
     p.add_argument("--eps", type=float, default=0.05, help="coupling eps >= 0 (default 0.05)")
     p.add_argument("--nu", type=float, default=0.128, help="mass ratio nu > 0 (default 0.128)")
     p.add_argument("--p", type=float, default=1.5, dest="p", help="contact exponent (default 1.5)")

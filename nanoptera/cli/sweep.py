@@ -4,8 +4,8 @@ Examples
 --------
 ::
 
-    nanoptera sweep --eps 0.01:1:100 --nu 0.01:1:100 --observable v_last_max --out map.h5
-    nanoptera sweep --eps 0.01:1:100 --nu 0.01:1:100 --out map.h5 --resume     # after a kill
+    nanoptera sweep --eps 0.01:1:100 --nu 0.01:1:100 --observable v_last_max --store map.h5
+    nanoptera sweep --eps 0.01:1:100 --nu 0.01:1:100 --store map.h5 --resume   # after a kill
     nanoptera sweep --eps 0.05 --nu 0.05,0.9 --json --quiet
     nanoptera sweep ... --scheduler tcp://10.0.0.5:8786                         # a real cluster
     nanoptera attenuation-map --out fig5.png --store map.h5
@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import check_store_name as _check_store_name, compile_note, emit_json
+from ._common import add_alias, check_store_name as _check_store_name, compile_note, emit_json
 
 
 def _add_run_options(p: argparse.ArgumentParser, *, rtol: float | None = None, atol: float | None = None) -> None:
@@ -38,8 +38,9 @@ def _add_run_options(p: argparse.ArgumentParser, *, rtol: float | None = None, a
     x.add_argument("--scheduler", default=None,
                    help="tcp://HOST:PORT of a running Dask scheduler, or 'serial' (default: a local "
                         "cluster of worker processes on all usable cores)")
-    x.add_argument("--n-workers", "--workers", type=int, default=None, dest="n_workers",
+    x.add_argument("--n-workers", type=int, default=None,
                    help="processes of the local cluster (default: the usable cores, dask.system.CPU_COUNT)")
+    add_alias(x, "--workers", "n_workers", type=int)
     x.add_argument("--chunk-size", type=int, default=None, help="points per Dask task (default: automatic)")
     x.add_argument("--connect-timeout", type=float, default=5.0,
                    help="seconds to wait for --scheduler (default %(default)s)")
@@ -141,11 +142,11 @@ def _cmd_sweep(args) -> int:
     grid = Grid.from_ranges(args.eps, args.nu)
     obs = get_observable(args.observable)
     settings = _settings(args)
-    if args.resume and args.out is None:
-        raise ValueError("--resume needs --out FILE.h5")
-    _check_store_name("out", args.out)
+    if args.resume and args.store is None:
+        raise ValueError("--resume needs --store FILE.h5")
+    _check_store_name("store", args.store)
     try:
-        res = _run(args, grid, obs, settings, args.out, f"sweep {obs.name}")
+        res = _run(args, grid, obs, settings, args.store, f"sweep {obs.name}")
     except ConnectionError as exc:
         print(f"nanoptera sweep: error: {exc}", file=sys.stderr)
         return 3
@@ -157,17 +158,17 @@ def _cmd_sweep(args) -> int:
             "n_computed": res.n_computed, "n_skipped": res.n_skipped, "n_failed": res.n_failed,
             "n_undefined": res.n_undefined, "tolerance": _tolerance(settings),
             "wall_s": res.wall_s, "where": res.where, "chunk_size": res.chunk_size,
-            "settings": settings.as_attrs(), "out": args.out, "message": res.message,
+            "settings": settings.as_attrs(), "store": res.store, "message": res.message,
         })
-    elif args.out:
+    elif args.store:
         if not args.quiet:
-            print(f"{res.message}; stored in {args.out}", file=sys.stderr)
+            print(f"{res.message}; stored in {args.store}", file=sys.stderr)
     else:   # nothing stored, nothing printed as JSON: the results go to stdout
         print(summary(res))
     return 0 if res.status != "interrupted" else 1
 
 
-#: a sweep without --out or --json prints every value up to this many points
+#: a sweep without --store or --json prints every value up to this many points
 SUMMARY_MAX_POINTS = 100
 
 
@@ -192,7 +193,7 @@ def summary(res) -> str:
             cells = (f"{x:12.6g}" if np.isfinite(x) else f"{s:>12s}" for x, s in zip(row, st))
             lines.append(f"  {a:8g} " + " ".join(cells))
     else:
-        lines.append(f"  ({v.size} values; store them with --out FILE.h5 or print them with --json)")
+        lines.append(f"  ({v.size} values; store them with --store FILE.h5 or print them with --json)")
     return "\n".join(lines)
 
 
@@ -245,14 +246,15 @@ def register(subparsers) -> None:
     p.add_argument("--nu", required=True, help="nu values, e.g. 0.01:1:100")
     p.add_argument("--observable", default="v_last_max",
                    help=f"one of {', '.join(sorted(OBSERVABLES))} (default %(default)s)")
-    p.add_argument("--out", default=None,
-                   help="HDF5 file for the results (needed for --resume); without --out or --json the "
+    p.add_argument("--store", default=None, metavar="FILE.h5",
+                   help="HDF5 file for the results (needed for --resume); without --store or --json the "
                         "values are printed as a table (every value up to 100 points, else their range)")
-    p.add_argument("--resume", action="store_true", help="continue --out, skipping stored points")
+    add_alias(p, "--out", "store")
+    p.add_argument("--resume", action="store_true", help="continue --store, skipping stored points")
     p.add_argument("--json", action="store_true",
                    help="print eps, nu and values (flattened, nu varying fastest) as JSON")
     _add_run_options(p)
-    p.set_defaults(func=_cmd_sweep, option_of={"store": "--out"})
+    p.set_defaults(func=_cmd_sweep)
 
     a = subparsers.add_parser(
         "attenuation-map", help="Fig. 5: V_N(eps~, nu) normalized, minima located",

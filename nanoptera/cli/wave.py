@@ -112,7 +112,7 @@ def run(args) -> int:
         emit_json(out)
     else:
         for key in ("nu", "c", "L", "N", "wavelengths", "box_phase", "amplitude", "tail_amplitude", "tail_phase",
-                    "residual", "real_space_residual", "kind", "status", "newton_iterations", "wall_s"):
+                    "residual", "real_space_residual", "kind", "status", "n_newton_total", "wall_s"):
             print(f"{key:22s} {out[key]}")
         for key in sorted(k for k in out if k.startswith(("canonical", "release", "one_sided", "n_humps", "hump_"))
                           and k != "release_checks"):

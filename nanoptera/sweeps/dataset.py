@@ -29,7 +29,7 @@ def open_dataset(path):
     Parameters
     ----------
     path : str or path-like
-        A sweep file written by :func:`~nanoptera.sweeps.run_sweep` or ``nanoptera sweep --out``.
+        A sweep file written by :func:`~nanoptera.sweeps.run_sweep` or ``nanoptera sweep --store``.
 
     Returns
     -------

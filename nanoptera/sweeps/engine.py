@@ -417,7 +417,7 @@ def _check_run_args(grid, settings, no_worker_timeout, chunk_size, n_workers, sc
     if client is not None and scheduler is not None:
         raise ValueError("pass either client or scheduler, not both")
     if resume and store is None:
-        raise ValueError("resume=True needs a store (--out FILE)")
+        raise ValueError("resume=True needs a store (--store FILE)")
     for name, hook in (("progress", progress), ("on_start", on_start)):
         if hook is not None and not callable(hook):
             raise ValueError(f"{name} must be a callable or None; got {hook!r}")
@@ -554,7 +554,7 @@ def run_sweep(grid: Grid, observable="v_last_max", settings: RunSettings | None 
                 except ClusterLostError as exc:
                     kept = (f"{int(pts.done.sum())} of {grid.size} points stored in {store}; --resume continues"
                             if store is not None else f"{int(pts.done.sum())} of {grid.size} points were done "
-                            f"(not stored: no --out)")
+                            f"(not stored: no --store)")
                     raise ClusterLostError(f"{exc}; {kept}") from None
                 finally:
                     try:

@@ -256,7 +256,7 @@ class Wave:
             "tail_fit_quality": self.tail.quality,
             "residual": self.residual, "real_space_residual": self.real_space_residual,
             "kind": self.kind, "status": self.status, "message": self.message, "converged": self.converged,
-            "newton_iterations": self.n_newton_total, "krylov_iterations": self.n_krylov_total,
+            "n_newton_total": self.n_newton_total, "n_krylov_total": self.n_krylov_total,
             "path": list(self.path), "wall_s": self.wall_s,
             **({"n_humps": len(self.humps), "hump_positions": list(self.humps)} if self.humps else {}),
             **({f"one_sided_{k}": v for k, v in self.one_sided.summary().items()} if self.one_sided else {}),

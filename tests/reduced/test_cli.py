@@ -64,8 +64,9 @@ def test_map_text(capsys):
     (["--eps", "-0.1"], "--eps must be in [0, inf)"),
     (["--eps", "nan"], "--eps must be a finite"),
     (["--n-contacts", "0"], "--n-contacts must be an integer in [1, inf)"),
-    (["--a0", "0"], "--a0 must be in (0, inf)"),
-    (["--a0", "0.7", "--compare"], "--a0 cannot be combined with --compare"),
+    (["--peak0", "0"], "--peak0 must be in (0, inf)"),
+    (["--a0", "0"], "--peak0 must be in (0, inf)"),     # the other spelling, told as the option shown
+    (["--peak0", "0.7", "--compare"], "--peak0 cannot be combined with --compare"),
     (["--compare", "--n-beads", "50", "--n-plain", "20", "--n-contacts", "40"], "--n-contacts must be an integer in [1, 29]"),
     (["--compare", "--n-beads", "50", "--n-plain", "48"], "--n-plain must be"),
 ])

@@ -83,7 +83,7 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path, killable):
     out = tmp_path / "killed.h5"
     settings = RunSettings(rtol=1e-9, atol=1e-11)           # ~60 ms a run: time to kill mid-way
     eps, nu = "0.02:0.5:5", "0.05:0.9:5"
-    argv = [sys.executable, "-m", "nanoptera", "sweep", "--eps", eps, "--nu", nu, "--out", str(out),
+    argv = [sys.executable, "-m", "nanoptera", "sweep", "--eps", eps, "--nu", nu, "--store", str(out),
             "--rtol", "1e-9", "--atol", "1e-11", "--n-workers", "2", "--chunk-size", "1", "--quiet"]
     env = dict(os.environ, OMP_NUM_THREADS="1")
     p = killable(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -122,7 +122,7 @@ def test_cli_json_flattens_nu_fastest(embedded, tmp_path):
     out = subprocess.run(
         [sys.executable, "-m", "nanoptera", "sweep", "--eps", "0.05,0.5", "--nu", "0.05,0.9",
          "--rtol", repr(SETTINGS.rtol), "--atol", repr(SETTINGS.atol), "--scheduler", "serial",
-         "--out", str(tmp_path / "s.h5"), "--json", "--quiet"],
+         "--store", str(tmp_path / "s.h5"), "--json", "--quiet"],
         capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     rec = json.loads(out.stdout.strip().splitlines()[-1])

@@ -60,7 +60,7 @@ def _damage(p, how, damage):
 def test_sweep_resume_on_a_damaged_file(sweep_file, capsys, how, damage):
     _damage(sweep_file, how, damage)
     sha = _sha(sweep_file)
-    rc = main(["sweep", *ARGS, "--out", str(sweep_file), "--resume"])
+    rc = main(["sweep", *ARGS, "--store", str(sweep_file), "--resume"])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and str(sweep_file) in err[0], err
     assert main(["check", str(sweep_file)]) == 1

@@ -6,7 +6,7 @@ import pytest
 from nanoptera.cli import main
 
 KEYS = ("amplitude", "tail_amplitude", "box_phase", "L", "N", "residual", "real_space_residual",
-        "newton_iterations", "converged", "wall_s")
+        "n_newton_total", "converged", "wall_s")
 
 
 def _run(capsys, argv):
