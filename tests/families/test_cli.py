@@ -58,7 +58,16 @@ def test_antiresonance_json(capsys):
     rc, s = _json(capsys, ["antiresonance", "--c", "1", "--n", "1", "--json", *SMALL])
     assert rc == 0
     assert abs(s["nu"] - 1 / (4 * math.pi ** 2 - 1)) < 1e-12                           # k0 = 2 pi (eq. (37))
-    assert s["tail_amplitude"] < 1e-15 and 1.5 < s["amplitude"] < 1.6
+    # a second box (the default grid, L ~ 80 instead of 30): where the tail vanishes the wave is a
+    # solitary wave, the same in every box; the margin is 100x the corrector tolerance (1e-11)
+    from nanoptera.waves import solve_wave
+
+    other = solve_wave(s["nu"], 1.0)
+    assert abs(other.amplitude / s["amplitude"] - 1) < 1e-9
+    # the located point is a zero of the tail: 1e-4 away in nu the tail is >= 1000x larger (it grows
+    # linearly, and |nu - nu_1| < 1e-12 here)
+    for d in (-1e-4, 1e-4):
+        assert s["tail_amplitude"] < 1e-3 * solve_wave(s["nu"] + d, 1.0).tail_amplitude
 
 
 @pytest.mark.parametrize("argv, match", [

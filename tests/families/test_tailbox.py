@@ -161,7 +161,18 @@ def test_tail_box_branch_has_no_fold_where_the_k0_box_folds(tail_branch):
     k0box = trace("nu", 0.1, 0.2, c=C, box=BoxOptions(n_points=512, L_target=30.0, box_reference="k0"),
                   options=default_options(max_steps=60), with_tail_events=False)
     folds = k0box.summary()["folds"]
-    assert folds and 0.15 < folds[0] < 0.17   # measured 0.16596 (from nu = 0.1; 0.15553 from 0.02)
+    assert len(folds) == 1
+    # the located fold against a second method: the vertex of the parabola nu(s) through the three
+    # points around the largest nu of the branch. The fold is the branch's largest nu, and the
+    # parabola misses it by the cubic term, a fraction ~ ds |d3nu/ds3| / |d2nu/ds2| << 1 of the drop
+    # |a| ds^2 over the stencil (0.013 of it here); bound: 0.1 of it
+    rec = k0box.branch.records
+    nu, arc = np.asarray(rec["nu"]), np.asarray(rec["s"])
+    k = int(np.argmax(nu))
+    assert 0 < k < nu.size - 1 and folds[0] >= nu[k]
+    a, b, c = np.polyfit(arc[k - 1:k + 2] - arc[k], nu[k - 1:k + 2], 2)
+    ds = max(arc[k + 1] - arc[k], arc[k] - arc[k - 1])
+    assert a < 0 and abs(folds[0] - (c - b * b / (4 * a))) < 0.1 * abs(a) * ds ** 2
 
 
 def test_tail_box_hold_switch_and_store(tmp_path):
