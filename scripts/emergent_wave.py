@@ -113,7 +113,7 @@ def verdict_section(measured, lines, record, relax=True):
         wl = causal_wake(m.xi, m.profile * f, nu, m.speed_k1)
         mh = solve_multihump(nu, m.speed_k1, wavelengths=12)
         we = 2 * abs(mh.tail_coefficient)
-        k = mh.wave.k_tail
+        k = mh.wave.tail_wavenumber
         E = m.energy * m.units["energy"]
         lines.append(f"| {eps:g} | {nu:g} | {wm:.4g} | {wl:.4g} | {wl / wm:.3f} | {we:.4g} | {we / wm:.3f} | "
                      f"{wake_energy_per_site(wm, nu, k) / E / m.decay_energy:.3f} | "

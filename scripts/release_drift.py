@@ -97,7 +97,7 @@ def main():
         _, _, w, info = refined_wave(st, int(np.argmin(np.abs(nus - nu))), 8)
         waves[nu] = w
         print(f"wave nu = {w.nu:.4f}: {w.status}, N = {w.N}, L = {w.L:.3f}, amplitude {w.amplitude:.6f}, "
-              f"tail/core {w.tail_amplitude / w.amplitude:.4f}, k_tail {w.k_tail:.9f}, "
+              f"tail/core {w.tail_amplitude / w.amplitude:.4f}, k_tail {w.tail_wavenumber:.9f}, "
               f"sinusoid k {w.tail.wavenumber:.9f}, v bound {rel.disturbance_speed(w):.3f}")
     w = waves[0.212]
     print("\n(a)/(b) nu = 0.212, t_end = 100: setup variations (old verify layout + ahead/behind beads)")

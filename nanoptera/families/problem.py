@@ -33,6 +33,7 @@ import numpy as np
 from .._validation import check_choice, check_int, check_real
 from ..waves import symbol
 from ..waves.problem import WaveProblem, hertz_force
+from ..waves.tails import fit_tail
 
 __all__ = ["FamilyProblem", "PARAMETERS", "fit_box_tail"]
 
@@ -44,18 +45,24 @@ TAIL_START = 8.0
 
 def fit_box_tail(xi: np.ndarray, R: np.ndarray, k0: float, xi_min: float,
                  L: float | None = None) -> tuple[float, float, float, float]:
-    """Fit ``R ~ d + a cos(k0 xi) + b sin(k0 xi)`` on ``xi >= xi_min`` at the given wavenumber,
-    with the signed tail of a box of length ``L`` (the wave solver's
-    :func:`nanoptera.waves.tails.fit_tail` fits the wavenumber too, from the profile alone).
+    """The far-field fit of a box at its wavenumber, as a tuple:
+    :func:`nanoptera.waves.tails.fit_tail` with ``wavenumber="fixed"`` (``R ~ d + a cos(k0 xi)
+    + b sin(k0 xi)`` on ``xi >= xi_min``, linear least squares) and the signed tail of a box of
+    length ``L``.
 
     Returns
     -------
     amplitude, phase, offset, signed : float
-        ``sqrt(a^2 + b^2)``, ``atan2(b, a)`` (so that ``R ~ d + A cos(k0 xi - phase)``), ``d``,
-        and the signed tail: the coefficient of ``cos(k0 (xi - L/2))``, the tail shape that a
-        box of length ``L`` symmetric about ``L/2`` allows (``a`` if ``L`` is None). The signed
-        tail is linear in R, so it is as smooth as R along a branch (the amplitude is not where
-        it vanishes: there it is the modulus of round-off).
+        ``sqrt(a^2 + b^2)``, ``atan2(b, a)`` (so that ``R ~ d + A cos(k0 xi - phase)``: minus
+        the ``TailFit.phase``), ``d``, and the signed tail ``TailFit.signed(L)``, the
+        coefficient of ``cos(k0 (xi - L/2))`` (``a`` if ``L`` is None). The signed tail changes
+        sign where the amplitude, its modulus, passes through zero, so it is as smooth as R
+        along a branch.
+
+    Raises
+    ------
+    ValueError
+        If fewer than 4 points lie at ``xi >= xi_min``.
 
     Examples
     --------
@@ -64,14 +71,11 @@ def fit_box_tail(xi: np.ndarray, R: np.ndarray, k0: float, xi_min: float,
     >>> round(A, 12), round(ph, 12), round(d, 12)
     (0.002, 0.4, 0.1)
     """
-    sel = xi >= xi_min
-    if sel.sum() < 4:
+    if np.count_nonzero(xi >= xi_min) < 4:
         raise ValueError(f"xi_min must leave at least 4 points of the far field; got {xi_min!r}")
-    x = xi[sel]
-    basis = np.column_stack([np.ones_like(x), np.cos(k0 * x), np.sin(k0 * x)])
-    (d, a, b), *_ = np.linalg.lstsq(basis, R[sel], rcond=None)
-    t = a if L is None else a * math.cos(0.5 * k0 * L) + b * math.sin(0.5 * k0 * L)
-    return float(math.hypot(a, b)), float(math.atan2(b, a)), float(d), float(t)
+    tf = fit_tail(xi, R, k0, xi_far=xi_min, wavenumber="fixed")
+    signed = tf.signed(0.0) if L is None else tf.signed(L)
+    return tf.amplitude, -tf.phase, tf.offset, signed
 
 
 class FamilyProblem:

@@ -72,7 +72,7 @@ def wave_in_sites(wave, *, max_shift: int = 8, rs_tol: float = 1e-3, dx: float |
     from ..waves import solve_wave
     from ..waves.box import smooth_size
 
-    k = wave.k_tail if math.isfinite(wave.k_tail) else math.nan
+    k = wave.tail_wavenumber if math.isfinite(wave.tail_wavenumber) else math.nan
     if not math.isfinite(k):  # no tail: any box holds it
         N, j, miss = int(round(wave.L)), 0, abs(round(wave.L) - wave.L)
         lam = wave.L

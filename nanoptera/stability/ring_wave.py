@@ -107,7 +107,7 @@ def wave_on_sites(nu: float, c: float, sites: int | None = None, *, L_target: fl
         tried.append(w)
         if s is None:
             continue
-        k = w.k_tail
+        k = w.tail_wavenumber
         if math.isfinite(k):
             best = sites_for(k, L_target, phase)[0]
             if best != N:

@@ -351,7 +351,7 @@ def one_sided_wave(wave, *, order: int = 1, tail_coefficient: float | None = Non
         R, a, b, lam = corr.R, corr.a, corr.b, corr.secular
     else:
         R, a, b, lam = wave.R + T * np.sin(kk * wave.xi), 0.0, 0.0, 0.0
-    k_tail = wave.k_tail if math.isfinite(wave.k_tail) else kk
+    k_tail = wave.tail_wavenumber if math.isfinite(wave.tail_wavenumber) else kk
     edge = wave.L / 2 - 1.0
     wake = _sinusoid_amplitude(wave.xi, R, k_tail, (wave.xi < -10.0) & (wave.xi > -edge))
     front = _sinusoid_amplitude(wave.xi, R, k_tail, (wave.xi > 10.0) & (wave.xi < edge))

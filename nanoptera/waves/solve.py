@@ -126,7 +126,7 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
     phase_reference : {"k0", "tail"}
         What ``wavelengths + box_phase`` count. ``"k0"`` (default): wavelengths 2 pi/k0 of the
         pole of eq. (37), L = 2 pi (m + phi)/k0. ``"tail"``: wavelengths 2 pi/k_tail of the
-        measured tail (:attr:`Wave.k_tail`, the far-field wave train with harmonics of
+        measured tail (:attr:`Wave.tail_wavenumber`, the far-field wave train with harmonics of
         :func:`~nanoptera.waves.tailbox.tail_wavenumber`, as in
         :class:`nanoptera.families.TailBoxProblem`; it exceeds k0 by a finite-amplitude shift),
         L = 2 pi (m + phi)/k_tail solved self-consistently (the k0 box first, then
@@ -244,7 +244,7 @@ def _tail_starts(box: Box, ctx: SolveContext, seed, seed_L, first: list, solve_k
             ctx.log.extend(w.path)
             ctx.count(w.n_newton_total, w.n_krylov_total)
             first.append(w)
-            held = w.k_tail * w.L / (2 * math.pi)  # measured tail wavelengths in the k0 box
+            held = w.tail_wavenumber * w.L / (2 * math.pi)  # measured tail wavelengths in the k0 box
             if not w.converged:
                 ctx.log.append(f"phase reference tail: k0 box (m={m}, phi={phase:g}) {w.status}")
                 return None

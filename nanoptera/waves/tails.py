@@ -2,8 +2,9 @@
 
 * :func:`fit_tail` fits the far field (|xi| >= xi_far, away from the core) of an even
   box profile to ``A cos(k xi + theta) + b`` by nonlinear least squares seeded at k0
-  (A, theta, b by linear least squares inside, k by ``scipy.optimize.least_squares``):
-  the tail amplitude and phase that :class:`~nanoptera.waves.Wave` reports.
+  (A, theta, b by linear least squares inside, k by a secant on the variable-projection
+  gradient), or at k = k0 held (``wavenumber="fixed"``): the tail amplitude and phase that
+  :class:`~nanoptera.waves.Wave` reports, and the families' monitors.
 * :func:`fit_wave_train` fits the far field to a periodic wave train with
   :data:`TAIL_HARMONICS` harmonics: *the* measured tail wavenumber k_tail of the toolkit, the
   one that defines the tail-referenced boxes (``solve_wave(..., phase_reference="tail")`` and
@@ -53,6 +54,12 @@ class TailFit:
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
 
+    def signed(self, L: float) -> float:
+        """The coefficient of ``cos(wavenumber (xi - L/2))``: the tail shape that a box of length
+        ``L`` symmetric about ``L/2`` allows, ``amplitude cos(wavenumber L/2 + phase)`` (it
+        changes sign where the amplitude, its modulus, passes through zero)."""
+        return self.amplitude * math.cos(0.5 * self.wavenumber * L + self.phase)
+
 
 def _projected(x, y, k):
     """The linear least-squares fit of ``a cos(kx) + b sin(kx) + d`` to y at k (normal equations:
@@ -101,7 +108,12 @@ def _sinusoid_wavenumber(x, y, k0: float, dk: float):
     return k, coef, r
 
 
-def fit_tail(xi: np.ndarray, R: np.ndarray, k0: float, *, xi_far: float | None = None) -> TailFit:
+#: how :func:`fit_tail` treats the wavenumber: fitted near ``k0``, or held at ``k0``
+TAIL_WAVENUMBERS = ("fit", "fixed")
+
+
+def fit_tail(xi: np.ndarray, R: np.ndarray, k0: float, *, xi_far: float | None = None,
+             wavenumber: str = "fit") -> TailFit:
     """Fit the far field of an even half-grid profile (``xi`` >= 0) to a sinusoid near k0.
 
     Least squares of R(xi) ~ A cos(k xi + theta) + b on ``xi >= xi_far``: A, theta, b linear,
@@ -109,7 +121,9 @@ def fit_tail(xi: np.ndarray, R: np.ndarray, k0: float, *, xi_far: float | None =
     spectral spacing 2 pi/(window length) of it. The k of the minimum is a zero of the exact
     variable-projection gradient (Golub-Pereyra), found by a Gauss-Newton step and secant steps
     to 1e-14 relative (the minimizer of ``scipy.optimize.least_squares`` on the same problem
-    to its tolerance; tests/waves/test_diagnostics.py).
+    to its tolerance; tests/waves/test_diagnostics.py). With ``wavenumber="fixed"`` k is k0
+    and the fit is the linear least squares alone (linear in R, so as smooth as R along a
+    branch: the fit of the families' monitors, :func:`nanoptera.families.fit_box_tail`).
 
     Parameters
     ----------
@@ -118,14 +132,18 @@ def fit_tail(xi: np.ndarray, R: np.ndarray, k0: float, *, xi_far: float | None =
     R : ndarray
         Profile at ``xi``.
     k0 : float
-        Pole of eq. (37), sqrt(1 + 1/nu)/c (``inf`` for nu = 0).
+        Pole of eq. (37), sqrt(1 + 1/nu)/c (``inf`` for nu = 0), or the wavenumber itself
+        (``wavenumber="fixed"``).
     xi_far : float, optional
         Start of the far field (default :func:`far_field_start`).
+    wavenumber : {"fit", "fixed"}
+        Fit k near k0 (at least 8 far-field points), or hold it at k0 (at least 4).
 
     Returns
     -------
     TailFit
-        For nu = 0 (k0 = inf) the amplitude is max |R| over the far field, wavenumber nan.
+        For nu = 0 (k0 = inf), or too few far-field points, the amplitude is max |R| over the
+        far field, wavenumber nan.
 
     Examples
     --------
@@ -135,16 +153,22 @@ def fit_tail(xi: np.ndarray, R: np.ndarray, k0: float, *, xi_far: float | None =
     >>> round(tf.amplitude, 8), round(tf.wavenumber, 8)
     (0.01, 3.01)
     """
+    fixed = check_choice("wavenumber", wavenumber, TAIL_WAVENUMBERS) == "fixed"
     L = 2 * float(xi[-1])
     if xi_far is None:
         xi_far = far_field_start(L)
     sel = xi >= xi_far
     x, y = xi[sel], R[sel]
-    if not math.isfinite(k0) or x.size < 8:
+    if not math.isfinite(k0) or x.size < (4 if fixed else 8):
         amp = float(np.max(np.abs(y))) if y.size else math.nan
         return TailFit(amp, 0.0, math.nan, 0.0, amp, math.nan, xi_far, k0)
-
-    k, (a, b, off), r = _sinusoid_wavenumber(x, y, float(k0), 2 * math.pi / (x[-1] - x[0]))
+    if fixed:
+        k = float(k0)
+        basis = np.column_stack([np.cos(k * x), np.sin(k * x), np.ones_like(x)])
+        (a, b, off), *_ = np.linalg.lstsq(basis, y, rcond=None)
+        r = y - basis @ np.array([a, b, off])
+    else:
+        k, (a, b, off), r = _sinusoid_wavenumber(x, y, float(k0), 2 * math.pi / (x[-1] - x[0]))
     amp = math.hypot(a, b)
     phase = math.atan2(-b, a)
     rms = float(np.sqrt(np.mean(r * r)))

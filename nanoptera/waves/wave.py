@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import warnings
 
 import numpy as np
 
@@ -151,12 +152,13 @@ class Wave:
         Maximum of the continuum profile R(xi) (spectral interpolation + Newton on R').
     tail_amplitude, tail_phase : float
         From the far-field sinusoid fit ``tail`` (:class:`~nanoptera.waves.tails.TailFit`).
-    k_tail : float
+    tail_wavenumber : float
         The measured tail wavenumber: the far-field wave train with harmonics
         (:func:`~nanoptera.waves.tailbox.tail_wavenumber`), the wavenumber that the box of
         ``phase_reference="tail"`` and :attr:`tail_box_phase` refer to (nan for a wave
         without a measurable tail, e.g. solitary). ``tail.wavenumber`` is the single
-        sinusoid's, the start of that fit, biased by the tail's harmonics.
+        sinusoid's, the start of that fit, biased by the tail's harmonics. (``k_tail``: its
+        former name, deprecated.)
     residual : float
         Relative residual ||G||_inf/||R||_inf of the spectral system.
     real_space_residual : float
@@ -218,11 +220,18 @@ class Wave:
     xi_half = property(lambda self: self.box.xi, doc="Half grid xi_j = j dx, j = 0..N/2.")
 
     @functools.cached_property
-    def k_tail(self) -> float:
+    def tail_wavenumber(self) -> float:
         """The measured tail wavenumber (wave train with harmonics): see the class docstring."""
         if self.u is None or not np.all(np.isfinite(self.u)):
             return math.nan
         return measured_k_tail(self.u, self.L, self.tail)
+
+    @property
+    def k_tail(self) -> float:
+        """Deprecated name of :attr:`tail_wavenumber`."""
+        warnings.warn("Wave.k_tail is deprecated; use Wave.tail_wavenumber", DeprecationWarning,
+                      stacklevel=2)
+        return self.tail_wavenumber
 
     @property
     def converged(self) -> bool:
@@ -230,8 +239,8 @@ class Wave:
 
     @property
     def tail_box_phase(self) -> float:
-        """Box phase seen by the tail: frac(k_tail L / (2 pi)), k_tail = :attr:`k_tail` (wave train)."""
-        x = self.k_tail * self.L / (2 * math.pi)
+        """Box phase seen by the tail: frac(k L / (2 pi)), k = :attr:`tail_wavenumber`."""
+        x = self.tail_wavenumber * self.L / (2 * math.pi)
         return x - math.floor(x) if math.isfinite(x) else math.nan
 
     def _half(self, f):
@@ -252,7 +261,7 @@ class Wave:
             "wavelengths": self.wavelengths, "box_phase": self.box_phase, "k0": self.k0,
             "phase_reference": self.phase_reference, "tail_box_phase": self.tail_box_phase,
             "amplitude": self.amplitude, "tail_amplitude": self.tail_amplitude, "tail_phase": self.tail_phase,
-            "tail_wavenumber": self.k_tail, "tail_sinusoid_wavenumber": self.tail.wavenumber,
+            "tail_wavenumber": self.tail_wavenumber, "tail_sinusoid_wavenumber": self.tail.wavenumber,
             "tail_fit_quality": self.tail.quality,
             "residual": self.residual, "real_space_residual": self.real_space_residual,
             "kind": self.kind, "status": self.status, "message": self.message, "converged": self.converged,

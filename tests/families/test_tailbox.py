@@ -19,7 +19,7 @@ TIGHT = NewtonOptions(tol=1e-12, max_iter=20, krylov_rtol=1e-13, krylov_maxiter=
 def _tail_wave(nu, m, N):
     w = solve_wave(nu, C, wavelengths=m, box_phase=0.5, n_points=N, phase_reference="tail", warn=False)
     assert w.converged and w.phase_reference == "tail"
-    assert abs(w.L * w.k_tail / (2 * math.pi) - (m + 0.5)) < 1e-8   # the box holds m + 1/2 tail periods
+    assert abs(w.L * w.tail_wavenumber / (2 * math.pi) - (m + 0.5)) < 1e-8   # the box holds m + 1/2 tail periods
     return w
 
 

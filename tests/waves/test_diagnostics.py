@@ -79,12 +79,14 @@ def test_one_tail_fit_per_solve(monkeypatch):
     monkeypatch.setattr("nanoptera.waves.tailbox.fit_wave_train", counting_train)
     w = solve_wave(0.05, 1.0, n_points=2048, wavelengths=20, warn=False)
     assert w.converged and calls == {"fit_tail": 1, "fit_wave_train": 0}
-    k = w.k_tail
-    assert calls["fit_wave_train"] == 1 and w.k_tail == k and calls["fit_wave_train"] == 1   # cached
+    k = w.tail_wavenumber
+    assert calls["fit_wave_train"] == 1 and w.tail_wavenumber == k and calls["fit_wave_train"] == 1   # cached
+    with pytest.warns(DeprecationWarning, match="tail_wavenumber"):
+        assert w.k_tail == k                       # the former name, deprecated
 
 
 def test_lazy_tail_wavenumber_is_the_tail_box_measurement(waves):
-    """Wave.k_tail, computed on first access, is the measurement of the tail-referenced box
+    """Wave.tail_wavenumber, computed on first access, is the measurement of the tail-referenced box
     (the one implementation in nanoptera.waves.tailbox, also the families' TailBoxProblem's)
     made eagerly: the same number."""
     from nanoptera.families import TailBoxProblem
@@ -92,9 +94,9 @@ def test_lazy_tail_wavenumber_is_the_tail_box_measurement(waves):
     for w in waves:
         j0 = window_start(w.L, w.N)
         eager = tail_wavenumber(w.u, j0, w.N, w.tail.wavenumber * w.L, warm=True) / w.L
-        assert w.k_tail == eager
+        assert w.tail_wavenumber == eager
         prob = TailBoxProblem(w.N, w.wavelengths, box_phase=w.box_phase, window=j0)
         p = {"nu": w.nu, "c": w.c}
         kappa = prob.measured_kappa(prob.join(w.u, w.L / prob.L0(p)), p)
         # started at its target kappa rather than the sinusoid's: the same fit to its Newton tolerance
-        assert abs(kappa / w.L - w.k_tail) < 1e-10 * w.k_tail
+        assert abs(kappa / w.L - w.tail_wavenumber) < 1e-10 * w.tail_wavenumber

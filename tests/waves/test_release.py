@@ -72,8 +72,8 @@ def test_tail_period_and_disturbance_speed():
     the chain-end defect's speed bound is the Hertz sound speed at the tail's crest strain
     ((3/2) A^{1/2})^{1/2}, zero without a tail."""
     w = solve_wave(0.1, 1.0)
-    assert w.kind == "nanopteron" and np.isfinite(w.k_tail)
-    assert tail_period(w) == 2 * np.pi / w.k_tail
+    assert w.kind == "nanopteron" and np.isfinite(w.tail_wavenumber)
+    assert tail_period(w) == 2 * np.pi / w.tail_wavenumber
     assert disturbance_speed(w) == pytest.approx((1.5 * w.tail_amplitude ** 0.5) ** 0.5, rel=1e-15)
     s = solve_wave(0.0, 1.0)
     assert np.isnan(tail_period(s)) and disturbance_speed(s) == 0.0

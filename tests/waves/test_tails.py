@@ -20,6 +20,48 @@ def test_fit_recovers_a_sinusoid():
     assert tf.quality < 1e-6
 
 
+@pytest.mark.parametrize("wavenumber", ["fit", "fixed"])
+def test_fit_tail_recovers_a_synthetic_tail(wavenumber):
+    """A tail A cos(k xi + theta) + d of known amplitude, wavenumber, phase and offset on a window
+    that holds a non-integer number of periods, beyond a core the window leaves out: both modes
+    recover it to the accuracy of a backward-stable least-squares solve, O(cond(basis) eps
+    max|R|) (measured < 1 such unit, asserted < 100; the fitted k to 1e-14 relative, the stop of
+    its secant, and so A, theta, d to that times the window); "fixed" is handed the true k."""
+    A, k, theta, d, L = 3e-3, 3.047, -1.1, 0.02, 70.0
+    xi = np.linspace(0.0, L / 2, 1751)
+    R = d + A * np.cos(k * xi + theta) + np.exp(-xi ** 2)
+    tf = fit_tail(xi, R, 3.0 if wavenumber == "fit" else k, xi_far=8.0, wavenumber=wavenumber)
+    x = xi[xi >= 8.0]
+    unit = (np.linalg.cond(np.column_stack([np.ones_like(x), np.cos(k * x), np.sin(k * x)]))
+            * np.finfo(float).eps * np.max(np.abs(R)))
+    if wavenumber == "fit":
+        assert abs(tf.wavenumber - k) < 1e-13 * k
+        unit = max(unit, 1e-14 * k * x[-1] * A)     # the k error times the window, in R
+    else:
+        assert tf.wavenumber == k
+    assert abs(tf.amplitude - A) / unit < 100 and abs(tf.offset - d) / unit < 100
+    assert abs(tf.phase - theta) * A / unit < 100 and tf.rms / unit < 100
+    # the signed tail of the box of length L: the coefficient of cos(k (xi - L/2))
+    assert abs(tf.signed(L) - A * np.cos(k * L / 2 + theta)) / unit < 100
+
+
+def test_fit_tail_wavenumber_is_checked():
+    with pytest.raises(ValueError, match="wavenumber must be one of"):
+        fit_tail(np.linspace(0, 10, 50), np.zeros(50), 3.0, wavenumber="free")
+
+
+def test_box_fit_of_the_families_is_the_fixed_tail_fit():
+    """nanoptera.families.fit_box_tail is fit_tail(wavenumber="fixed") as a tuple (its phase the
+    opposite sign: R ~ d + A cos(k xi - phase))."""
+    from nanoptera.families import fit_box_tail
+    xi = np.linspace(0.0, 30.0, 601)
+    R = 0.1 + 2e-3 * np.cos(3.0 * xi - 0.4)
+    tf = fit_tail(xi, R, 3.0, xi_far=10.0, wavenumber="fixed")
+    assert fit_box_tail(xi, R, 3.0, 10.0, L=30.0) == (tf.amplitude, -tf.phase, tf.offset, tf.signed(30.0))
+    with pytest.raises(ValueError, match="xi_min"):
+        fit_box_tail(xi, R, 3.0, 29.9)
+
+
 def _train(xi, k):
     """A periodic, non-sinusoidal train (all harmonics, decaying like those of R_+^{3/2}) on a
     core that the window must leave out."""
@@ -94,7 +136,7 @@ def test_tail_box_is_the_family_tail_box(nu, phi):
     w = solve_wave(nu, c, wavelengths=m, box_phase=phi, phase_reference="tail", n_points=N, warn=False,
                    rs_tol=1e-3)   # dx ~ 0.05: the small grid is under-resolved at rs_tol 1e-4, not the point here
     assert w.converged and w.phase_reference == "tail", w.message
-    assert w.L * w.k_tail / (2 * math.pi) == pytest.approx(m + phi, abs=1e-8)
+    assert w.L * w.tail_wavenumber / (2 * math.pi) == pytest.approx(m + phi, abs=1e-8)
     p = {"nu": nu, "c": c}
     prob = TailBoxProblem(N, m, box_phase=phi, window=window_start(w.L, N))
     assert abs(prob.measured_kappa(prob.join(w.u, w.L / prob.L0(p)), p) - 2 * math.pi * (m + phi)) < 1e-8
@@ -148,7 +190,7 @@ def test_box_independence_at_fixed_tail_phase():
         for w in (a, b):
             # the box holds m + phi fitted tail wavelengths, and even symmetry about xi = L/2 then
             # fixes the fitted tail phase to pi (1 - phi) mod pi (independent of the iteration)
-            assert w.L * w.k_tail / (2 * np.pi) == pytest.approx(w.wavelengths + phi, abs=1e-8)
+            assert w.L * w.tail_wavenumber / (2 * np.pi) == pytest.approx(w.wavelengths + phi, abs=1e-8)
             assert w.tail_box_phase == pytest.approx(phi, abs=1e-8)
             dth = (w.tail_phase - np.pi * (1 - phi)) % np.pi
             assert min(dth, np.pi - dth) < 1e-4
