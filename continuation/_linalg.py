@@ -182,68 +182,12 @@ def gmres(A: Operator, rhs: np.ndarray, rtol: float, maxiter: int, restart: int,
             return x, it, beta <= target, beta / bnorm
         if it >= maxiter:
             return x, it, False, beta / bnorm
-        m = min(restart, maxiter - it)
-        H = np.zeros((m + 1, m))
-        cs = np.zeros(m)
-        sn = np.zeros(m)
-        g = np.zeros(m + 1)
-        g[0] = beta
-        V = [r / beta]       # Krylov basis, grown one vector per iteration (no m x n block)
-        Z = [] if A.preconditioned else None   # preconditioned basis: x = x0 + sum y_k Z_k
-        k_done = 0
-        converged = False
-        for k in range(m):
-            if Z is None:
-                w = np.array(A.matvec(V[k]), dtype=float)
-            else:
-                Z.append(np.asarray(A.psolve(V[k]), dtype=float))
-                w = np.array(A.matvec(Z[k]), dtype=float)
-            for j in range(k + 1):
-                h = float(np.dot(w, V[j]))
-                if not math.isfinite(h):   # non-finite operator or preconditioner values
-                    return np.full(n, np.nan), it, False, math.nan
-                H[j, k] = h
-                w -= h * V[j]
-            hn = math.sqrt(float(np.dot(w, w)))
-            if not math.isfinite(hn):
-                return np.full(n, np.nan), it, False, math.nan
-            H[k + 1, k] = hn
-            if hn > 0:
-                w *= 1.0 / hn
-            V.append(w)
-            for j in range(k):
-                t = cs[j] * H[j, k] + sn[j] * H[j + 1, k]
-                H[j + 1, k] = -sn[j] * H[j, k] + cs[j] * H[j + 1, k]
-                H[j, k] = t
-            den = math.hypot(H[k, k], H[k + 1, k])
-            if den == 0.0:
-                cs[k], sn[k] = 1.0, 0.0
-            else:
-                cs[k], sn[k] = H[k, k] / den, H[k + 1, k] / den
-            H[k, k] = den
-            H[k + 1, k] = 0.0
-            g[k + 1] = -sn[k] * g[k]
-            g[k] = cs[k] * g[k]
-            it += 1
-            k_done = k + 1
-            if abs(g[k + 1]) <= target:
-                converged = True
-                break
-            if H[k, k] == 0.0:
-                break
-        y = np.zeros(k_done)
-        if k_done:
-            Hk = H[:k_done, :k_done]
-            diag = [Hk[j, j] for j in range(k_done)]
-            if all(d != 0.0 for d in diag):
-                if k_done <= 8:            # back substitution: cheaper than a LAPACK call
-                    for j in range(k_done - 1, -1, -1):
-                        y[j] = (g[j] - float(Hk[j, j + 1:] @ y[j + 1:])) / diag[j]
-                else:
-                    y = sla.solve_triangular(Hk, g[:k_done], check_finite=False)
-            else:
-                y = np.linalg.lstsq(Hk, g[:k_done], rcond=None)[0]
-        basis = V if Z is None else Z
+        basis, H, g, k_done, converged, finite = _gmres_cycle(A, r, beta, min(restart, maxiter - it),
+                                                              target)
+        it += k_done
+        if not finite:                 # non-finite operator or preconditioner values
+            return np.full(n, np.nan), it, False, math.nan
+        y = _triangular_solve(H, g, k_done)
         for k in range(k_done):
             x += y[k] * basis[k]
         if converged and not verify_residual:
@@ -253,6 +197,81 @@ def gmres(A: Operator, rhs: np.ndarray, rtol: float, maxiter: int, restart: int,
         if k_done == 0 or beta_new > 0.9 * beta:   # breakdown or stagnation (roundoff floor)
             return x, it, beta_new <= target, beta_new / bnorm
         beta = beta_new
+
+
+def _gmres_cycle(A: Operator, r, beta: float, m: int, target: float):
+    """One GMRES cycle of at most ``m`` Arnoldi steps from the residual ``r`` (norm ``beta``):
+    ``(basis, H, g, k_done, converged, finite)``, the basis of the update (``x += sum y_k
+    basis_k``: the Krylov vectors, or their preconditioned images), the triangularized
+    Hessenberg matrix and rotated right-hand side (``|g[k_done]|`` the residual estimate), the
+    steps done, whether the estimate reached ``target``, and False if a value was not finite."""
+    H = np.zeros((m + 1, m))
+    cs = np.zeros(m)
+    sn = np.zeros(m)
+    g = np.zeros(m + 1)
+    g[0] = beta
+    V = [r / beta]       # Krylov basis, grown one vector per iteration (no m x n block)
+    Z = [] if A.preconditioned else None   # preconditioned basis: x = x0 + sum y_k Z_k
+    for k in range(m):
+        if Z is None:
+            w = np.array(A.matvec(V[k]), dtype=float)
+        else:
+            Z.append(np.asarray(A.psolve(V[k]), dtype=float))
+            w = np.array(A.matvec(Z[k]), dtype=float)
+        for j in range(k + 1):          # modified Gram-Schmidt
+            h = float(np.dot(w, V[j]))
+            if not math.isfinite(h):
+                return V if Z is None else Z, H, g, k, False, False
+            H[j, k] = h
+            w -= h * V[j]
+        hn = math.sqrt(float(np.dot(w, w)))
+        if not math.isfinite(hn):
+            return V if Z is None else Z, H, g, k, False, False
+        H[k + 1, k] = hn
+        if hn > 0:
+            w *= 1.0 / hn
+        V.append(w)
+        _givens(H, cs, sn, g, k)
+        if abs(g[k + 1]) <= target:
+            return V if Z is None else Z, H, g, k + 1, True, True
+        if H[k, k] == 0.0:
+            return V if Z is None else Z, H, g, k + 1, False, True
+    return V if Z is None else Z, H, g, m, False, True
+
+
+def _givens(H, cs, sn, g, k: int) -> None:
+    """Column ``k`` of ``H``: the earlier rotations applied, then the new one (into ``cs[k]``,
+    ``sn[k]``) that zeroes ``H[k + 1, k]``, also applied to ``g``."""
+    for j in range(k):
+        t = cs[j] * H[j, k] + sn[j] * H[j + 1, k]
+        H[j + 1, k] = -sn[j] * H[j, k] + cs[j] * H[j + 1, k]
+        H[j, k] = t
+    den = math.hypot(H[k, k], H[k + 1, k])
+    if den == 0.0:
+        cs[k], sn[k] = 1.0, 0.0
+    else:
+        cs[k], sn[k] = H[k, k] / den, H[k + 1, k] / den
+    H[k, k] = den
+    H[k + 1, k] = 0.0
+    g[k + 1] = -sn[k] * g[k]
+    g[k] = cs[k] * g[k]
+
+
+def _triangular_solve(H, g, k: int) -> np.ndarray:
+    """``y`` of the leading ``k x k`` upper-triangular block of ``H`` against ``g[:k]`` (least
+    squares if a diagonal entry vanished)."""
+    y = np.zeros(k)
+    if not k:
+        return y
+    Hk = H[:k, :k]
+    diag = [Hk[j, j] for j in range(k)]
+    if not all(d != 0.0 for d in diag):
+        return np.linalg.lstsq(Hk, g[:k], rcond=None)[0]
+    if k > 8:
+        return sla.solve_triangular(Hk, g[:k], check_finite=False)
+    for j in range(k - 1, -1, -1):      # back substitution: cheaper than a LAPACK call
+        y[j] = (g[j] - float(Hk[j, j + 1:] @ y[j + 1:])) / diag[j]
+    return y
 
 
 def dense_matrix(A: Operator) -> np.ndarray:

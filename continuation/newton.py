@@ -319,115 +319,161 @@ class NewtonKrylov:
             raise ValueError(f"constraint must be an Arclength or None; got {constraint!r}")
         u = np.array(u, dtype=float, copy=True)
         p = {str(k): float(v) for k, v in dict(p).items()}
-        bordered = constraint is not None
-        if bordered and param not in p:
+        if constraint is not None and param not in p:
             raise ValueError(f"param must be one of {sorted(p)}; got {param!r}")
+        return _Solve(self, problem, options, param, constraint, t0).run(u, p, min_iter)
+
+
+class _Solve:
+    """One run of :meth:`NewtonKrylov.solve`: the residual evaluation, the linear step, the line
+    search, the step criterion, and the work counted on the way (residual norms, GMRES
+    iterations, the linear solves that stopped above their tolerance)."""
+
+    def __init__(self, method: NewtonKrylov, problem, options: NewtonOptions, param, constraint,
+                 t0: float):
+        self.method, self.pb, self.opt = method, problem, options
+        self.param, self.constraint, self.t0 = param, constraint, t0
+        self.bordered = constraint is not None
+        self.need_merit = method.norm is None or method.line_search   # the problem's norm of F
+        self.raised = []                  # the numerical errors the residual raised
+        self.norms = []
+        self.n_krylov = 0
+        self.n_lin_failed, self.worst_lin = 0, 0.0   # linear solves above tolerance, worst one
+
+    def evaluate(self, u, p):
+        """``(F, N, convergence norm, merit)`` at ``(u, p)``; NaN norms if the problem raised one
+        of the numerical errors (``_linalg.NUMERICAL_ERRORS``)."""
+        try:
+            F = np.asarray(self.pb.residual(u, p), dtype=float)
+            N = self.constraint.value(self.pb, u, p[self.param]) if self.bordered else 0.0
+            merit = math.hypot(_norm(self.pb, F), N) if self.need_merit else math.nan
+            user = self.method.norm
+            rn = merit if user is None else math.hypot(float(user(F, u)), N)
+            return F, N, rn, merit
+        except _linalg.NUMERICAL_ERRORS as e:
+            self.raised.append(f"{type(e).__name__}: {e}")
+            return None, math.nan, math.nan, math.nan
+
+    def result(self, u, p, status, it, message) -> NewtonResult:
+        if status != NewtonStatus.CONVERGED and self.n_lin_failed:
+            message += _linear_hint(self.n_lin_failed, self.worst_lin, self.opt)
+        return NewtonResult(u, np.array(self.norms), status == NewtonStatus.CONVERGED, it,
+                            self.n_krylov, status, message, p, time.perf_counter() - self.t0,
+                            self.n_lin_failed, self.worst_lin if self.n_lin_failed else math.nan)
+
+    def rejected(self, u, p, it):
+        """The result of a refused iterate ``it``, or None (no hook, or it accepts)."""
+        why = self.method.reject(u, p) if self.method.reject is not None else None
+        if why:
+            return self.result(u, p, self.method.reject_status, it, f"iterate {it} rejected: {why}")
+        return None
+
+    def stopped(self, u, p, rn, it, min_iter):
+        """The result if the iterate ``it`` ends the solve (non-finite, rejected, converged,
+        diverged), else None."""
+        opt = self.opt
+        if not math.isfinite(rn):
+            return self.result(u, p, NewtonStatus.NON_FINITE, it, "non-finite residual" + (
+                f" (the residual raised {self.raised[-1]})" if self.raised else ""))
+        # the hook sees every accepted iterate, the converged one included (a full or
+        # line-search step onto a refused root must not come back as "converged")
+        refused = self.rejected(u, p, it)
+        if refused is not None:
+            return refused
+        if rn <= opt.tol and it >= min_iter:
+            return self.result(u, p, NewtonStatus.CONVERGED, it,
+                               f"converged in {it} iterations (residual {rn:.3g})")
+        if rn > opt.divergence_factor * self.norms[0]:
+            return self.result(u, p, NewtonStatus.DIVERGED, it, f"diverged: residual {rn:.3g} > "
+                               f"{opt.divergence_factor:g} x {self.norms[0]:.3g}")
+        return None
+
+    def linear_step(self, u, p, F, N, eta):
+        """``(dx, rel)``: the Newton step from GMRES to relative tolerance ``eta`` and its
+        relative linear residual."""
+        c, method = self.constraint, self.method
+        if self.bordered:
+            A = bordered_jacobian(self.pb, u, p, self.param, c.d_u, c.d_lam, c.theta,
+                                  precondition=method.precondition)
+            rhs = np.concatenate([-F, [-N]])
+        else:
+            A = _linalg.jacobian_operator(self.pb, u, p, precondition=method.precondition)
+            rhs = -F
+        dx, kit, lin_ok, rel = _linalg.solve(A, rhs, self.opt, rtol=eta,
+                                             verify_residual=method.verify_krylov)
+        self.n_krylov += kit
+        if not lin_ok and math.isfinite(rel):
+            self.n_lin_failed += 1
+            self.worst_lin = max(self.worst_lin, rel)
+        return dx, rel
+
+    def line_search(self, u, p, dx, merit):
+        """``(alpha, u_new, p_new, (F, N, rn, merit) there)`` of the step ``alpha dx``: the full
+        step, or (line search) the first of ``alpha = 1, 1/2, ...`` with Armijo decrease of the
+        merit; ``alpha`` None if that went below ``min_step``."""
+        method, n = self.method, u.size
+        alpha = 1.0
+        while True:
+            u_new = u + dx[:n] if alpha == 1.0 else u + alpha * dx[:n]
+            p_new = dict(p)
+            if self.bordered:
+                p_new[self.param] = p[self.param] + alpha * float(dx[-1])
+            ev = self.evaluate(u_new, p_new)
+            if not method.line_search or (math.isfinite(ev[3])
+                                          and ev[3] <= (1 - method.armijo * alpha) * merit):
+                return alpha, u_new, p_new, ev
+            alpha *= 0.5
+            if alpha < method.min_step:
+                return None, u, p, None
+
+    def short_step(self, u, p, dx, alpha) -> bool:
+        """Whether the step ``alpha dx`` onto ``(u, p)`` is below ``step_tol (1 + |x|)``."""
         n = u.size
-        raised = []
-        user_norm = self.norm
-        need_merit = user_norm is None or self.line_search   # the problem's norm of F
-        step_test = options.step_tol > 0
+        step2 = alpha * alpha * float(self.pb.inner(dx[:n], dx[:n]))
+        size2 = float(self.pb.inner(u, u))
+        if self.bordered:
+            step2 += (alpha * float(dx[-1])) ** 2
+            size2 += p[self.param] ** 2
+        return math.sqrt(max(step2, 0.0)) <= self.opt.step_tol * (1.0 + math.sqrt(max(size2, 0.0)))
 
-        def evaluate(u, p):
-            """``(F, N, convergence norm, merit)`` at ``(u, p)``; NaN norms if the problem
-            raised one of the numerical errors (``_linalg.NUMERICAL_ERRORS``)."""
-            try:
-                F = np.asarray(problem.residual(u, p), dtype=float)
-                N = constraint.value(problem, u, p[param]) if bordered else 0.0
-                merit = math.hypot(_norm(problem, F), N) if need_merit else math.nan
-                rn = merit if user_norm is None else math.hypot(float(user_norm(F, u)), N)
-                return F, N, rn, merit
-            except _linalg.NUMERICAL_ERRORS as e:
-                raised.append(f"{type(e).__name__}: {e}")
-                return None, math.nan, math.nan, math.nan
-
-        def done(status, it, message):
-            if status != NewtonStatus.CONVERGED and lin[0]:
-                message += _linear_hint(lin[0], lin[1], options)
-            return NewtonResult(u, np.array(norms), status == NewtonStatus.CONVERGED, it, n_krylov,
-                                status, message, p, time.perf_counter() - t0, lin[0],
-                                lin[1] if lin[0] else math.nan)
-
-        lin = [0, 0.0]                      # linear solves above tolerance, worst residual
-
-        norms = []
-        n_krylov = 0
-        eta = options.krylov_rtol
-        F, N, rn, merit = evaluate(u, p)
-        for it in range(options.max_iter + 1):
+    def run(self, u, p, min_iter: int) -> NewtonResult:
+        opt, norms = self.opt, self.norms
+        eta = opt.krylov_rtol
+        F, N, rn, merit = self.evaluate(u, p)
+        for it in range(opt.max_iter + 1):
             norms.append(rn)
-            if not math.isfinite(rn):
-                return done(NewtonStatus.NON_FINITE, it, "non-finite residual" + (
-                    f" (the residual raised {raised[-1]})" if raised else ""))
-            # the hook sees every accepted iterate, the converged one included (a full or
-            # line-search step onto a refused root must not come back as "converged")
-            why = self.reject(u, p) if self.reject is not None else None
-            if why:
-                return done(self.reject_status, it, f"iterate {it} rejected: {why}")
-            if rn <= options.tol and it >= min_iter:
-                return done(NewtonStatus.CONVERGED, it,
-                            f"converged in {it} iterations (residual {rn:.3g})")
-            if rn > options.divergence_factor * norms[0]:
-                return done(NewtonStatus.DIVERGED, it, f"diverged: residual {rn:.3g} > "
-                            f"{options.divergence_factor:g} x {norms[0]:.3g}")
-            if it == options.max_iter:
+            end = self.stopped(u, p, rn, it, min_iter)
+            if end is not None:
+                return end
+            if it == opt.max_iter:
                 break
-            if bordered:
-                A = bordered_jacobian(problem, u, p, param, constraint.d_u, constraint.d_lam,
-                                      constraint.theta, precondition=self.precondition)
-                rhs = np.concatenate([-F, [-N]])
-            else:
-                A = _linalg.jacobian_operator(problem, u, p, precondition=self.precondition)
-                rhs = -F
-            eta = self._eta(norms, eta, options)
-            dx, kit, lin_ok, rel = _linalg.solve(A, rhs, options, rtol=eta,
-                                                 verify_residual=self.verify_krylov)
-            n_krylov += kit
-            if not lin_ok and math.isfinite(rel):
-                lin[0] += 1
-                lin[1] = max(lin[1], rel)
+            eta = self.method._eta(norms, eta, opt)
+            dx, rel = self.linear_step(u, p, F, N, eta)
             if not np.all(np.isfinite(dx)):
-                return done(NewtonStatus.NON_FINITE, it,
-                            "linear solve gave non-finite values (singular Jacobian?)")
-            alpha = 1.0
-            while True:
-                u_new = u + dx[:n] if alpha == 1.0 else u + alpha * dx[:n]
-                p_new = dict(p)
-                if bordered:
-                    p_new[param] = p[param] + alpha * float(dx[-1])
-                F_new, N_new, rn_new, merit_new = evaluate(u_new, p_new)
-                if not self.line_search or (math.isfinite(merit_new)
-                                            and merit_new <= (1 - self.armijo * alpha) * merit):
-                    break
-                alpha *= 0.5
-                if alpha < self.min_step:
-                    norms.append(rn)
-                    return done(NewtonStatus.LINE_SEARCH_FAILED, it + 1,
-                                f"line search could not reduce the residual {merit:.3g} (step "
-                                f"below min_step {self.min_step:g}) at iteration {it + 1}")
-            u, p, F, N, rn, merit = u_new, p_new, F_new, N_new, rn_new, merit_new
-            if not step_test:
-                continue
-            step2 = alpha * alpha * float(problem.inner(dx[:n], dx[:n]))
-            size2 = float(problem.inner(u, u))
-            if bordered:
-                step2 += (alpha * float(dx[-1])) ** 2
-                size2 += p[param] ** 2
+                return self.result(u, p, NewtonStatus.NON_FINITE, it,
+                                   "linear solve gave non-finite values (singular Jacobian?)")
+            alpha, u, p, ev = self.line_search(u, p, dx, merit)
+            if alpha is None:
+                norms.append(rn)
+                return self.result(u, p, NewtonStatus.LINE_SEARCH_FAILED, it + 1,
+                                   f"line search could not reduce the residual {merit:.3g} (step "
+                                   f"below min_step {self.method.min_step:g}) at iteration {it + 1}")
+            F, N, rn, merit = ev
             # step criterion (roundoff floor of the residual): a short step counts only if it is a
             # Newton step, i.e. the linear solve reduced the linearized residual (rel <= 1/2); a
             # stalled Krylov solve also gives a short step, and must not be taken for convergence
-            short = math.sqrt(max(step2, 0.0)) <= options.step_tol * (1.0 + math.sqrt(max(size2, 0.0)))
-            if (short and rel <= 0.5 and math.isfinite(rn)
-                    and rn <= max(1e3 * options.tol, norms[0]) and it + 1 >= min_iter):
+            if (opt.step_tol > 0 and rel <= 0.5 and math.isfinite(rn)
+                    and rn <= max(1e3 * opt.tol, norms[0]) and it + 1 >= min_iter
+                    and self.short_step(u, p, dx, alpha)):
                 norms.append(rn)
-                why = self.reject(u, p) if self.reject is not None else None
-                if why:
-                    return done(self.reject_status, it + 1, f"iterate {it + 1} rejected: {why}")
-                return done(NewtonStatus.CONVERGED, it + 1, f"converged in {it + 1} iterations "
-                            f"by the step criterion (residual {rn:.3g})")
-        return done(NewtonStatus.MAX_ITER, options.max_iter,
-                    f"not converged in {options.max_iter} iterations "
-                    f"(residual {norms[-1]:.3g} > tol {options.tol:g})")
+                refused = self.rejected(u, p, it + 1)
+                if refused is not None:
+                    return refused
+                return self.result(u, p, NewtonStatus.CONVERGED, it + 1, f"converged in {it + 1} "
+                                   f"iterations by the step criterion (residual {rn:.3g})")
+        return self.result(u, p, NewtonStatus.MAX_ITER, opt.max_iter,
+                           f"not converged in {opt.max_iter} iterations "
+                           f"(residual {norms[-1]:.3g} > tol {opt.tol:g})")
 
 
 def _linear_hint(n_failed: int, worst: float, options: NewtonOptions) -> str:

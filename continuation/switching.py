@@ -83,57 +83,22 @@ def switch_branch(problem, bp: SpecialPoint, param: str, *, ds: float | None = N
     >>> bool(np.allclose(second.solution(-1)**2, second["p"][-1]))
     True
     """
-    if not isinstance(bp, SpecialPoint) or "null_u" not in bp.data:
-        raise ValueError("bp must be a SpecialPoint of kind 'bp' carrying data['null_u'], data['null_p']")
-    if param not in bp.params:
-        raise ValueError(f"param must be one of {sorted(bp.params)}; got {param!r}")
-    if not isinstance(options, ContinuationOptions):
-        raise ValueError(f"options must be a ContinuationOptions; got {type(options).__name__}")
-    theta = getattr(algorithm, "theta", 0.5)
-    h = options.ds if ds is None else float(ds)
-    if not math.isfinite(h) or h == 0:
-        raise ValueError(f"ds must be a non-zero finite number; got {ds!r}")
-    if direction is not None:
-        if direction not in (1, -1) or isinstance(direction, bool):
-            raise ValueError(f"direction must be +1, -1 or None; got {direction!r}")
-        h = direction * abs(h)
-    phi_u = np.asarray(bp.data["null_u"], dtype=float) * math.copysign(1.0, h)
-    phi_p = float(bp.data["null_p"]) * math.copysign(1.0, h)
-    u_star, p_star = np.asarray(bp.u, dtype=float), dict(bp.params)
-    lam_star = p_star[param]
-    h = abs(h)
-    t_u = bp.tangent_u if bp.tangent_u is not None else np.zeros_like(u_star)
-    t_p = bp.tangent_p if math.isfinite(bp.tangent_p) else 0.0
-    last = []
-
-    def land(h):
-        """Corrected point on ``<x - x*, phi>_theta = h`` -> ``(r, du, dl, nrm, perp)`` or None;
-        ``perp`` is the part of the unit chord ``x - x*`` orthogonal to the first tangent."""
-        con = Arclength(u_star, lam_star, phi_u, phi_p, h, theta)
-        p_guess = dict(p_star)
-        p_guess[param] = lam_star + h * phi_p
-        r = newton(problem, u_star + h * phi_u, p_guess, options.newton, param=param,
-                   constraint=con, method=getattr(algorithm, "corrector", None))
-        last.append(r)
-        if not r.converged:
-            return None
-        du, dl = r.u - u_star, r.params[param] - lam_star
-        nrm = math.sqrt(theta * float(problem.inner(du, du)) + (1 - theta) * dl * dl)
-        along = abs(theta * float(problem.inner(du, t_u)) + (1 - theta) * dl * t_p) / nrm
-        return r, du, dl, nrm, math.sqrt(max(1.0 - along * along, 0.0))
-
+    h, phi_u, phi_p = _switching_step(bp, param, ds, direction, options)
+    landing = _Landing(problem, bp, param, phi_u, phi_p, getattr(algorithm, "theta", 0.5),
+                       options.newton, getattr(algorithm, "corrector", None))
     while h >= options.ds_min:
-        got = land(h)
+        got = landing.at(h)
         # on the second branch the chord's angle to the first tangent stays O(1) as h halves;
         # a landing back on the first branch has an angle O(h) (its curvature): it halves too
         if got is not None and got[4] > 0.045:
-            half = land(0.5 * h)
+            half = landing.at(0.5 * h)
             if half is not None and half[4] > 0.75 * got[4]:
                 r, du, dl, nrm, _ = got
                 return continuation(problem, r.u, r.params, param, algorithm=algorithm,
                                     options=options, monitors=monitors, events=events,
                                     callback=callback, initial_tangent=(du / nrm, dl / nrm))
         h *= 0.5
+    p_star, last = dict(bp.params), landing.results
     b = Branch(param, p_star)
     b.status = int(Status.START_FAILED)
     b.message = ("branch switching failed: no corrector converged onto a second branch for "
@@ -141,3 +106,56 @@ def switch_branch(problem, bp: SpecialPoint, param: str, *, ds: float | None = N
     if last:
         b.message += f" (last corrector: {last[-1].message})"
     return b
+
+
+def _switching_step(bp, param: str, ds, direction, options):
+    """The checked inputs as ``(h, phi_u, phi_p)``: the step size ``|ds|`` (``options.ds`` if
+    None) and the kernel direction oriented to the chosen side (``direction``, else the sign of
+    ``ds``)."""
+    if not isinstance(bp, SpecialPoint) or "null_u" not in bp.data:
+        raise ValueError("bp must be a SpecialPoint of kind 'bp' carrying data['null_u'], data['null_p']")
+    if param not in bp.params:
+        raise ValueError(f"param must be one of {sorted(bp.params)}; got {param!r}")
+    if not isinstance(options, ContinuationOptions):
+        raise ValueError(f"options must be a ContinuationOptions; got {type(options).__name__}")
+    h = options.ds if ds is None else float(ds)
+    if not math.isfinite(h) or h == 0:
+        raise ValueError(f"ds must be a non-zero finite number; got {ds!r}")
+    if direction is not None:
+        if direction not in (1, -1) or isinstance(direction, bool):
+            raise ValueError(f"direction must be +1, -1 or None; got {direction!r}")
+        h = direction * abs(h)
+    sign = math.copysign(1.0, h)
+    return abs(h), np.asarray(bp.data["null_u"], dtype=float) * sign, float(bp.data["null_p"]) * sign
+
+
+class _Landing:
+    """The switching corrector from the branch point ``x*`` along ``phi`` (the module
+    docstring); ``results`` keeps every Newton result."""
+
+    def __init__(self, problem, bp, param, phi_u, phi_p, theta, newton_options, corrector):
+        self.pb, self.param, self.phi_u, self.phi_p, self.theta = problem, param, phi_u, phi_p, theta
+        self.newton_options, self.corrector = newton_options, corrector
+        self.u_star, self.p_star = np.asarray(bp.u, dtype=float), dict(bp.params)
+        self.lam_star = self.p_star[param]
+        self.t_u = bp.tangent_u if bp.tangent_u is not None else np.zeros_like(self.u_star)
+        self.t_p = bp.tangent_p if math.isfinite(bp.tangent_p) else 0.0
+        self.results = []
+
+    def at(self, h):
+        """Corrected point on ``<x - x*, phi>_theta = h`` -> ``(r, du, dl, nrm, perp)`` or None;
+        ``perp`` is the part of the unit chord ``x - x*`` orthogonal to the first tangent."""
+        theta, param, lam_star = self.theta, self.param, self.lam_star
+        con = Arclength(self.u_star, lam_star, self.phi_u, self.phi_p, h, theta)
+        p_guess = dict(self.p_star)
+        p_guess[param] = lam_star + h * self.phi_p
+        r = newton(self.pb, self.u_star + h * self.phi_u, p_guess, self.newton_options,
+                   param=param, constraint=con, method=self.corrector)
+        self.results.append(r)
+        if not r.converged:
+            return None
+        du, dl = r.u - self.u_star, r.params[param] - lam_star
+        inner = self.pb.inner
+        nrm = math.sqrt(theta * float(inner(du, du)) + (1 - theta) * dl * dl)
+        along = abs(theta * float(inner(du, self.t_u)) + (1 - theta) * dl * self.t_p) / nrm
+        return r, du, dl, nrm, math.sqrt(max(1.0 - along * along, 0.0))

@@ -114,6 +114,48 @@ def refined_wave(stored, index: int, refine: int):
     return point, rec, wave, info
 
 
+def _picks(b, path, every: int, points) -> list:
+    """The rows of the stored solutions to release: ``points`` (checked), else every
+    ``every``-th and the last."""
+    n_sol = len(b.solutions.get("point", []))
+    if n_sol == 0:
+        raise ValueError(f"branch {b.name!r} in {path} stores no solutions to release")
+    if points is not None:
+        return [check_int("points", j, 0, n_sol - 1) for j in points]
+    picks = list(range(0, n_sol, every))
+    if picks[-1] != n_sol - 1:
+        picks.append(n_sol - 1)
+    return picks
+
+
+def _released_row(b, j: int, refine: int, t_end: float) -> dict:
+    """The row of :func:`verify_family` for the stored solution ``j``: the point, its wave
+    (refined if ``refine > 1``) and the summary of its release, or ``error``."""
+    from ..waves import verify
+
+    t1 = time.perf_counter()
+    info = None
+    try:
+        if refine > 1:
+            point, rec, wave, info = refined_wave(b, j, refine)
+        else:
+            point, rec, wave = stored_wave(b, j)
+    except ValueError as exc:  # e.g. a box the wave solver rejects
+        return {"point": int(b.solutions["point"][j]), "error": str(exc)}
+    row = {"point": point, b.param: rec[b.param], "amplitude": rec["amplitude"],
+           "tail_amplitude": rec["tail_amplitude"], "wave_status": wave.status,
+           "real_space_residual": float(wave.real_space_residual)}
+    if info is not None:
+        row["refined"] = info
+    if not wave.converged:
+        row["error"] = (f"{'stored' if info is None else 'refined'} solution did not pass the wave check: "
+                        f"{wave.message}")
+    else:
+        row.update(verify(wave, t_end=t_end).summary())
+    row["wall_s"] = time.perf_counter() - t1
+    return row
+
+
 def verify_family(path, *, name: str | None = None, every: int = 10, t_end: float = 100.0,
                   refine: int = 1, points=None, progress=None) -> dict:
     """Release every ``every``-th stored solution of a branch with :func:`nanoptera.waves.verify`.
@@ -144,8 +186,6 @@ def verify_family(path, *, name: str | None = None, every: int = 10, t_end: floa
         amplitude, tail amplitude and the release summary, or ``error``), ``all_passed``,
         ``refine``, ``wall_s``.
     """
-    from ..waves import verify
-
     t0 = time.perf_counter()
     every = check_int("every", every, 1)
     t_end = check_real("t_end", t_end, 0.0, math.inf, lo_open=True, hi_open=True)
@@ -153,43 +193,14 @@ def verify_family(path, *, name: str | None = None, every: int = 10, t_end: floa
     if refine not in REFINE_FACTORS:
         raise ValueError(f"refine must be one of {REFINE_FACTORS}; got {refine!r}")
     b = read_branch(path, name)
-    n_sol = len(b.solutions.get("point", []))
-    if n_sol == 0:
-        raise ValueError(f"branch {b.name!r} in {path} stores no solutions to release")
-    if points is None:
-        picks = list(range(0, n_sol, every))
-        if picks[-1] != n_sol - 1:
-            picks.append(n_sol - 1)
-    else:
-        picks = [check_int("points", j, 0, n_sol - 1) for j in points]
+    picks = _picks(b, path, every, points)
     if progress is not None and not callable(progress):
         raise ValueError(f"progress must be a callable or None; got {progress!r}")
     rows = []
     for j in picks:
         if progress is not None:
             progress(len(rows), len(picks))
-        t1 = time.perf_counter()
-        info = None
-        try:
-            if refine > 1:
-                point, rec, wave, info = refined_wave(b, j, refine)
-            else:
-                point, rec, wave = stored_wave(b, j)
-        except ValueError as exc:  # e.g. a box the wave solver rejects
-            rows.append({"point": int(b.solutions["point"][j]), "error": str(exc)})
-            continue
-        row = {"point": point, b.param: rec[b.param], "amplitude": rec["amplitude"],
-               "tail_amplitude": rec["tail_amplitude"], "wave_status": wave.status,
-               "real_space_residual": float(wave.real_space_residual)}
-        if info is not None:
-            row["refined"] = info
-        if not wave.converged:
-            row["error"] = (f"{'stored' if info is None else 'refined'} solution did not pass the wave check: "
-                            f"{wave.message}")
-        else:
-            row.update(verify(wave, t_end=t_end).summary())
-        row["wall_s"] = time.perf_counter() - t1
-        rows.append(row)
+        rows.append(_released_row(b, j, refine, t_end))
     if progress is not None:
         progress(len(rows), len(picks))
     return {"param": b.param, "name": b.name, "points": rows, "refine": refine,

@@ -304,6 +304,19 @@ def _segments(req: _Request, st: Start, recorder: SegmentRecorder, mon: _Monitor
         fam, u = new, u_new
 
 
+def _open_writer(req, st: Start, attrs: dict, resume: bool, overwrite: bool):
+    """The writer of the traced branch (appending to the stored one when resuming), or None
+    without a file."""
+    if req.path is None:
+        return None
+    columns = [req.other, *st.box.monitors()]
+    if resume:
+        return resumed_writer(req.path, req.name, req.param, attrs, columns)
+    attrs.update(st.problem.attrs(), params=dict(st.params))
+    return BranchWriter(req.path, req.name, param=req.param, attrs=attrs, overwrite=overwrite,
+                        special_columns=columns, special_solutions=True)
+
+
 def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: float | None = None,
           options: ContinuationOptions | None = None, box: BoxOptions | None = None,
           events: Sequence[Event] = (), with_tail_events: bool = True, max_tail: float | None = None,
@@ -377,14 +390,7 @@ def trace(param: str, start: float, stop: float, *, nu: float | None = None, c: 
                                st.status)
     else:
         st = _fresh_start(req, start_solution)
-    columns = [req.other, *st.box.monitors()]
-    writer = None
-    if req.path is not None and resume:
-        writer = resumed_writer(req.path, req.name, req.param, attrs, columns)
-    elif req.path is not None:
-        attrs.update(st.problem.attrs(), params=dict(st.params))
-        writer = BranchWriter(req.path, req.name, param=req.param, attrs=attrs, overwrite=overwrite,
-                              special_columns=columns, special_solutions=True)
+    writer = _open_writer(req, st, attrs, resume, overwrite)
     bar = _RangeBar(req)
     recorder = SegmentRecorder(st.branch, writer, default_rules(req.max_tail), st.box,
                                canonical_every=req.canonical_every, profile_stride=req.profile_stride,

@@ -184,7 +184,6 @@ def compare_to_lattice(eps: float, nu: float, *, n_beads: int = 125, n_plain: in
     >>> c.summary["eq18_cos4"]["max"] < 0.05                           # doctest: +SKIP
     True
     """
-    from ..lattice import Chain, PrimaryPeaks, StrainSamples, simulate
     from ..lattice.diagnostics import region2_end
 
     eps = check_real("eps", eps, 0.0, math.inf)
@@ -201,13 +200,9 @@ def compare_to_lattice(eps: float, nu: float, *, n_beads: int = 125, n_plain: in
     max_contacts = n_beads - n_plain - 1
     n = max_contacts - 3 if n_contacts is None else check_int("n_contacts", n_contacts, 1, max_contacts)
     t_end = 1.6 * n_beads + 20.0 if t_end is None else check_real("t_end", t_end, 0.0, math.inf, lo_open=True)
-    i0 = n_plain - 1
-    contacts = np.arange(i0, i0 + n + 1)
-    record = [PrimaryPeaks(max_peaks=max_peaks)]
-    if strain_every is not None:
-        record.append(StrainSamples(tuple(int(c) for c in contacts), strain_every, inner=inner))
-    chain = Chain(n_beads=n_beads, n_plain=n_plain, eps=eps, nu=nu)
-    sim = simulate(chain, t_end, record=tuple(record), rtol=rtol, atol=atol)
+    contacts = np.arange(n_plain - 1, n_plain + n)
+    sim = _impact_run(eps, nu, n_beads, n_plain, contacts, t_end, rtol, atol, max_peaks,
+                      strain_every, inner)
     peaks = np.asarray(sim.records["peak_amplitudes"])[contacts]
     times = np.asarray(sim.records["peak_times"])[contacts, 0]
     lat = peaks[:, 0]
@@ -219,8 +214,33 @@ def compare_to_lattice(eps: float, nu: float, *, n_beads: int = 125, n_plain: in
                    else (ReducedStatus.LATTICE_FAILED, f"lattice run failed: {sim.message}"))
     if not np.isfinite(lat[0]):
         return Comparison(eps, nu, np.arange(n + 1), lat, times, 0, False, {}, {}, {},
-                          sim.wall_s, -1, "no primary peak at the interface contact", sim)
+                          sim.wall_s, ReducedStatus.LATTICE_FAILED,
+                          "no primary peak at the interface contact", sim)
     preds = predict(float(lat[0]), eps, nu, n, reductions)
+    errors, summary = _errors(preds, lat, L)
+    if not ended:
+        msg += f"; Region 2 did not end within {n} contacts"
+    return Comparison(eps, nu, np.arange(n + 1), lat, times, L, ended, preds, errors, summary,
+                      sim.wall_s, status, msg, sim)
+
+
+def _impact_run(eps, nu, n_beads, n_plain, contacts, t_end, rtol, atol, max_peaks, strain_every,
+                inner):
+    """The lattice run of the impact experiment, recording the primary peaks (and the strains
+    at ``contacts`` every ``strain_every``)."""
+    from ..lattice import Chain, PrimaryPeaks, StrainSamples, simulate
+
+    record = [PrimaryPeaks(max_peaks=max_peaks)]
+    if strain_every is not None:
+        record.append(StrainSamples(tuple(int(c) for c in contacts), strain_every, inner=inner))
+    chain = Chain(n_beads=n_beads, n_plain=n_plain, eps=eps, nu=nu)
+    return simulate(chain, t_end, record=tuple(record), rtol=rtol, atol=atol)
+
+
+def _errors(preds: dict, lat: np.ndarray, L: int):
+    """``(errors, summary)`` of :class:`Comparison`: each prediction's relative error per
+    contact (0 at the interface, where the maps start from the lattice), and its ``|error|``
+    over Region 2 (contacts ``1..L``)."""
     errors, summary = {}, {}
     for name, res in preds.items():
         err = res.peak / lat - 1.0
@@ -230,7 +250,4 @@ def compare_to_lattice(eps: float, nu: float, *, n_beads: int = 125, n_plain: in
         summary[name] = {"max": float(np.max(e2)) if e2.size else math.nan,
                          "mean": float(np.mean(e2)) if e2.size else math.nan, "n": int(e2.size),
                          "flags": list(res.flags)}
-    if not ended:
-        msg += f"; Region 2 did not end within {n} contacts"
-    return Comparison(eps, nu, np.arange(n + 1), lat, times, L, ended, preds, errors, summary,
-                      sim.wall_s, status, msg, sim)
+    return errors, summary

@@ -16,7 +16,7 @@ behind it. A wave whose front tail is cut off therefore radiates (measured: ampl
 drift 3e-3 at nu = 0.05, 19% at nu = 0.1 over 200 time units). So by default
 (``front="keep"``) the front tail is continued over the whole chain ahead as the
 periodic repetition of one measured tail period 2 pi/k_tail of the far field
-(xi >= xi_far; the period from ``wave.k_tail``, :func:`tail_period`), tapered only at the
+(xi >= xi_far; the period from ``wave.tail_wavenumber``, :func:`tail_period`), tapered only at the
 chain's end; that tapered end sends a defect back through the tail (at <= :func:`disturbance_speed`),
 so :func:`verify` puts the end ceil(v t_end) sites further ahead than the core travels
 (docs/waves.md, "Release of large-tail waves"); the back tail is truncated smoothly by
@@ -47,10 +47,10 @@ __all__ = ["ReleaseResult", "ReleaseTolerances", "verify", "release_state", "win
 
 
 def tail_period(wave) -> float:
-    """Period 2 pi/k of the released front tail: k = ``wave.k_tail`` (the wave-train fit with
+    """Period 2 pi/k of the released front tail: k = ``wave.tail_wavenumber`` (the wave-train fit with
     harmonics, :func:`~nanoptera.waves.tails.fit_wave_train`) where finite, else the far-field
     sinusoid's ``wave.tail.wavenumber``; nan for a wave without a tail."""
-    k = wave.k_tail if wave.kind == "nanopteron" else math.nan
+    k = wave.tail_wavenumber if wave.kind == "nanopteron" else math.nan
     if not math.isfinite(k):
         k = wave.tail.wavenumber
     return 2 * math.pi / k if math.isfinite(k) and k > 0 else math.nan
@@ -238,6 +238,36 @@ def _best_shift(YR, L, strain, s0, amp, half=5):
     return s, prof
 
 
+def _speed_and_drift(rec, j0: int, travel: int, amp: float):
+    """``(speed, drift)`` of the released core: the inverse slope of its peak times against the
+    contact index, and the largest relative change of its peak amplitude, over the contacts it
+    crossed (3 from either end left out); NaN with fewer than 3 such peaks."""
+    pt = np.asarray(rec["primary_time"])
+    pa = np.asarray(rec["primary_amplitude"])
+    contacts = np.arange(pt.shape[0])
+    sel = (contacts >= j0 + 3) & (contacts <= j0 + travel - 3) & np.isfinite(pt)
+    if np.count_nonzero(sel) < 3:
+        return math.nan, math.nan
+    slope, _ = np.polyfit(contacts[sel], pt[sel], 1)
+    return 1.0 / slope, float(np.max(np.abs(pa[sel] - amp))) / amp
+
+
+def _tail_persistence(wave, strain_end, s_end: float, W: float, T: float) -> float:
+    """The amplitude of the tail behind the core at the end of the run (:func:`fit_tail` at 10 to
+    ``W - T`` sites behind the core at ``s_end``) over the wave's; NaN but for a nanopteron."""
+    if wave.kind != "nanopteron":
+        return math.nan
+    jj = np.arange(strain_end.shape[0]) - s_end
+    behind = (jj <= -10) & (jj >= -(W - T))
+    if np.count_nonzero(behind) <= 16:
+        return math.nan
+    x = -jj[behind]
+    order = np.argsort(x)
+    tf = fit_tail(np.concatenate([[0.0], x[order]]), np.concatenate([[0.0], strain_end[behind][order]]),
+                  wave.tail.wavenumber, xi_far=10.0)
+    return tf.amplitude / wave.tail_amplitude
+
+
 def verify(wave, t_end: float = 200.0, *, W: float | None = None, T: float = 10.0, front: str = "keep",
            tolerances: ReleaseTolerances | None = None, rtol: float = 1e-11, atol: float = 1e-14,
            n_snapshots: int = 21) -> ReleaseResult:
@@ -287,32 +317,11 @@ def verify(wave, t_end: float = 200.0, *, W: float | None = None, T: float = 10.
     sim = simulate(chain, t_end, initial=state, rtol=rtol, atol=atol,
                    record=(PrimaryPeaks(max_peaks=1, threshold=0.5 * amp), Snapshots(times)))
     rec = sim.records
-    pt = np.asarray(rec["primary_time"])
-    pa = np.asarray(rec["primary_amplitude"])
-    contacts = np.arange(pt.shape[0])
-    sel = (contacts >= j0 + 3) & (contacts <= j0 + travel - 3) & np.isfinite(pt)
-    if np.count_nonzero(sel) >= 3:
-        slope, _ = np.polyfit(contacts[sel], pt[sel], 1)
-        speed = 1.0 / slope
-        drift = float(np.max(np.abs(pa[sel] - amp))) / amp
-    else:
-        speed, drift = math.nan, math.nan
-    YR = interp.coefficients(wave.u)
+    speed, drift = _speed_and_drift(rec, j0, travel, amp)
     strain_end = np.asarray(rec["snapshot_strain"])[-1]
-    s_end, prof = _best_shift(YR, wave.L, strain_end, j0 + c * float(rec["snapshot_t"][-1]), amp)
-    if wave.kind == "nanopteron":
-        jj = np.arange(strain_end.shape[0]) - s_end
-        behind = (jj <= -10) & (jj >= -(W - T))
-        if np.count_nonzero(behind) > 16:
-            x = -jj[behind]
-            order = np.argsort(x)
-            tf = fit_tail(np.concatenate([[0.0], x[order]]), np.concatenate([[0.0], strain_end[behind][order]]),
-                          wave.tail.wavenumber, xi_far=10.0)
-            persistence = tf.amplitude / wave.tail_amplitude
-        else:
-            persistence = math.nan
-    else:
-        persistence = math.nan
+    s_end, prof = _best_shift(interp.coefficients(wave.u), wave.L, strain_end,
+                              j0 + c * float(rec["snapshot_t"][-1]), amp)
+    persistence = _tail_persistence(wave, strain_end, s_end, W, T)
     speed_err = abs(speed - c) / c
     checks = {"speed": (speed_err, tol.speed, bool(speed_err <= tol.speed)),
               "amplitude": (drift, tol.amplitude, bool(drift <= tol.amplitude)),
