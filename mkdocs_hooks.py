@@ -23,7 +23,7 @@ def public_modules(package: str) -> list[str]:
     subpackage followed by its own modules), in name order."""
     folder = ROOT.joinpath(*package.split("."))
     out = []
-    for p in sorted(folder.iterdir()):
+    for p in sorted(folder.iterdir()) if folder.is_dir() else ():
         if p.name.startswith("_"):
             continue
         if p.suffix == ".py":
