@@ -27,6 +27,7 @@ nav:
       - Sweeps and the attenuation map: sweeps.md
       - The paper's figures: figures.md
       - Statuses and exit codes: statuses.md
+      - Tolerances: tolerances.md
   - API reference:
       - nanoptera.lattice: api/lattice.md
       - nanoptera.waves: api/waves.md
@@ -47,6 +48,7 @@ nav:
       - Reduced models: validation/reduced.md
       - Sweeps: validation/sweeps.md
       - Stability: validation/stability.md
+      - Tolerances: validation/tolerances.md
       - Faults: validation/faults.md
   - Benchmarks:
       - Lattice: benchmarks/lattice.md

@@ -13,6 +13,7 @@ import argparse
 import math
 import shlex
 import sys
+import textwrap
 
 from ._common import add_quiet
 
@@ -38,8 +39,10 @@ def _add_box_args(p, *, newton: bool = True) -> None:
 
 
 def register(subparsers) -> None:
+    from ._tolerance import RELEASE_HELP, trace_help
+
     p = subparsers.add_parser("trace", help="trace a nanopteron family (continuation in nu or c)",
-                              description=_TRACE_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+                              description=_TRACE_HELP + "\n\n" + textwrap.fill(trace_help(), 88), formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--param", required=True, help="continuation parameter: nu or c")
     p.add_argument("--start", type=float, required=True, help="first value of the parameter")
     p.add_argument("--stop", type=float, required=True, help="the branch ends when it reaches this value")
@@ -78,7 +81,8 @@ def register(subparsers) -> None:
     a = subparsers.add_parser("antiresonance", help="locate an anti-resonance on the computed tail",
                               description="Trace the nu-branch at speed c over [0.7, 1.4] nu_n(c) (the formula "
                                           "only brackets the search) and locate the minimum of the computed "
-                                          "tail amplitude as an event; compare with nu_n(c) = 1/(4 pi^2 n^2 c^2 - 1).")
+                                          "tail amplitude as an event; compare with nu_n(c) = 1/(4 pi^2 n^2 c^2 - 1). "
+                                          + trace_help("tolerance 1e-11"))
     a.add_argument("--c", type=float, default=1.0, help="wave speed (default 1)")
     a.add_argument("--n", type=int, default=1, help="anti-resonance index n >= 1 (default 1)")
     a.add_argument("--json", action="store_true", help="print one JSON object")
@@ -90,7 +94,7 @@ def register(subparsers) -> None:
     v = subparsers.add_parser("verify", help="release stored family points on the lattice",
                               description="Release every K-th stored point of a family file on the lattice "
                                           "(nanoptera.waves.verify) and report speed, amplitude drift, "
-                                          "co-moving profile error and tail persistence for each.")
+                                          "co-moving profile error and tail persistence for each. " + RELEASE_HELP)
     v.add_argument("file", metavar="FILE.h5")
     v.add_argument("--name", default=None, help="branch (default: the only one in the file)")
     v.add_argument("--every", type=int, default=10, help="release every K-th stored solution (default 10)")
@@ -158,6 +162,9 @@ def run_trace(args) -> int:
                 command=command, max_tail=args.max_tail, profile_stride=args.profile_stride,
                 canonical_every=args.canonical_every)
     s = res.summary()
+    from ._tolerance import trace_tolerance
+
+    s["tolerance"] = trace_tolerance(opts, res.branch.records)
     if args.json:
         emit_json(s)
     else:
@@ -191,6 +198,9 @@ def run_antiresonance(args) -> int:
 
     r = locate_antiresonance(args.n, args.c, box=_box(args))
     s = r.summary()
+    from ._tolerance import antiresonance_tolerance
+
+    s["tolerance"] = antiresonance_tolerance(r)
     if args.json:
         emit_json(s)
     else:
@@ -241,6 +251,9 @@ def run_verify(args) -> int:
                             progress=progress)
     finally:
         bar.close()
+    from ._tolerance import release_tolerance
+
+    out["tolerance"] = release_tolerance()
     if args.json:
         emit_json(out)
     else:

@@ -97,6 +97,9 @@ def run(args: argparse.Namespace) -> int:
         peak0 = UNIT_IMPULSE_PEAK if args.peak0 is None else args.peak0
         preds = predict(peak0, args.eps, args.nu, args.n_contacts)
     out["peak0"] = peak0
+    from ._tolerance import map_tolerance
+
+    out["tolerance"] = map_tolerance(args.compare, COMPARE_RTOL, COMPARE_ATOL)
     out["predictions"] = {k: {"description": REDUCTIONS[k], **v.as_dict()} for k, v in preds.items()}
     # a failed lattice run is reported in the output and in the exit code
     exit_code = 1 if args.compare and not cmp.status.success else 0

@@ -17,9 +17,18 @@ tail_unstable. With FILE (a family file of `nanoptera trace`): every stored poin
 to the group /stability/<branch> of that file. See docs/stability.md."""
 
 
+def _tolerance_help() -> str:
+    import textwrap
+
+    from ._tolerance import STABILITY_HELP
+
+    return textwrap.fill(STABILITY_HELP, 88)
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser("stability", help="Floquet stability of a traveling wave or of a stored branch",
-                              description=_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+                              description=_HELP + "\n\n" + _tolerance_help(),
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("file", nargs="?", default=None, metavar="FILE.h5",
                    help="family file: analyse its stored points (instead of --nu/--c)")
     p.add_argument("--nu", type=float, default=None, help="mass ratio nu >= 0 (one wave)")
@@ -75,6 +84,9 @@ def run(args) -> int:
     r = stability_of(args.nu, args.c, args.sites, geometry=args.geometry, options=opts, L_target=args.L_target,
                      dx=args.dx)
     out = r.summary()
+    from ._tolerance import stability_tolerance
+
+    out["tolerance"] = stability_tolerance([out.get("ring"), out.get("open")], opts, args.c)
     if args.plot and r.status == "ok":
         from nanoptera.figures.spectrum import plot_spectrum
 
@@ -89,6 +101,7 @@ def run(args) -> int:
 
 
 def _run_file(args, opts) -> int:
+    import math
     import time
 
     from nanoptera._validation import check_int
@@ -124,7 +137,11 @@ def _run_file(args, opts) -> int:
     keys = ("point", stored.param, "n_sites", "verdict", "status", "growth_rate", "ring_growth", "open_growth",
             "tail_growth", "max_multiplier", "tail_over_core", "message")
     if args.json:
+        from ._tolerance import stability_tolerance
+
+        # the rows keep no structure checks: multiplier_error is not measured here (None)
         emit_json({"branch": stored.name, "param": stored.param, "wall_s": wall, "written": not args.no_write,
+                   "tolerance": stability_tolerance(rows, opts, math.nan),
                    "points": [{k: row[k] for k in keys} for row in rows]})
     else:
         print(f"{len(rows)} points in {wall:.1f} s" + ("" if args.no_write else f", written to {args.file}"))

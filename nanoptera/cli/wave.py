@@ -19,10 +19,17 @@ import warnings
 from ._common import add_quiet, compile_note
 
 
+def _tolerance_help() -> str:
+    from ._tolerance import RELEASE_RUN, wave_help
+
+    return wave_help(1e-12) + " The release of --verify: " + RELEASE_RUN + "."
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser("wave", help="traveling wave (nanopteron) of the mass-in-mass chain",
                               description="Solve eqs. (35)-(38) (kappa = 1), the advance-delay equations of a "
-                                          "traveling wave and their Fourier form, for the wave of speed c.")
+                                          "traveling wave and their Fourier form, for the wave of speed c. "
+                                          + _tolerance_help())
     p.add_argument("--nu", type=float, required=True, help="mass ratio nu >= 0")
     p.add_argument("--c", type=float, required=True, help="wave speed c > 0")
     box = p.add_mutually_exclusive_group()
@@ -32,7 +39,9 @@ def register(subparsers) -> None:
     p.add_argument("--phase-reference", default="k0", choices=("k0", "tail"),
                    help="count --wavelengths/--box-phase in wavelengths of k0 (default) or of the measured tail")
     p.add_argument("--dx", type=float, default=None, help="grid spacing (default: amplitude converged to 1e-8)")
-    p.add_argument("--tol", type=float, default=1e-12, help="relative residual target (default 1e-12)")
+    p.add_argument("--tol", type=float, default=1e-12,
+                   help="Newton tolerance: relative residual target (default 1e-12; the amplitude is then "
+                        "accurate to 5x the residual reached)")
     p.add_argument("--backend", default="pyfftw", choices=("pyfftw", "scipy", "numpy"))
     p.add_argument("--cores", type=int, default=1, help="humps of the wave (>= 1; 2: two-hump wave)")
     p.add_argument("--separation", type=float, default=2.0, help="distance of the seeded humps (default 2)")
@@ -76,6 +85,12 @@ def run(args) -> int:
                           dx=args.dx, tol=args.tol, backend=args.backend, phase_reference=args.phase_reference,
                           cores=args.cores, separation=args.separation, tail=args.tail)
     out = wave.summary()
+    from nanoptera.waves import RS_TOL
+    from nanoptera.waves.accuracy import tolerance_record
+
+    out["tolerance"] = tolerance_record(args.tol, RS_TOL, residual=wave.residual,
+                                        real_space_residual=wave.real_space_residual,
+                                        grid_default=args.dx is None)
     out["warnings"] = list(dict.fromkeys(str(w.message) for w in caught))
     for text in out["warnings"]:
         warnings.warn(text, stacklevel=1)
@@ -97,7 +112,10 @@ def run(args) -> int:
                 compile_note(False)
             release = verify(wave, t_end=args.t_end)
             if args.verify:
+                from ._tolerance import release_tolerance
+
                 out.update(release.summary())
+                out["tolerance"]["release"] = release_tolerance()
         elif args.verify:
             out.update({"release_passed": False, "release_message": "wave not converged; not released"})
     if args.plot and release is not None:

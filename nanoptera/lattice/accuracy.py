@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Accuracy", "MEASURED", "accuracy_of", "accuracy_note", "tolerance_record"]
+__all__ = ["Accuracy", "MEASURED", "accuracy_of", "accuracy_bound", "accuracy_note", "tolerance_record"]
 
 
 @dataclass(frozen=True)
@@ -41,6 +41,17 @@ def accuracy_of(rtol: float, atol: float) -> Accuracy | None:
     return next((a for a in MEASURED if a.rtol == rtol and a.atol == atol), None)
 
 
+def accuracy_bound(rtol: float, atol: float) -> Accuracy | None:
+    """The measured accuracy of ``(rtol, atol)`` or, for a pair that was not measured, of the
+    tightest measured pair at least as loose in both (an upper bound); None if there is none.
+
+    >>> accuracy_bound(1e-11, 1e-14).rtol
+    1e-10
+    """
+    loose = [a for a in MEASURED if a.rtol >= rtol and a.atol >= atol]
+    return loose[0] if loose else None
+
+
 def accuracy_note(rtol: float, atol: float) -> str:
     """One line for ``--help``: the tolerance and the error it buys."""
     a = accuracy_of(rtol, atol)
@@ -50,10 +61,12 @@ def accuracy_note(rtol: float, atol: float) -> str:
     return f"{head}: V_N to {a.v_last_max_error:.1e} relative, primary peaks to {a.primary_peak_error:.1e}"
 
 
-def tolerance_record(rtol: float | None, atol: float | None) -> dict:
+def tolerance_record(rtol: float | None, atol: float | None, *, bound: bool = False) -> dict:
     """The tolerance used and the error it buys, for a command's JSON (errors None if unmeasured
-    or for a fixed-step method, ``rtol``/``atol`` None)."""
-    a = None if rtol is None or atol is None else accuracy_of(rtol, atol)
+    or for a fixed-step method, ``rtol``/``atol`` None; ``bound``: for an unmeasured pair, the
+    errors of the tightest measured pair at least as loose, an upper bound)."""
+    find = accuracy_bound if bound else accuracy_of
+    a = None if rtol is None or atol is None else find(rtol, atol)
     return {"rtol": rtol, "atol": atol,
             "v_last_max_relative_error": None if a is None else a.v_last_max_error,
             "primary_peak_relative_error": None if a is None else a.primary_peak_error}
