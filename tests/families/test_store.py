@@ -76,10 +76,15 @@ def test_schema_attributes_and_dimension_scales(tmp_path):
                     "command", "status", "message", "complete"):
             assert key in g.attrs, key
         amp = g["records/amplitude"]
-        names = {s.name.rsplit("/", 1)[1] for d in amp.dims for s in d.values()}
-        assert names == {"point", "nu"}
-        assert g["records/nu"].is_scale and g["records/point"].is_scale
+        assert [[s.name.rsplit("/", 1)[1] for s in d.values()] for d in amp.dims] == [["point"]]
+        assert g["records/point"].is_scale and not g["records/nu"].is_scale
+        assert amp.attrs["coordinates"] == "nu" and amp.attrs["units"] == "1"
         assert g["records/amplitude"].maxshape == (None,)
+        u = g["solutions/u"]
+        assert [[s.name.rsplit("/", 1)[1] for s in d.values()] for d in u.dims] == [["solution"], ["unknown"]]
+        assert g["solutions/R"].dims[1].values()[0].name.endswith("/node")
+        assert g["special/kind"].dims[0].values()[0].name.endswith("/special")
+        assert not any("committed" in grp for grp in (g["records"], g["solutions"], g["special"]))
 
 
 def test_refuses_to_overwrite_and_keeps_other_branches(tmp_path):

@@ -18,9 +18,9 @@ from nanoptera._storefile import damaged, open_h5
 from ..status import TraceStatus
 from .branch import StoredBranch
 from .codec import get_attrs
-from .layout import check_text_crc
+from .layout import LEGACY_COUNTER, LEGACY_SCHEMA, ROW_DIM, check_text_crc
 
-__all__ = ["list_branches", "read_branch", "open_read"]
+__all__ = ["list_branches", "read_branch", "open_read", "committed_rows", "file_schema"]
 
 
 def open_read(path) -> h5py.File:
@@ -43,12 +43,25 @@ def open_read(path) -> h5py.File:
         return open_h5(path, "r", kind="family file", swmr=True, locking=False)
 
 
-def _committed(group: h5py.Group) -> int:
-    n = int(group["committed"][0])
-    for ds in group.values():
-        if isinstance(ds, h5py.Dataset) and ds.name.rsplit("/", 1)[1] != "committed":
-            n = min(n, ds.shape[0])
-    return n
+def _growing(group: h5py.Group) -> dict[str, h5py.Dataset]:
+    """The datasets of a group that grow by rows (its fixed scales and counter left out)."""
+    return {k: d for k, d in group.items() if isinstance(d, h5py.Dataset) and d.maxshape[0] is None}
+
+
+def committed_rows(group: h5py.Group) -> int:
+    """How many rows of ``group`` are complete.
+
+    No dataset of the group is shorter, and row ``i`` is complete where the group's row
+    dimension scale reads ``i`` (written after the row's data); in files of the first schema
+    the group's ``committed`` counter says it.
+    """
+    growing = _growing(group)
+    n = min((d.shape[0] for d in growing.values()), default=0)
+    if LEGACY_COUNTER in group:
+        return min(n, int(group[LEGACY_COUNTER][0]))
+    rows = growing[ROW_DIM[group.name.rsplit("/", 1)[1]]][:n]
+    short = np.flatnonzero(rows != np.arange(n))
+    return int(short[0]) if len(short) else n
 
 
 def _read_columns(group: h5py.Group) -> dict[str, np.ndarray]:
@@ -58,12 +71,13 @@ def _read_columns(group: h5py.Group) -> dict[str, np.ndarray]:
         except Exception:  # not opened in SWMR mode: nothing to refresh
             pass
     try:
-        n = _committed(group)
+        n = committed_rows(group)
     except (OSError, KeyError) as exc:
-        raise damaged(group.file.filename, f"dataset {group.name}/committed cannot be read", exc) from None
+        raise damaged(group.file.filename, f"the committed rows of {group.name} cannot be read", exc) from None
     out = {}
-    for key, ds in group.items():
-        if key == "committed":
+    legacy = LEGACY_COUNTER in group
+    for key, ds in _growing(group).items():
+        if not legacy and key == ROW_DIM[group.name.rsplit("/", 1)[1]]:
             continue
         try:
             if ds.dtype.kind == "O" or h5py.check_string_dtype(ds.dtype) is not None:
@@ -75,6 +89,13 @@ def _read_columns(group: h5py.Group) -> dict[str, np.ndarray]:
         out[key] = a
     check_text_crc(group, out)
     return out
+
+
+def file_schema(path) -> str:
+    """The schema of the family file ``path`` (the first one where the file does not say)."""
+    with open_read(path) as f:
+        value = f.attrs.get("schema", LEGACY_SCHEMA)
+    return value.decode() if isinstance(value, bytes) else str(value)
 
 
 def list_branches(path) -> list[str]:

@@ -17,11 +17,10 @@ import h5py
 import numpy as np
 
 from nanoptera._storefile import WriterLock, publish_new
-from nanoptera._version import __version__
 
 from .branch import BranchExistsError, StoredBranch
-from .layout import SCHEMA, write_whole
-from .reader import list_branches, read_branch
+from .layout import SCHEMA, init_file, write_whole
+from .reader import file_schema, list_branches, read_branch
 
 __all__ = ["atomic_rewrite", "repair", "repair_locked", "compact"]
 
@@ -45,9 +44,7 @@ def atomic_rewrite(path, branches: Iterable[StoredBranch], *, new: bool = False)
     os.close(fd)
     try:
         with h5py.File(tmp, "w", libver="latest") as f:
-            f.attrs["schema"] = SCHEMA
-            f.attrs["nanoptera_version"] = __version__
-            f.create_group("branches")
+            init_file(f)
             for b in branches:
                 write_whole(f, b)
         with open(tmp, "rb") as fh:
@@ -69,11 +66,13 @@ def atomic_rewrite(path, branches: Iterable[StoredBranch], *, new: bool = False)
         raise
 
 
-def repair(path) -> bool:
+def repair(path, *, upgrade: bool = False) -> bool:
     """Make a file left open by a killed writer writable again, keeping every committed point.
 
-    Returns True if the file needed repair.  The committed content is copied into a
-    temporary file that is atomically renamed over ``path``.
+    Returns True if the file was rewritten.  The committed content is copied into a
+    temporary file that is atomically renamed over ``path`` (written in the current
+    :data:`~.layout.SCHEMA`).  ``upgrade=True``: a file of an older schema is rewritten in
+    the current one too (every value kept; writers do this themselves before they append).
 
     Raises
     ------
@@ -83,12 +82,15 @@ def repair(path) -> bool:
     if not Path(path).exists():
         return False
     with WriterLock(path):
-        return repair_locked(path)
+        return repair_locked(path, upgrade=upgrade)
 
 
-def repair_locked(path) -> bool:
-    """:func:`repair` for a caller that holds the file's :class:`WriterLock`."""
-    if not Path(path).exists() or _can_open_for_write(path):
+def repair_locked(path, *, upgrade: bool = False) -> bool:
+    """:func:`repair` for a caller that holds the file's :class:`WriterLock`; ``upgrade``: also
+    rewrite a file of an older schema in the current one (what a writer needs before it appends)."""
+    if not Path(path).exists():
+        return False
+    if _can_open_for_write(path) and not (upgrade and file_schema(path) != SCHEMA):
         return False
     atomic_rewrite(path, [read_branch(path, n) for n in list_branches(path)])
     return True

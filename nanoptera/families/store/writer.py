@@ -20,10 +20,10 @@ from nanoptera._version import __version__
 
 from ..status import TraceStatus
 from .branch import BranchExistsError, StoredBranch
-from .codec import encode_json, set_attrs
-from .layout import (SPECIAL_EXTRA, attach_scales, check_branch_name, create_columns, empty_special, init_file,
-                     text_crc, write_whole)
-from .reader import list_branches, read_branch
+from .codec import encode_json, get_attrs, set_attrs
+from .layout import (ROW_DIM, SPECIAL_EXTRA, check_branch_name, create_group, empty_special, init_file, text_crc,
+                     write_whole)
+from .reader import committed_rows, list_branches, read_branch
 from .rewrite import atomic_rewrite, repair_locked
 
 __all__ = ["BranchWriter", "write_branch"]
@@ -54,7 +54,7 @@ def write_branch(path, branch: StoredBranch, *, overwrite: bool = False) -> None
         if not path.exists():
             atomic_rewrite(path, [branch], new=True)
             return
-        repair_locked(path)
+        repair_locked(path, upgrade=True)
         with h5py.File(path, "a", libver="latest") as f:
             init_file(f)
             write_whole(f, branch)
@@ -70,7 +70,7 @@ class BranchWriter:
     name : str
         Branch group name.
     param : str
-        Continuation parameter (a record column, also a dimension scale).
+        Continuation parameter (a record column; the other columns name it in ``coordinates``).
     attrs : mapping
         Branch attributes (lattice, grid, box_phase, tolerances, command, ...).
     overwrite : bool
@@ -121,10 +121,11 @@ class BranchWriter:
             atomic_rewrite(self.path, [read_branch(self.path, n) for n in existing if n != self.name])
         elif resume and self.name not in existing:
             raise ValueError(f"name must be one of {existing} to resume in {self.path}; got {self.name!r}")
-        repair_locked(self.path)
+        repair_locked(self.path, upgrade=True)
         self._f = h5py.File(self.path, "a", libver="latest")
         init_file(self._f)
         self._ds: dict[str, dict[str, h5py.Dataset]] = {}
+        self._rows: dict[str, int] = {}
         if resume:
             g = self._f["branches"][self.name]
             stored_param = str(g.attrs["param"])
@@ -137,6 +138,7 @@ class BranchWriter:
             g.attrs["message"] = "running"
             if attrs:
                 set_attrs(g, {k: v for k, v in attrs.items() if k not in ("created",)})
+            self._grid = get_attrs(g).get("grid") or {}
             if "records" in g and "point" in g["records"]:
                 self._bind()
         else:
@@ -146,56 +148,57 @@ class BranchWriter:
             a.setdefault("nanoptera_version", __version__)
             a.update(param=self.param, status=StoredBranch.INTERRUPTED.value, message="running", complete=False)
             set_attrs(self._g, a)
+            self._grid = a.get("grid") if isinstance(a.get("grid"), Mapping) else {}
         self._f.flush()
 
     # -- structure -----------------------------------------------------------------
     def _bind(self) -> None:
-        for grp in ("records", "solutions", "special"):
-            self._ds[grp] = {k: d for k, d in self._g[grp].items()}
+        for kind in ROW_DIM:
+            group = self._g[kind]
+            self._ds[kind] = {k: d for k, d in group.items() if d.maxshape[0] is None}
+            self._rows[kind] = committed_rows(group)
         if not self._f.swmr_mode:
             self._f.swmr_mode = True
 
     def _create(self, record: Mapping[str, float], u, profiles) -> None:
-        g = self._g
-        rec = {"point": np.zeros(0, np.int64), **{k: np.zeros(0) for k in record}}
-        ds = create_columns(g.create_group("records"), rec, chunk_rows=256)
-        attach_scales(ds, self.param)
         sol: dict[str, np.ndarray] = {"point": np.zeros(0, np.int64)}
         if u is not None:
             sol["u"] = np.zeros((0, np.size(u)))
         for key, arr in (profiles or {}).items():
             sol[key] = np.zeros((0, np.size(arr)))
-        create_columns(g.create_group("solutions"), sol, chunk_rows=64)
-        cols = [*record, *self._special_columns, *SPECIAL_EXTRA]
-        create_columns(g.create_group("special"), empty_special(cols, np.size(u) if u is not None and self._special_solutions else None),
-                        chunk_rows=64)
+        n_u = np.size(u) if u is not None and self._special_solutions else None
+        special = empty_special([*record, *self._special_columns, *SPECIAL_EXTRA], n_u)
+        for kind, columns in (("records", {k: np.zeros(0) for k in record}), ("solutions", sol), ("special", special)):
+            create_group(self._g, kind, columns, param=self.param, grid=self._grid)
         self._f.flush()
         self._bind()
 
-    @staticmethod
-    def _append_rows(ds: Mapping[str, h5py.Dataset], row: Mapping[str, Any]) -> None:
-        n = int(ds["committed"][0])
+    def _append_row(self, kind: str, row: Mapping[str, Any]) -> None:
+        ds, dim, n = self._ds[kind], ROW_DIM[kind], self._rows[kind]
+        row = {k: v for k, v in row.items() if k != dim}
         if TEXT_CRC in ds:
-            row = {**row, TEXT_CRC: text_crc([row.get(k, "") for k in sorted(ds) if ds[k].dtype.kind == "O"])}
-        missing = set(ds) - set(row) - {"committed"}
-        extra = set(row) - set(ds)
+            row[TEXT_CRC] = text_crc([row.get(k, "") for k in sorted(ds) if ds[k].dtype.kind == "O"])
+        columns = set(ds) - {dim}
+        missing, extra = columns - set(row), set(row) - columns
         if missing or extra:
-            raise ValueError(f"record columns must be {sorted(set(ds) - {'committed'})}; "
+            raise ValueError(f"{kind} columns must be {sorted(columns)}; "
                              f"missing {sorted(missing)}, unexpected {sorted(extra)}")
         for key, value in row.items():
             d = ds[key]
             d.resize((n + 1, *d.shape[1:]))
             d[n] = value
         # the whole file (raw data, chunk index, global heap of the strings) reaches the OS
-        # before the counter that makes the row visible
-        ds["committed"].file.flush()
-        ds["committed"][0] = n + 1
-        ds["committed"].file.flush()
+        # before the row index that makes the row visible
+        self._f.flush()
+        ds[dim].resize((n + 1,))
+        ds[dim][n] = n
+        self._f.flush()
+        self._rows[kind] = n + 1
 
     # -- public --------------------------------------------------------------------
     @property
     def n_points(self) -> int:
-        return int(self._ds["records"]["committed"][0]) if "records" in self._ds else 0
+        return self._rows.get("records", 0)
 
     def append(self, record: Mapping[str, float], *, u=None, profiles: Mapping[str, np.ndarray] | None = None) -> int:
         """Append one point (and, if given, its solution); returns its index."""
@@ -207,15 +210,14 @@ class BranchWriter:
         if "records" not in self._ds:
             self._create(record, u, profiles)
         i = self.n_points
-        sol = self._ds["solutions"]
         if u is not None or profiles:
             row: dict[str, Any] = {"point": i}
             if u is not None:
                 row["u"] = np.asarray(u, float).ravel()
             for key, arr in (profiles or {}).items():
                 row[key] = np.asarray(arr, float).ravel()
-            self._append_rows(sol, row)
-        self._append_rows(self._ds["records"], {"point": i, **record})
+            self._append_row("solutions", row)
+        self._append_row("records", record)
         return i
 
     def add_special(self, kind: str, point: int, values: Mapping[str, float], *, name: str | None = None,
@@ -232,14 +234,14 @@ class BranchWriter:
         row: dict[str, Any] = {"kind": str(kind), "name": str(name or kind), "point": int(point),
                                "data": encode_json(data or {})}
         for k, d in ds.items():
-            if k in row or k == "committed":
+            if k in row or k in (ROW_DIM["special"], TEXT_CRC):
                 continue
             if k in ("u", "tangent_u"):
                 v = u if k == "u" else tangent_u
                 row[k] = np.full(d.shape[1:], np.nan) if v is None else np.asarray(v, float).ravel()
             else:
                 row[k] = float(values.get(k, np.nan))
-        self._append_rows(ds, row)
+        self._append_row("special", row)
 
     def close(self, status: TraceStatus = TraceStatus.STEPS_DONE, message: str = "") -> None:
         """Mark the branch complete with its status and message, and close the file."""
