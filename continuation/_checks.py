@@ -1,6 +1,8 @@
 """Argument checks for :mod:`continuation` (kept local: this package never imports nanoptera).
 
-Each check raises ``ValueError`` naming the argument and the allowed range.
+Each check raises ``ValueError`` naming the argument and the allowed range, in the words of
+``nanoptera._validation`` (``tests/test_validation_messages.py``): an infinite bound is an open
+end, ``[2, inf)``.
 """
 from __future__ import annotations
 
@@ -13,13 +15,15 @@ __all__ = ["real", "integer", "choice"]
 def real(name: str, value: Any, lo: float = -math.inf, hi: float = math.inf, *,
          lo_open: bool = False, hi_open: bool = False) -> float:
     """Return ``value`` as a finite float in the interval, else raise ``ValueError``."""
-    interval = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+    interval = (f"{'(' if lo_open or math.isinf(lo) else '['}{lo:g}, "
+                f"{hi:g}{')' if hi_open or math.isinf(hi) else ']'}")
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number in {interval}; got {value!r}") from None
-    outside = (x <= lo if lo_open else x < lo) or (x >= hi if hi_open else x > hi)
-    if not math.isfinite(x) or outside:
+        x = math.nan
+    if not math.isfinite(x):
+        raise ValueError(f"{name} must be a finite real number in {interval}; got {value!r}")
+    if (x <= lo if lo_open else x < lo) or (x >= hi if hi_open else x > hi):
         raise ValueError(f"{name} must be in {interval}; got {value!r}")
     return x
 
@@ -30,8 +34,8 @@ def integer(name: str, value: Any, lo: int = 0, hi: int | None = None) -> int:
     if not ok and hasattr(value, "__index__") and not isinstance(value, bool):
         value, ok = int(value), True
     if not ok or value < lo or (hi is not None and value > hi):
-        top = "inf" if hi is None else str(hi)
-        raise ValueError(f"{name} must be an integer in [{lo}, {top}]; got {value!r}")
+        top = "inf)" if hi is None else f"{hi}]"
+        raise ValueError(f"{name} must be an integer in [{lo}, {top}; got {value!r}")
     return int(value)
 
 

@@ -255,7 +255,7 @@ class ExtremumCurveProblem(EventCurveProblem):
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
-        self._dfn = EventDerivative(self.event.fn, self.param, self.g_step, self.derivative)
+        self._derivative = EventDerivative(self.event.fn, self.param, self.g_step, self.derivative)
         self._point_key, self._point = None, None
 
     # -- layout ------------------------------------------------------------------------------
@@ -313,23 +313,23 @@ class ExtremumCurveProblem(EventCurveProblem):
     @property
     def complex_step(self):
         """Whether (E4) uses the complex step (``None`` until the first evaluation decides)."""
-        return self._dfn.uses_complex
+        return self._derivative.uses_complex
 
     def condition(self, U, p) -> float:
         """The event condition (E4) at ``U``."""
         u, t_u, t_p, lam = self._parts(np.asarray(U, dtype=float))
-        return self._dfn.along(u, lam, p, t_u, t_p, self._dfn.difference_step(u, lam, t_u, t_p))
+        return self._derivative.along(u, lam, p, t_u, t_p, self._derivative.difference_step(u, lam, t_u, t_p))
 
     def _event_row(self, at, p, v, dl, a_u, a_p) -> float:
         """The (E4) row of the Jacobian times ``V = (v, a_u, a_p, dl)`` (class docstring)."""
         u, lam, h, t_u, t_p = at["u"], at["lam"], at["hg"], at["t_u"], at["t_p"]
-        dfn = self._dfn
-        if dfn.complex_ok(u, lam, p, t_u, t_p):
+        derivative = self._derivative
+        if derivative.complex_ok(u, lam, p, t_u, t_p):
             # D(dfn(x)[t])[V] = [dfn(x + h t)[y + h a] - dfn(x - h t)[y - h a]] / 2h + O(h^2):
             # linear in V (roundoff eps_mach / h), the O(h^2) only slows Newton (h: the step of
             # (E4), g_step relative to the point)
-            return (dfn.complex_step(u + h * t_u, lam + h * t_p, p, v + h * a_u, dl + h * a_p)
-                    - dfn.complex_step(u - h * t_u, lam - h * t_p, p, v - h * a_u, dl - h * a_p)
+            return (derivative.complex_step(u + h * t_u, lam + h * t_p, p, v + h * a_u, dl + h * a_p)
+                    - derivative.complex_step(u - h * t_u, lam - h * t_p, p, v - h * a_u, dl - h * a_p)
                     ) / (2 * h)
         k = _rel_step(G_JAC_STEP, ((u, v), (lam, dl)), ((t_u, a_u), (t_p, a_p)))
         if k is None:
@@ -354,7 +354,7 @@ class ExtremumCurveProblem(EventCurveProblem):
             ends = [(u + s * hb * t_u, self.full(lam + s * hb * t_p, p)) for s in (1.0, -1.0)]
             dres = self.pb.dres_dp
             self._point = dict(u=u, t_u=t_u, t_p=t_p, lam=lam, q=q, hb=hb, ends=ends,
-                               hg=self._dfn.difference_step(u, lam, t_u, t_p), f0=None,
+                               hg=self._derivative.difference_step(u, lam, t_u, t_p), f0=None,
                                Fl=np.asarray(dres(u, q, self.param), dtype=float),
                                Fl_ends=[np.asarray(dres(x, y, self.param), dtype=float)
                                         for x, y in ends])
@@ -394,13 +394,13 @@ class ExtremumCurveProblem(EventCurveProblem):
         U = np.asarray(U, dtype=float)
         at = self._at(U, p)
         u, lam, hg, t_u, t_p = at["u"], at["lam"], at["hg"], at["t_u"], at["t_p"]
-        cs = self._dfn.complex_ok(u, lam, p, t_u, t_p)
+        cs = self._derivative.complex_ok(u, lam, p, t_u, t_p)
         k, pp, pm = self._free_step(CS_PARAM_STEP if cs else G_PARAM_STEP, p, name)
         (up, qp), (um, qm) = at["ends"]
         dres = self.pb.dres_dp
         mid = (np.asarray(dres(up, qp, name), dtype=float)
                - np.asarray(dres(um, qm, name), dtype=float)) / (2.0 * at["hb"])
-        along = self._dfn.along
+        along = self._derivative.along
         dg = ((along(u, lam, pp, t_u, t_p, hg) - along(u, lam, pm, t_u, t_p, hg))
               / (2 * k * self._row_scale(U, p)))
         return np.concatenate([dres(u, at["q"], name), mid, [0.0, dg]])

@@ -24,6 +24,7 @@ from __future__ import annotations
 import enum
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 from typing import Callable, ClassVar, Dict, Mapping, Optional
 
@@ -137,7 +138,9 @@ class NewtonResult:
 
     @property
     def residual(self) -> float:
-        """Same as :attr:`residual_norm` (the name ``nanoptera.waves`` results used)."""
+        """Deprecated name of :attr:`residual_norm`."""
+        warnings.warn("NewtonResult.residual is deprecated; use NewtonResult.residual_norm",
+                      DeprecationWarning, stacklevel=2)
         return self.residual_norm
 
 
@@ -514,14 +517,12 @@ def newton(problem, u, p, options: NewtonOptions = NewtonOptions(), *, param: st
 
     Examples
     --------
-    >>> class Sqrt:
-    ...     def residual(self, u, p): return u**2 - p["a"]
-    ...     def jvp(self, u, p, v): return 2*u*v
-    ...     def dres_dp(self, u, p, name): return -np.ones_like(u)
-    ...     def inner(self, a, b): return float(np.dot(a, b))
-    >>> r = newton(Sqrt(), np.array([1.0]), {"a": 2.0})
-    >>> r.converged, r.status, round(float(r.u[0]), 9)
-    (True, 'converged', 1.414213562)
+    The circle ``u^2 + p^2 = 1`` of :mod:`continuation.examples` at ``p = 0.6``:
+
+    >>> from continuation.examples import Circle
+    >>> r = newton(Circle(), np.array([1.0]), {"p": 0.6})
+    >>> r.converged, r.status, round(float(r.u[0]), 12)
+    (True, 'converged', 0.8)
     """
     if method is None:
         method = _CORRECTOR

@@ -1,5 +1,5 @@
-"""nanoptera's input checks say what continuation's say (one wording for one failure), except
-that an infinite bound is written as an open end, ``[2, inf)``."""
+"""nanoptera's input checks say what continuation's say (one wording for one failure; an infinite
+bound written as an open end, ``[2, inf)``)."""
 from __future__ import annotations
 
 import math
@@ -17,14 +17,17 @@ def _message(fn, *args, **kw):
 
 
 @pytest.mark.parametrize("value, lo, hi, kw", [(2.0, 0.0, 1.0, {}), (0.0, 0.0, 1.0, {"lo_open": True}),
-                                               (1.0, 0.0, 1.0, {"hi_open": True}), (-3.0, -1.0, 1.0, {})])
+                                               (1.0, 0.0, 1.0, {"hi_open": True}), (-3.0, -1.0, 1.0, {}),
+                                               (-1.0, 0.0, math.inf, {}), (0.0, 0.0, math.inf, {"lo_open": True}),
+                                               (2.0, -math.inf, 1.0, {}), ("a", 0.0, 1.0, {}),
+                                               (math.nan, 0.0, math.inf, {"lo_open": True}), (math.inf, 0.0, 1.0, {})])
 def test_real_out_of_range(value, lo, hi, kw):
     assert _message(v.check_real, "x", value, lo, hi, **kw) == _message(_checks.real, "x", value, lo, hi, **kw)
 
 
-@pytest.mark.parametrize("value", [7, -1])
-def test_integer_out_of_range(value):
-    assert _message(v.check_int, "n", value, 0, 5) == _message(_checks.integer, "n", value, 0, 5)
+@pytest.mark.parametrize("value, hi", [(7, 5), (-1, 5), (-1, None)])
+def test_integer_out_of_range(value, hi):
+    assert _message(v.check_int, "n", value, 0, hi) == _message(_checks.integer, "n", value, 0, hi)
 
 
 def test_choice():

@@ -98,11 +98,11 @@ def suggest_box(x_start: float, x_fold: float) -> tuple[int, float]:
     return int(math.floor(x)), x - math.floor(x)
 
 
-def box_verdict(box: Box, branch: LengthBranch, L_start: float, m_eff: int, eff: float,
+def box_verdict(box: Box, branch: LengthBranch, L_start: float, m_tail: int, measured: float,
                  held_start: float, other=None) -> BoxVerdict:
     """The failure class and the advice, from the box-length branches of the homotopy's stage 3.
 
-    ``eff``: measured tail wavelengths in the requested box (estimated with the tail wavenumber of
+    ``measured``: measured tail wavelengths in the requested box (estimated with the tail wavenumber of
     the start); ``held_start``: those in the start box L_start (which holds the wave); ``other``:
     ``(branch, L_start, m)`` of the family continued from the other side, or None.
     """
@@ -111,9 +111,9 @@ def box_verdict(box: Box, branch: LengthBranch, L_start: float, m_eff: int, eff:
     def waves(L):
         return k0 * L / (2 * math.pi)
 
-    start = f"continued in L from the box of {m_eff} + 1/2 measured tail wavelengths (L = {L_start:.6g})"
-    dist = abs(eff - round(eff))
-    near = (f"the requested box holds ~{eff:.3f} measured tail wavelengths (a box mode {dist:.2f} mode spacings "
+    start = f"continued in L from the box of {m_tail} + 1/2 measured tail wavelengths (L = {L_start:.6g})"
+    dist = abs(measured - round(measured))
+    near = (f"the requested box holds ~{measured:.3f} measured tail wavelengths (a box mode {dist:.2f} mode spacings "
             f"from the measured tail wavenumber{': near-resonant' if dist < SUGGESTION_MARGIN else ''})")
     m_t = int(math.floor(held_start))
     phi_t = min(max(round(held_start - m_t, 2), SUGGESTION_MARGIN), 1 - SUGGESTION_MARGIN)

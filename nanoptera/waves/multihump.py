@@ -231,7 +231,7 @@ def _as_wave(box: Box, u, res, rs_tol, path, t0) -> Wave:
         diag = Diagnosis(u, False, tf, kind)
     else:
         diag = None
-    return make_wave(box, u, res.status, res.residual, res, path, rs_tol, "pyfftw", time.perf_counter() - t0,
+    return make_wave(box, u, res.status, res.residual_norm, res, path, rs_tol, "pyfftw", time.perf_counter() - t0,
                      (res.n_newton, res.n_krylov), diagnosis=diag)
 
 

@@ -388,7 +388,7 @@ def neighbour(wave, c: float):
     box = Box(nu=wave.nu, c=float(c), L=L, N=wave.N)
     res = newton_krylov(WaveProblem(box.N, L=box.L), wave.u * (c / wave.c) ** 4, {"nu": box.nu, "c": box.c},
                         NewtonOptions(tol=1e-11, max_iter=40))
-    return make_wave(box, res.u, res.status, res.residual, res, [f"neighbour of c = {wave.c:g}"], RS_TOL,
+    return make_wave(box, res.u, res.status, res.residual_norm, res, [f"neighbour of c = {wave.c:g}"], RS_TOL,
                      "pyfftw", time.perf_counter() - t0, (res.n_newton, res.n_krylov))
 
 

@@ -224,7 +224,7 @@ def _solve_in_box(box: Box, t0: float, *, method, seed, tol, rs_tol, homotopy, o
             verdict, detail = got.verdict
         else:
             detail = f"homotopy failed ({ctx.log[-1]})"
-    return make_wave(box, res.u, verdict or res.status, res.residual, res, ctx.log, rs_tol, backend,
+    return make_wave(box, res.u, verdict or res.status, res.residual_norm, res, ctx.log, rs_tol, backend,
                      time.perf_counter() - t0, (ctx.newton_steps, ctx.krylov_steps), detail=detail,
                      diagnosis=diag)
 
@@ -292,7 +292,7 @@ def _solve_tail_referenced(box: Box, t0: float, *, tol, rs_tol, seed, homotopy, 
         done = secant.solve(ctx, Box(nu=box.nu, c=box.c, L=got[1], N=N), got[0])
         if done is not None and done[1].converged:
             tbox, res = done
-            return make_wave(tbox, res.u, res.status, res.residual, res, ctx.log, rs_tol, backend,
+            return make_wave(tbox, res.u, res.status, res.residual_norm, res, ctx.log, rs_tol, backend,
                              time.perf_counter() - t0, (ctx.newton_steps, ctx.krylov_steps), wavelengths=m,
                              box_phase=phi, phase_reference="tail")
     w = first[0] if first else None

@@ -11,10 +11,10 @@ was done, the work counters). :data:`HOMOTOPY` lists them in the order they are 
    nu/16, ... first, then in the box phase;
 3. :class:`TailAdapted` (large tails: the tail's wavenumber k_tail exceeds k0 by up to a few
    per cent, the requested box drifts towards a resonance and the (m, phi)-family folds):
-   continue in nu from nu/4, nu/16, ... in boxes holding m_eff + 1/2 *measured* tail
+   continue in nu from nu/4, nu/16, ... in boxes holding m_tail + 1/2 *measured* tail
    wavelengths (:func:`tail_adapted_path`), then in L to the requested box; where those
    natural steps stop, pseudo-arclength in L (:mod:`~nanoptera.waves.boxfold`) tells a fold
-   from a stall, and the family from the other side (m_eff + 1/2 +- 1 measured wavelengths) is
+   from a stall, and the family from the other side (m_tail + 1/2 +- 1 measured wavelengths) is
    tried. If both fold, the verdict is "box_fold" with the range of boxes that hold the wave
    and two boxes to try.
 """
@@ -240,8 +240,8 @@ class NuFollowing:
         return Attempt(ctx.to_phase(u))
 
 
-def _tail_adapted_start(ctx: SolveContext, N, c, nu_t, m_eff, L_for, step_opts):
-    """(nu, u): the first of nu_t/4, nu_t/16, ... whose box of m_eff + 1/2 k0 wavelengths Newton
+def _tail_adapted_start(ctx: SolveContext, N, c, nu_t, m_tail, L_for, step_opts):
+    """(nu, u): the first of nu_t/4, nu_t/16, ... whose box of m_tail + 1/2 k0 wavelengths Newton
     solves from the solitary seed, or None."""
     nu = nu_t
     for _ in range(4):
@@ -257,32 +257,32 @@ def _tail_adapted_start(ctx: SolveContext, N, c, nu_t, m_eff, L_for, step_opts):
     return None
 
 
-def tail_adapted_path(ctx: SolveContext, N, c, nu_t, m_eff):
-    """Continuation in nu from a small nu to nu_t in boxes L = 2 pi (m_eff + 1/2)/k_tail.
+def tail_adapted_path(ctx: SolveContext, N, c, nu_t, m_tail):
+    """Continuation in nu from a small nu to nu_t in boxes L = 2 pi (m_tail + 1/2)/k_tail.
 
     Returns ``(u, L, k_tail/k0)`` at nu_t, or None.
     """
     step_opts = dataclasses.replace(ctx.options, max_iter=STEP_MAX_ITER)
 
     def L_for(nu_, ratio):
-        return 2 * math.pi * (m_eff + 0.5) / (symbol.k0(nu_, c) * ratio)
+        return 2 * math.pi * (m_tail + 0.5) / (symbol.k0(nu_, c) * ratio)
 
-    start = _tail_adapted_start(ctx, N, c, nu_t, m_eff, L_for, step_opts)
+    start = _tail_adapted_start(ctx, N, c, nu_t, m_tail, L_for, step_opts)
     if start is None:
-        ctx.log.append(f"homotopy: no start for the tail-adapted nu-continuation (m={m_eff})")
+        ctx.log.append(f"homotopy: no start for the tail-adapted nu-continuation (m={m_tail})")
         return None
     nu, u = start
     ratio, dnu, steps = 1.0, nu, 0
-    held = m_eff + 0.5  # measured tail wavelengths in the box of the last accepted step
+    held = m_tail + 0.5  # measured tail wavelengths in the box of the last accepted step
     n_failed = 0  # failed steps since the last accepted one
     while nu < nu_t and steps < 200:
         steps += 1
         nn = min(nu + dnu, nu_t)
         ps = {"nu": nn, "c": c}
-        # the box of m_eff + 1/2 measured wavelengths; after BLEND_AFTER failed steps the held count
-        # goes linearly in nu to m_eff + 1/2 at nu_t instead, so that a shorter step is also a
+        # the box of m_tail + 1/2 measured wavelengths; after BLEND_AFTER failed steps the held count
+        # goes linearly in nu to m_tail + 1/2 at nu_t instead, so that a shorter step is also a
         # smaller change of the box (k_tail/k0 can jump by 2 % between steps: nu = 0.2, c = 2)
-        x = (held + (m_eff + 0.5 - held) * (nn - nu) / (nu_t - nu)) if n_failed >= BLEND_AFTER else m_eff + 0.5
+        x = (held + (m_tail + 0.5 - held) * (nn - nu) / (nu_t - nu)) if n_failed >= BLEND_AFTER else m_tail + 0.5
         Lg = 2 * math.pi * x / (symbol.k0(nn, c) * ratio)
         prob = WaveProblem(N, L=Lg, backend=ctx.backend)
         r = ctx.newton(prob, u, ps, step_opts)
@@ -301,9 +301,9 @@ def tail_adapted_path(ctx: SolveContext, N, c, nu_t, m_eff):
             if dnu < 1e-6 * nu_t:
                 break
     if nu < nu_t:
-        ctx.log.append(f"homotopy: tail-adapted nu-continuation (m={m_eff}) stopped at nu={nu:.6g}")
+        ctx.log.append(f"homotopy: tail-adapted nu-continuation (m={m_tail}) stopped at nu={nu:.6g}")
         return None
-    ctx.log.append(f"homotopy: tail-adapted nu-continuation (m={m_eff}) in {steps} steps, k_tail/k0={ratio:.5f}")
+    ctx.log.append(f"homotopy: tail-adapted nu-continuation (m={m_tail}) in {steps} steps, k_tail/k0={ratio:.5f}")
     return u, L, ratio
 
 
@@ -316,17 +316,17 @@ class TailAdapted:
         box = ctx.box
         nu, c, N, m, k0 = box.nu, box.c, box.N, box.wavelengths, box.k0
         p = {"nu": nu, "c": c}
-        m_eff = m
-        for again in range(2):
-            got = tail_adapted_path(ctx, N, c, nu, m_eff)
+        m_tail = m
+        for retry in range(2):
+            got = tail_adapted_path(ctx, N, c, nu, m_tail)
             if got is None:
                 return Attempt(None)
             u, L_end, ratio = got
-            eff = box.L * k0 * ratio / (2 * math.pi)  # measured tail wavelengths in the requested box
-            if int(math.floor(eff)) == m_eff or again == 1:
+            measured = box.L * k0 * ratio / (2 * math.pi)  # measured tail wavelengths in the requested box
+            if int(math.floor(measured)) == m_tail or retry == 1:
                 break
-            m_eff = max(1, int(math.floor(eff)))
-            ctx.log.append(f"homotopy: requested box holds {eff:.3f} measured tail wavelengths; redo with m={m_eff}")
+            m_tail = max(1, int(math.floor(measured)))
+            ctx.log.append(f"homotopy: requested box holds {measured:.3f} measured tail wavelengths; redo with m={m_tail}")
         reached = ctx.continue_box_length(N, p, u, L_end, box.L, "homotopy box length")
         if reached.u is not None:
             return Attempt(reached.u)
@@ -338,17 +338,17 @@ class TailAdapted:
         # resonance out of the way (nu = 0.1, c = 1, (42, 0.75): 42.94 measured wavelengths, tail 12%)
         d = 1 if box.L > L_end else -1
         other = None
-        got = tail_adapted_path(ctx, N, c, nu, m_eff + d) if m_eff + d >= 1 else None
+        got = tail_adapted_path(ctx, N, c, nu, m_tail + d) if m_tail + d >= 1 else None
         if got is not None:
-            ctx.log.append(f"homotopy: the other side, from the box of {m_eff + d} + 1/2 measured tail wavelengths")
+            ctx.log.append(f"homotopy: the other side, from the box of {m_tail + d} + 1/2 measured tail wavelengths")
             reached = ctx.continue_box_length(N, p, got[0], got[1], box.L, "homotopy box length")
             if reached.u is not None:
                 return Attempt(reached.u)
             other = box_length_branch(ctx, box, reached.u_last, reached.s_last)
             if other.u is not None:
                 return Attempt(other.u)
-            other = (other, got[1], m_eff + d)
-        return Attempt(None, box_verdict(box, branch, L_end, m_eff, eff, L_end * k0 * ratio / (2 * math.pi), other))
+            other = (other, got[1], m_tail + d)
+        return Attempt(None, box_verdict(box, branch, L_end, m_tail, measured, L_end * k0 * ratio / (2 * math.pi), other))
 
 
 #: the fallbacks of :func:`~nanoptera.waves.solve_wave`, in the order they are tried

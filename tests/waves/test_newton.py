@@ -20,10 +20,12 @@ def test_converges_in_the_relative_sup_norm(small):
     prob, p, x = small
     r = newton_krylov(prob, 1.5 * np.exp(-x**2), p, NewtonOptions(tol=1e-12))
     assert isinstance(r, NewtonResult) and isinstance(r, continuation.NewtonResult)
-    assert r.converged and r.status == "converged" and r.residual < 1e-12
+    assert r.converged and r.status == "converged" and r.residual_norm < 1e-12
     G = prob.residual(r.u, p)
-    assert r.residual == pytest.approx(np.max(np.abs(G)) / np.max(np.abs(r.u)), rel=1e-12)
-    assert r.residual == relative_sup_norm(G, r.u)
+    assert r.residual_norm == pytest.approx(np.max(np.abs(G)) / np.max(np.abs(r.u)), rel=1e-12)
+    assert r.residual_norm == relative_sup_norm(G, r.u)
+    with pytest.warns(DeprecationWarning, match="residual_norm"):
+        assert r.residual == r.residual_norm        # the former name, deprecated
     assert r.n_newton == len(r.residual_norms) - 1 and 0 < r.n_newton <= 6 and r.n_krylov > 0
     assert np.max(r.u) > 1.0                               # the solitary wave, not zero
 
