@@ -9,8 +9,8 @@ Perturbations of the strains r_i and inner strains d_i of eqs. (33)–(34) obey
 theta with t = t(theta) on each step interval; ``sigma = dt/dtheta`` multiplies the
 right-hand side (the kink-synchronised substitution of :mod:`.integrator`).
 
-Layout: positions ``U`` (rows r_0..r_{n-1}, then d_0..d_{n-1} when nu > 0) and velocities
-``V`` of the same shape, columns independent (one perturbation each). ``table[q]`` holds
+Layout: positions ``U[k]`` (one perturbation per k: r_0..r_{n-1}, then d_0..d_{n-1} when
+nu > 0) and velocities ``V[k]`` of the same shape, perturbations independent. ``table[q]`` holds
 a_i at the q-th stage time, ``sigma[q]`` the factor dt/dtheta there. ``periodic``: ring
 (site n-1 touches site 0) or open chain (nothing beyond the ends).
 
@@ -23,76 +23,71 @@ _jit = njit(cache=True, error_model="numpy", fastmath={"contract"})
 
 
 @_jit
-def _accel(U, out, a, n, has_d, inv_nu, periodic, scale):
-    """out = scale * K(t) U for the stage coefficients ``a`` (length n)."""
-    ncol = U.shape[1]
-    for i in range(n):
-        ai = -2.0 * a[i]
-        if i > 0:
-            im = i - 1
-            am = a[im]
-        elif periodic:
-            im = n - 1
-            am = a[im]
-        else:
-            im = 0
-            am = 0.0
-        if i < n - 1:
-            ip = i + 1
-            ap = a[ip]
-        elif periodic:
-            ip = 0
-            ap = a[ip]
-        else:
-            ip = 0
-            ap = 0.0
+def _accel(u, out, a, n, has_d, inv_nu, periodic, scale):
+    """out = scale * K(t) u for one column ``u`` (length rows) and the stage coefficients ``a``."""
+    if has_d:
+        for i in range(1, n - 1):
+            r = u[i]
+            out[i] = scale * (a[i - 1] * u[i - 1] - 2.0 * a[i] * r + a[i + 1] * u[i + 1] - r + u[n + i])
+        for i in range(n):
+            out[n + i] = scale * inv_nu * (u[i] - u[n + i])
+    else:
+        for i in range(1, n - 1):
+            out[i] = scale * (a[i - 1] * u[i - 1] - 2.0 * a[i] * u[i] + a[i + 1] * u[i + 1])
+    for i in (0, n - 1):  # the ends: the ring closes, the open chain has nothing beyond them
+        im = i - 1 if i > 0 else n - 1
+        ip = i + 1 if i < n - 1 else 0
+        am = a[im] if (i > 0 or periodic) else 0.0
+        ap = a[ip] if (i < n - 1 or periodic) else 0.0
+        r = u[i]
+        acc = am * u[im] - 2.0 * a[i] * r + ap * u[ip]
         if has_d:
-            for k in range(ncol):
-                r = U[i, k]
-                d = U[n + i, k]
-                out[i, k] = scale * (am * U[im, k] + ai * r + ap * U[ip, k] - r + d)
-                out[n + i, k] = scale * inv_nu * (r - d)
-        else:
-            for k in range(ncol):
-                out[i, k] = scale * (am * U[im, k] + ai * U[i, k] + ap * U[ip, k])
+            acc += u[n + i] - r
+        out[i] = scale * acc
 
 
 @_jit
 def propagate(U, V, table, sigma, hs, A, B, n, has_d, inv_nu, periodic, KU, KV, Us, Vs):
     """Advance (U, V) in place over all steps of a schedule with an explicit RK tableau.
 
+    ``U[k]``, ``V[k]``: column k (one perturbation, length rows), columns independent.
     ``hs[s]`` is the theta-step of step s; its stage q uses ``table[s * S + q]`` and
     ``sigma[s * S + q]`` (S = len(B) stages). dU/dtheta = sigma V, dV/dtheta = sigma K U.
-    KU, KV: (S, rows, ncol) work arrays; Us, Vs: (rows, ncol) work arrays.
+    KU, KV: (S, rows) work arrays; Us, Vs: (rows,) work arrays. Step by step, column by
+    column: the stages of one column and the step's coefficients stay in cache.
     """
     S = B.shape[0]
-    rows = U.shape[0]
-    ncol = U.shape[1]
+    rows = U.shape[1]
     for s in range(hs.shape[0]):
         h = hs[s]
-        for q in range(S):
-            for i in range(rows):  # row by row: the row of Us stays in cache over the sum
-                for k in range(ncol):
-                    Us[i, k] = U[i, k]
-                    Vs[i, k] = V[i, k]
+        for k in range(U.shape[0]):
+            u = U[k]
+            v = V[k]
+            for q in range(S):
+                for i in range(rows):
+                    Us[i] = u[i]
+                    Vs[i] = v[i]
                 for l in range(q):
                     c = h * A[q, l]
                     if c != 0.0:
-                        for k in range(ncol):
-                            Us[i, k] += c * KU[l, i, k]
-                            Vs[i, k] += c * KV[l, i, k]
-            g = sigma[s * S + q]
-            for i in range(rows):
-                for k in range(ncol):
-                    KU[q, i, k] = g * Vs[i, k]
-            _accel(Us, KV[q], table[s * S + q], n, has_d, inv_nu, periodic, g)
-        for i in range(rows):
+                        ku = KU[l]
+                        kv = KV[l]
+                        for i in range(rows):
+                            Us[i] += c * ku[i]
+                            Vs[i] += c * kv[i]
+                g = sigma[s * S + q]
+                kq = KU[q]
+                for i in range(rows):
+                    kq[i] = g * Vs[i]
+                _accel(Us, KV[q], table[s * S + q], n, has_d, inv_nu, periodic, g)
             for q in range(S):
                 c = h * B[q]
                 if c != 0.0:
-                    for k in range(ncol):
-                        U[i, k] += c * KU[q, i, k]
-                        V[i, k] += c * KV[q, i, k]
+                    ku = KU[q]
+                    kv = KV[q]
+                    for i in range(rows):
+                        u[i] += c * ku[i]
+                        v[i] += c * kv[i]
 
 
 @_jit

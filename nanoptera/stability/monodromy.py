@@ -25,7 +25,6 @@ from .sites import WaveOnSites
 __all__ = ["Monodromy", "GEOMETRIES"]
 
 GEOMETRIES = ("ring", "open")
-BLOCK = 64
 
 
 class Monodromy:
@@ -78,19 +77,13 @@ class Monodromy:
         Y = np.asarray(Y, dtype=float)
         one = Y.ndim == 1
         Y = Y.reshape(self.dim, -1)
-        out = np.empty_like(Y)
-        for k0 in range(0, Y.shape[1], BLOCK):
-            blk = Y[:, k0:k0 + BLOCK]
-            U = np.array(blk[:self.rows], order="C")  # copies: the kernel works in place
-            V = np.array(blk[self.rows:], order="C")
-            S = self._B.shape[0]
-            KU = np.empty((S,) + U.shape)
-            KV = np.empty((S,) + U.shape)
-            _kernels.propagate(U, V, self.table, self.schedule.sigma, self.schedule.h, self._A, self._B, self.n,
-                               self.has_d, self._inv_nu, self.geometry == "ring", KU, KV,
-                               np.empty_like(U), np.empty_like(U))
-            out[:self.rows, k0:k0 + BLOCK] = U
-            out[self.rows:, k0:k0 + BLOCK] = V
+        U = np.array(Y[:self.rows].T, order="C")  # copies, one row per column: the kernel works in place
+        V = np.array(Y[self.rows:].T, order="C")
+        S = self._B.shape[0]
+        _kernels.propagate(U, V, self.table, self.schedule.sigma, self.schedule.h, self._A, self._B, self.n,
+                           self.has_d, self._inv_nu, self.geometry == "ring", np.empty((S, self.rows)),
+                           np.empty((S, self.rows)), np.empty(self.rows), np.empty(self.rows))
+        out = np.concatenate([U.T, V.T])
         self.n_products += Y.shape[1]
         return out[:, 0] if one else out
 
