@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
+import functools
 import math
 import os
 import warnings
@@ -196,8 +197,9 @@ class LargeRequestWarning(UserWarning):
     """A request that will take long (its estimated time is in the message)."""
 
 
+@functools.lru_cache(maxsize=1)
 def machine_memory() -> int:
-    """Physical memory of this machine in bytes (the cgroup limit if that is smaller)."""
+    """Physical memory of this machine in bytes (the cgroup limit if that is smaller; read once)."""
     total = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
     for limit in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
         try:

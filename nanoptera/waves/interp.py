@@ -141,10 +141,10 @@ def continuum_max(Y: np.ndarray, L: float, u: np.ndarray, *, tol: float = 1e-14,
 
 
 @functools.lru_cache(maxsize=8)
-def _site_shift(n: int, L: float):
-    """k_j = 2 pi j/L, cos(k_j), sin(k_j) (the phase of the shift by one site), read-only."""
+def _site_phase(n: int, L: float):
+    """k_j = 2 pi j/L and the phases e^{+-i k_j} of the shift by one site, read-only."""
     k = 2 * math.pi * np.arange(n) / L
-    out = (k, np.cos(k), np.sin(k))
+    out = (k, np.exp(1j * k), np.exp(-1j * k))
     for a in out:
         a.flags.writeable = False
     return out
@@ -178,45 +178,51 @@ def real_space_residual(R: np.ndarray, S: np.ndarray, nu: float, c: float, L: fl
         eq. (36):  nu c^2 S''(xi) + S(xi) - R(xi)
 
     with the Hertz force F applied pointwise to the interpolated values (not in
-    Fourier space). The profiles are even, so the shifted full grid is the half grid shifted by
-    +-delta; each shifted evaluation is one type-I DCT and one type-I DST of the coefficients
-    times cos(k delta), sin(k delta) (half the size of a full-grid inverse FFT), so the number
-    measures how well the discrete solution solves the continuum advance-delay equations, not the spectral system it was solved in.
-    (eq. (36) holds to the spectral residual by construction of S from eq. (38); eq. (35) is the check.)
+    Fourier space), so the number measures how well the discrete solution solves the continuum
+    advance-delay equations, not the spectral system it was solved in. Each shifted set of values
+    is one inverse real FFT of the coefficients times e^{i k s} on the full grid (the points
+    l dx + delta, l = 0..N-1, are the half grid shifted by +-delta): R at delta, delta + 1,
+    delta - 1 and the linear part c^2 R'' + R - S of eq. (35), one cosine series; for delta = dx/2
+    the values at delta - 1 are those at delta + 1 reversed (R is even and periodic). eq. (36) is
+    linear and holds to the spectral residual by construction of S from eq. (38): its residual,
+    the interpolant of the cosine series (1 - nu c^2 k^2) S_hat - R_hat, is bounded at every
+    point by the weighted sum of that series' magnitudes over N, and is evaluated at the points
+    only when that bound exceeds the residual of eq. (35) (so the maximum is the same).
     """
     fft = get_backend(backend)
-    YR = coefficients(R, backend)
-    YS = coefficients(S, backend)
     n = R.shape[0]
-    dx = L / (2 * (n - 1))
+    N = 2 * (n - 1)
+    dx = L / N
     scale = float(np.max(hertz_force(R)))
     if scale == 0:
         scale = 1.0
-    k, cos1, sin1 = _site_shift(n, float(L))   # the shift by one site, by angle addition below
-    curv = -k * k
-    N = 2 * (n - 1)
-
-    def both(Y, co, si):
-        """(f(j dx + d), f(j dx - d)), j = 0..n-1, of the interpolant with coefficients Y, from
-        co = cos(k d), si = sin(k d)."""
-        P = fft.dct1(Y * co)
-        Q = np.zeros(n)
-        Q[1:-1] = fft.dst1((Y * si)[1:-1])
-        return (P - Q) / N, (P + Q) / N
-
-    worst = 0.0
+    k, up1, down1 = _site_phase(n, float(L))
+    YR = coefficients(R, backend)
+    YS = coefficients(S, backend)
+    # the linear parts of eq. (35) and eq. (36) as cosine series: c^2 R'' + R - S and nu c^2 S'' + S - R
+    k2 = k * k
+    Y5 = (1.0 - (c * c) * k2) * YR - YS
+    Y6 = (1.0 - (nu * c * c) * k2) * YS - YR
+    worst5, phases = 0.0, []
     for off in offsets:
-        co, si = np.cos(k * (off * dx)), np.sin(k * (off * dx))
-        r0 = both(YR, co, si)
-        r_plus = both(YR, co * cos1 - si * sin1, si * cos1 + co * sin1)      # d + 1
-        r_minus = both(YR, co * cos1 + si * sin1, si * cos1 - co * sin1)     # d - 1
-        r2, s0, s2 = both(YR * curv, co, si), both(YS, co, si), both(YS * curv, co, si)
-        # the points j dx + d (index 0 of each pair) and j dx - d (index 1): their R(x + 1) and
-        # R(x - 1) are the +-(d + 1) and +-(d - 1) evaluations
-        pairs = ((r_plus[0], r_minus[0]), (r_minus[1], r_plus[1]))
-        for side, (up, down) in enumerate(pairs[:1] if off == 0.5 else pairs):   # +-dx/2: the same points
-            e5 = (c * c * r2[side] - (hertz_force(up) + hertz_force(down) - 2 * hertz_force(r0[side]))
-                  + r0[side] - s0[side])
-            e6 = nu * c * c * s2[side] + s0[side] - r0[side]
-            worst = max(worst, float(np.max(np.abs(e5))), float(np.max(np.abs(e6))))
+        ph = np.exp(1j * (off * dx) * k)        # the full grid l dx + d, l = 0..N-1: both sides +-d
+        f0 = hertz_force(fft.irfft(YR * ph, N))
+        lin = fft.irfft(Y5 * ph, N)
+        f_up = hertz_force(fft.irfft(YR * (ph * up1), N))              # R(x + 1)
+        if off == 0.5:   # 2 d = dx: R(l dx + d - 1) = R((N - 1 - l) dx + d + 1) (even, periodic)
+            f_down = f_up[::-1]
+        else:
+            f_down = hertz_force(fft.irfft(YR * (ph * down1), N))      # R(x - 1)
+        e5 = lin - (f_up + f_down - 2 * f0)
+        worst5 = max(worst5, float(np.max(np.abs(e5))))
+        phases.append(ph)
+    # eq. (36) is linear: its residual is the interpolant of Y6 (the spectral residual of S, ~roundoff),
+    # bounded everywhere by sum_j w_j |Y6_j| / N; evaluated at the points only where that bound matters
+    w6 = 2 * np.abs(Y6)
+    w6[0] *= 0.5
+    w6[-1] *= 0.5
+    worst = worst5
+    if float(np.sum(w6)) / N > worst5:
+        for ph in phases:
+            worst = max(worst, float(np.max(np.abs(fft.irfft(Y6 * ph, N)))))
     return worst / scale
