@@ -24,12 +24,13 @@ def coefficients(u: np.ndarray, backend="pyfftw") -> np.ndarray:
     return get_backend(backend).dct1(u)
 
 
-def refine(u: np.ndarray, backend="pyfftw") -> np.ndarray:
-    """The half-grid profile on the grid of twice the points (N -> 2N), by spectral interpolation.
+def refine(u: np.ndarray, backend="pyfftw", levels: int = 1) -> np.ndarray:
+    """The half-grid profile on the grid of 2^levels times the points (N -> 2N by default), by
+    spectral interpolation.
 
     Zero-padding of the cosine coefficients: u_j = (1/N) sum_k w_k Y_k cos(pi j k/(n-1)) on
-    n = N/2 + 1 points is evaluated at the 2n - 1 points of the finer grid (the Nyquist
-    coefficient, counted once on the coarse grid, becomes an interior one and is halved).
+    n = N/2 + 1 points is evaluated at the 2^levels (n - 1) + 1 points of the finer grid (the
+    Nyquist coefficient, counted once on the coarse grid, becomes an interior one and is halved).
 
     Examples
     --------
@@ -37,11 +38,13 @@ def refine(u: np.ndarray, backend="pyfftw") -> np.ndarray:
     >>> x = np.linspace(0.0, np.pi, 9)
     >>> bool(np.allclose(refine(np.cos(2 * x)), np.cos(2 * np.linspace(0.0, np.pi, 17))))
     True
+    >>> bool(np.allclose(refine(np.cos(2 * x), levels=2), np.cos(2 * np.linspace(0.0, np.pi, 33))))
+    True
     """
     fft = get_backend(backend)
     n = u.shape[0]
     Y = fft.dct1(u)
-    Yp = np.zeros(2 * n - 1)
+    Yp = np.zeros((n - 1) * 2 ** int(levels) + 1)
     Yp[:n] = Y
     Yp[n - 1] *= 0.5
     return fft.dct1(Yp) / (2 * (n - 1))

@@ -58,6 +58,7 @@ def refine_default_grid(wave: Wave, finer: typing.Callable[[Wave], Wave], t0: fl
     if not needs_refinement(wave):
         return wave
     path = list(wave.path)
+    start = wave.start   # the finer grids start from the coarser wave; the route is the first grid's
     n_newton, n_krylov = wave.n_newton_total, wave.n_krylov_total
     unsettled = None   # why the amplitude is not known to be grid-converged, if it is not
     for _ in range(MAX_REFINEMENTS):
@@ -79,4 +80,4 @@ def refine_default_grid(wave: Wave, finer: typing.Callable[[Wave], Wave], t0: fl
         path.append(unsettled)
     message = wave.message if unsettled is None else f"{wave.message}; amplitude not grid-converged ({unsettled})"
     return dataclasses.replace(wave, path=tuple(path), n_newton_total=n_newton, n_krylov_total=n_krylov,
-                               message=message, wall_s=time.perf_counter() - t0)
+                               message=message, wall_s=time.perf_counter() - t0, start=start)

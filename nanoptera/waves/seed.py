@@ -1,18 +1,27 @@
-"""The seed of :func:`~nanoptera.waves.solve_wave`: the nu = 0 (monatomic Hertz) solitary wave.
+"""The seed of :func:`~nanoptera.waves.solve_wave`: the nu = 0 (monatomic Hertz) solitary wave,
+and the coarse-grid solution at the target nu that it leads to.
 
 At nu = 0 the Petviashvili-stabilized Pego-English iteration always converges
 (:func:`~nanoptera.waves.pego_english.pego_english`); its wave of speed c starts Newton at
-nu > 0, an O(nu) distance away.
+nu > 0, an O(nu) distance away. :func:`coarse_start` runs that Newton solve on a coarse grid
+first: interpolated to the requested grid, its solution is as far from the fine one as the coarse
+grid's discretization error (~1e-8 at nu = 0.05, c = 1, 23 points per tail wavelength), so the
+Newton solve on the fine grid takes two steps instead of four.
 """
 from __future__ import annotations
+
+import dataclasses
+import math
 
 import numpy as np
 
 from . import interp
+from .newton import NewtonOptions, NewtonResult, newton_krylov
 from .pego_english import pego_english
 from .problem import WaveProblem
 
-__all__ = ["solitary_seed", "SEED_DX", "SEED_TOL"]
+__all__ = ["solitary_seed", "coarse_grid", "coarse_start", "CoarseStart", "SEED_DX", "SEED_TOL",
+           "SEED_POINTS_PER_WAVELENGTH", "SEED_NEWTON_TOL", "SEED_MIN_LEVELS"]
 
 #: the seed is iterated on the coarsest grid N / 2^k with spacing <= SEED_DX (the nu = 0 core is
 #: ~5 sites wide: 50 points) and interpolated spectrally
@@ -22,6 +31,39 @@ SEED_DX = 0.1
 #: c = 1, N = 2^14 and 2^16: 4 Newton / 19 GMRES either way; nu = 0.1, c = 3: 5 / 30; nu = 0.01,
 #: c = 0.5: 3 / 10 and 3 / 11), at a seventh of the cost (benchmarks/bench_waves.py)
 SEED_TOL = 1e-4
+#: the coarse grid of :func:`coarse_start` keeps at least this many points per tail wavelength 2 pi/k0
+SEED_POINTS_PER_WAVELENGTH = 12
+#: Newton tolerance on the coarse grid: its solution, interpolated, is ~1e-8 from the fine one
+#: whatever the coarse tolerance below ~1e-8 (measured at nu = 0.05, c = 1, N = 2^14, 2^16 from
+#: N = 1024-4096: 2-5e-9 at 1e-9 and at 1e-12; 1e-6 leaves 3 more GMRES iterations on the fine grid)
+SEED_NEWTON_TOL = 1e-9
+#: :func:`coarse_start` is used only for a coarse grid of at most N / 2^SEED_MIN_LEVELS points
+SEED_MIN_LEVELS = 2
+
+
+def coarse_grid(N: int, L: float, k0: float = math.inf) -> tuple[int, int]:
+    """``(n_c, levels)``: the coarsest grid n_c = N / 2^levels (n_c/2 even, >= 8) with spacing
+    L/n_c <= :data:`SEED_DX` and, for a tail (k0 finite), at least
+    :data:`SEED_POINTS_PER_WAVELENGTH` points per tail wavelength 2 pi/k0.
+
+    Examples
+    --------
+    >>> coarse_grid(16384, 120.0, 4.58)
+    (2048, 3)
+    """
+    dx_max = SEED_DX if not math.isfinite(k0) else min(SEED_DX, 2 * math.pi / k0 / SEED_POINTS_PER_WAVELENGTH)
+    n_c, levels = N, 0
+    while n_c % 4 == 0 and n_c // 2 >= 8 and L / (n_c // 2) <= dx_max:
+        n_c //= 2
+        levels += 1
+    return n_c, levels
+
+
+def _hertz_wave(prob: WaveProblem, c: float) -> np.ndarray:
+    """The nu = 0 solitary wave of speed c on the grid of ``prob``, Pego-English to :data:`SEED_TOL`."""
+    p = {"nu": 0.0, "c": c}
+    x = prob.grid(p)
+    return pego_english(prob, 1.5 * c ** 4 * np.exp(-x * x / 4.0), p, tol=SEED_TOL, max_iter=2000).u
 
 
 def solitary_seed(N: int, L: float, c: float, backend="pyfftw") -> np.ndarray:
@@ -37,14 +79,44 @@ def solitary_seed(N: int, L: float, c: float, backend="pyfftw") -> np.ndarray:
     >>> u.shape, round(float(u[0]), 3)
     ((513,), 1.487)
     """
-    n_c, levels = N, 0
-    while n_c % 4 == 0 and n_c // 2 >= 8 and L / (n_c // 2) <= SEED_DX:
-        n_c //= 2
-        levels += 1
-    prob = WaveProblem(n_c, L=L, backend=backend)
-    p = {"nu": 0.0, "c": c}
-    x = prob.grid(p)
-    u = pego_english(prob, 1.5 * c ** 4 * np.exp(-x * x / 4.0), p, tol=SEED_TOL, max_iter=2000).u
+    n_c, levels = coarse_grid(N, L)
+    u = _hertz_wave(WaveProblem(n_c, L=L, backend=backend), c)
     for _ in range(levels):
         u = interp.refine(u, backend)
     return u
+
+
+@dataclasses.dataclass(frozen=True)
+class CoarseStart:
+    """The start of the fine-grid Newton solve made by :func:`coarse_start`.
+
+    ``u``: the coarse solution interpolated to the requested half grid (None if the coarse Newton
+    solve did not converge); ``n_points``: the coarse grid; ``result``: the coarse Newton solve."""
+
+    u: np.ndarray | None
+    n_points: int
+    result: NewtonResult
+
+
+def coarse_start(N: int, L: float, nu: float, c: float, k0: float, options: NewtonOptions,
+                 backend="pyfftw") -> CoarseStart | None:
+    """Newton at (nu, c) on the coarse grid of :func:`coarse_grid` from the nu = 0 wave there, to
+    :data:`SEED_NEWTON_TOL` (or ``options.tol`` if larger), interpolated spectrally to N points.
+
+    None where the coarse grid is less than :data:`SEED_MIN_LEVELS` halvings below N; ``u`` None
+    where the coarse Newton solve does not converge (the caller then starts from the nu = 0 wave
+    on the requested grid, :func:`solitary_seed`).
+
+    Examples
+    --------
+    >>> s = coarse_start(4096, 40.0, 0.05, 1.0, 4.58, NewtonOptions())
+    >>> s.n_points, s.u.shape, s.result.converged
+    (512, (2049,), True)
+    """
+    n_c, levels = coarse_grid(N, L, k0)
+    if levels < SEED_MIN_LEVELS:
+        return None
+    prob = WaveProblem(n_c, L=L, backend=backend)
+    opts = dataclasses.replace(options, tol=max(options.tol, SEED_NEWTON_TOL))
+    res = newton_krylov(prob, _hertz_wave(prob, c), {"nu": nu, "c": c}, opts)
+    return CoarseStart(interp.refine(res.u, backend, levels) if res.converged else None, n_c, res)

@@ -29,11 +29,11 @@ from .newton import NewtonOptions
 from .pego_english import pego_english
 from .problem import WaveProblem
 from .refine import AMPLITUDE_GRID_RTOL, MAX_REFINEMENTS, REFINE_TAIL_RATIO, refine_default_grid
-from .seed import SEED_DX, SEED_TOL, solitary_seed
+from .seed import SEED_DX, SEED_TOL, coarse_start, solitary_seed
 from .strategies import HOMOTOPY, SolveContext, tail_adapted_path
 from .tailbox import TAIL_BOX_MAX_UPDATE, TAIL_BOX_RTOL, TAIL_PHASE_ATOL, TailBoxSecant
-from .wave import (KINDS, PERIODIC_RATIO, RS_TOL, SOLITARY_RATIO, STATUS, TAIL_QUALITY_MAX, Wave, classify,
-                   diagnose, make_wave)
+from .wave import (KINDS, PERIODIC_RATIO, RS_TOL, SOLITARY_RATIO, STATUS, TAIL_QUALITY_MAX, WAVE_KINDS, Wave,
+                   classify, diagnose, make_wave)
 
 __all__ = ["Wave", "solve_wave", "classify", "KINDS", "RS_TOL", "STATUS", "PHASE_REFERENCES", "TAIL_BOX_RTOL"]
 
@@ -160,32 +160,75 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
     """
     t0 = time.perf_counter()
     tol, rs_tol = _check_call(tol, rs_tol, method, phase_reference, L)
+    given = dict(wavelengths=wavelengths, box_phase=box_phase, L=L, dx=dx, n_points=n_points, tol=tol,
+                 rs_tol=rs_tol, method=method, seed=seed, homotopy=homotopy, options=options, backend=backend,
+                 warn=warn, phase_reference=phase_reference)
     if cores != 1 or tail != "both":
-        return _variant(nu, c, cores, separation, tail, dict(
-            wavelengths=wavelengths, box_phase=box_phase, L=L, dx=dx, n_points=n_points, tol=tol, rs_tol=rs_tol,
-            method=method, seed=seed, homotopy=homotopy, options=options, backend=backend, warn=warn,
-            phase_reference=phase_reference))
+        return _variant(nu, c, cores, separation, tail, given)
     with warnings.catch_warnings():
         if not warn:
             warnings.simplefilter("ignore", NearResonanceWarning)
         box = Box.make(nu, c, wavelengths=wavelengths, box_phase=box_phase, L=L, dx=dx, n_points=n_points,
                        warn=warn)
+    wave, finer = _solve_and_finer(box, t0, given)
     refine = dx is None and n_points is None and method == "newton"
-    same = dict(tol=tol, rs_tol=rs_tol, homotopy=homotopy, options=options, backend=backend)
-    if phase_reference == "tail" and box.nu > 0:
-        wave = _solve_tail_referenced(box, t0, seed=seed, **same)
-
-        def finer(w):
-            return _solve_tail_referenced(
-                Box.make(w.nu, w.c, wavelengths=wavelengths, box_phase=box_phase, n_points=2 * w.N, warn=False),
-                time.perf_counter(), seed=interp.refine(w.u), seed_L=w.L, **same)
-    else:
-        wave = _solve_in_box(box, t0, method=method, seed=seed, **same)
-
-        def finer(w):
-            return solve_wave(w.nu, w.c, n_points=2 * w.N, seed=interp.refine(w.u), wavelengths=wavelengths,
-                              box_phase=box_phase, L=L, warn=False, phase_reference=phase_reference, **same)
     return refine_default_grid(wave, finer, t0) if refine else wave
+
+
+def _solve_and_finer(box: Box, t0: float, given: dict):
+    """The wave of ``box`` and ``finer(w)``, the same problem on 2 w.N points seeded by ``w``
+    (:func:`~nanoptera.waves.refine.refine_default_grid`); ``given``: solve_wave's arguments."""
+    same = {k: given[k] for k in ("tol", "rs_tol", "homotopy", "options", "backend")}
+    m, phi = given["wavelengths"], given["box_phase"]
+    if given["phase_reference"] == "tail" and box.nu > 0:
+        def finer(w):
+            return _solve_tail_referenced(Box.make(w.nu, w.c, wavelengths=m, box_phase=phi, n_points=2 * w.N,
+                                                   warn=False),
+                                          time.perf_counter(), seed=interp.refine(w.u), seed_L=w.L, **same)
+        return _solve_tail_referenced(box, t0, seed=given["seed"], **same), finer
+
+    def finer(w):
+        return solve_wave(w.nu, w.c, n_points=2 * w.N, seed=interp.refine(w.u), wavelengths=m, box_phase=phi,
+                          L=given["L"], warn=False, phase_reference=given["phase_reference"], **same)
+    return _solve_in_box(box, t0, method=given["method"], seed=given["seed"], **same), finer
+
+
+def _first_solve(ctx: SolveContext, prob: WaveProblem, p: dict, seed):
+    """Newton in the requested box from the caller's seed, or from the coarse-grid solution
+    (:func:`~nanoptera.waves.seed.coarse_start`), or from the nu = 0 wave on the requested grid
+    (where the coarse solve fails or its start does not lead to a wave): ``(result, diagnosis, start)``."""
+    box = ctx.box
+
+    def newton_from(u0):
+        res = ctx.newton(prob, u0, p)
+        return res, diagnose(res.u, box.L, box.nu, box.c, box.k0)
+
+    if seed is not None:
+        u0 = check_array("seed", seed, shape=(box.n_half,))
+        ctx.log.append("seed: given")
+        res, diag = newton_from(u0)
+        ctx.log.append(f"newton: {res.status} ({res.n_newton} steps)")
+        return res, diag, "given"
+    coarse = coarse_start(box.N, box.L, box.nu, box.c, box.k0, ctx.options, ctx.backend)
+    if coarse is not None:
+        ctx.count(coarse.result.n_newton, coarse.result.n_krylov)
+    if coarse is not None and coarse.u is None:
+        ctx.log.append(f"seed: Newton at nu on the coarse grid N = {coarse.n_points} {coarse.result.status}; "
+                       "the nu=0 wave on this grid instead")
+    elif coarse is not None:
+        res, diag = newton_from(coarse.u)
+        if res.converged and diag.kind in WAVE_KINDS:
+            ctx.log.append(f"seed: nu=0 solitary wave (Pego-English), Newton at nu on the coarse grid N = "
+                           f"{coarse.n_points} ({coarse.result.n_newton} steps), interpolated")
+            ctx.log.append(f"newton: {res.status} ({res.n_newton} steps)")
+            return res, diag, "seed"
+        ctx.log.append(f"seed: Newton from the coarse-grid solution (N = {coarse.n_points}) {res.status} "
+                       f"({diag.kind}); the nu=0 wave on this grid instead")
+    ctx.seed = solitary_seed(box.N, box.L, box.c, ctx.backend)
+    ctx.log.append("seed: nu=0 solitary wave (Pego-English)")
+    res, diag = newton_from(ctx.seed)
+    ctx.log.append(f"newton: {res.status} ({res.n_newton} steps)")
+    return res, diag, "seed"
 
 
 def _solve_in_box(box: Box, t0: float, *, method, seed, tol, rs_tol, homotopy, options, backend) -> Wave:
@@ -193,24 +236,21 @@ def _solve_in_box(box: Box, t0: float, *, method, seed, tol, rs_tol, homotopy, o
     p = {"nu": box.nu, "c": box.c}
     ctx = SolveContext(box, _newton_options(options, tol), backend)
     prob = WaveProblem(box.N, L=box.L, backend=backend)
-    if seed is not None:
-        u0 = check_array("seed", seed, shape=(box.n_half,))
-        ctx.log.append("seed: given")
-    else:
-        u0 = solitary_seed(box.N, box.L, box.c, backend)
-        ctx.log.append("seed: nu=0 solitary wave (Pego-English)")
-        ctx.seed = u0
     if method == "pego-english":
+        if seed is not None:
+            u0 = check_array("seed", seed, shape=(box.n_half,))
+            ctx.log.append("seed: given")
+        else:
+            u0 = solitary_seed(box.N, box.L, box.c, backend)
+            ctx.log.append("seed: nu=0 solitary wave (Pego-English)")
         pe = pego_english(prob, u0, p, tol=tol, max_iter=20000)
         status = {"converged": "converged", "collapsed": "pe_collapsed"}.get(pe.status, "pe_max_iter")
         ctx.log.append(f"pego-english: {pe.status} in {pe.n_iter} iterations")
         return make_wave(box, pe.u, status, pe.residual, None, ctx.log, rs_tol, backend,
-                         time.perf_counter() - t0)
-    res = ctx.newton(prob, u0, p)
-    ctx.log.append(f"newton: {res.status} ({res.n_newton} steps)")
-    diag = diagnose(res.u, box.L, box.nu, box.c, box.k0)
+                         time.perf_counter() - t0, start="given" if seed is not None else "seed")
+    res, diag, start = _first_solve(ctx, prob, p, seed)
     detail = verdict = None  # why no wave was found, when the homotopy says
-    if not (res.converged and diag.kind in ("solitary", "nanopteron")) and homotopy and box.nu > 0:
+    if not (res.converged and diag.kind in WAVE_KINDS) and homotopy and box.nu > 0:
         got = None
         for strategy in HOMOTOPY:
             got = strategy.attempt(ctx)
@@ -219,18 +259,19 @@ def _solve_in_box(box: Box, t0: float, *, method, seed, tol, rs_tol, homotopy, o
         if got.u is not None:
             res = ctx.newton(prob, got.u, p)
             ctx.log.append(f"newton (after homotopy): {res.status}")
-            diag = None
+            diag, start = None, got.route or strategy.name
         elif got.verdict is not None:
             verdict, detail = got.verdict
         else:
             detail = f"homotopy failed ({ctx.log[-1]})"
     return make_wave(box, res.u, verdict or res.status, res.residual_norm, res, ctx.log, rs_tol, backend,
                      time.perf_counter() - t0, (ctx.newton_steps, ctx.krylov_steps), detail=detail,
-                     diagnosis=diag)
+                     diagnosis=diag, start=start)
 
 
 def _tail_starts(box: Box, ctx: SolveContext, seed, seed_L, first: list, solve_kw: dict):
-    """The starts of the tail-referenced box, in order (each a callable -> (u, L) or None):
+    """The starts of the tail-referenced box, in order (each ``(name, start)``, ``start()`` ->
+    (u, L) or None; the name is :attr:`~nanoptera.waves.Wave.start` of a wave reached from it):
     the seed in the box of length ``seed_L``; the k0 box (m, phi) if it converges to a wave
     holding m + a fraction measured tail wavelengths (a start across an integer would have to
     cross a box resonance); the box of about m + 1/2 measured tail wavelengths reached by
@@ -264,13 +305,13 @@ def _tail_starts(box: Box, ctx: SolveContext, seed, seed_L, first: list, solve_k
     if seed_L is not None:
         u_seed = check_array("seed", seed, shape=(box.n_half,))
         ctx.log.append(f"seed: given, in the box L = {seed_L:.12g}")
-        starts.append(lambda: (u_seed, seed_L))
+        starts.append(("given", lambda: (u_seed, seed_L)))
         seed = None
-    starts.append(k0_box(phi, seed))
+    starts.append(("k0_box", k0_box(phi, seed)))
     if solve_kw["homotopy"]:
-        starts.append(tail_adapted)
+        starts.append(("tail_adapted", tail_adapted))
     if abs(phi - 0.5) > 1e-14:
-        starts.append(k0_box(0.5, None))
+        starts.append(("k0_box_half", k0_box(0.5, None)))
     return starts
 
 
@@ -284,7 +325,7 @@ def _solve_tail_referenced(box: Box, t0: float, *, tol, rs_tol, seed, homotopy, 
     first = []  # the k0 box (m, phi) wave, for the failure report
     secant = TailBoxSecant(m, phi)
     tried = False
-    for start in _tail_starts(box, ctx, seed, seed_L, first, kw):
+    for name, start in _tail_starts(box, ctx, seed, seed_L, first, kw):
         got = start()
         if got is None:
             continue
@@ -294,7 +335,7 @@ def _solve_tail_referenced(box: Box, t0: float, *, tol, rs_tol, seed, homotopy, 
             tbox, res = done
             return make_wave(tbox, res.u, res.status, res.residual_norm, res, ctx.log, rs_tol, backend,
                              time.perf_counter() - t0, (ctx.newton_steps, ctx.krylov_steps), wavelengths=m,
-                             box_phase=phi, phase_reference="tail")
+                             box_phase=phi, phase_reference="tail", start=name)
     w = first[0] if first else None
     if w is None:  # only the seed was tried (and failed), and no other start exists
         w = solve_wave(box.nu, box.c, wavelengths=m, box_phase=phi, **kw)
@@ -303,4 +344,4 @@ def _solve_tail_referenced(box: Box, t0: float, *, tol, rs_tol, seed, homotopy, 
     detail = f"{ctx.log[-1]}" if tried else f"no start: the k0 box (m={m}, phi={phi:g}): {w.message}"
     return make_wave(Box(nu=box.nu, c=box.c, L=w.L, N=N), w.u, status, w.residual, w.newton, ctx.log, rs_tol,
                      backend, time.perf_counter() - t0, (ctx.newton_steps, ctx.krylov_steps), wavelengths=m,
-                     box_phase=phi, phase_reference="tail", detail=detail)
+                     box_phase=phi, phase_reference="tail", detail=detail, start="k0_box")

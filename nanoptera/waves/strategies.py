@@ -89,6 +89,8 @@ class Attempt(typing.NamedTuple):
 
     u: np.ndarray | None
     verdict: BoxVerdict | None = None
+    #: the route that reached ``u`` when it is not the strategy's ``name`` (:attr:`~nanoptera.waves.Wave.start`)
+    route: str | None = None
 
 
 @dataclasses.dataclass
@@ -202,6 +204,8 @@ class SolveContext:
 class HalfPhaseBox:
     """Stage 1: the box of m + 1/2 k0 wavelengths, then continuation in the box phase."""
 
+    name = "half_phase"
+
     def attempt(self, ctx: SolveContext) -> Attempt:
         box = ctx.box
         L_half = ctx.L_of_phase(0.5)
@@ -216,6 +220,8 @@ class HalfPhaseBox:
 class NuFollowing:
     """Stage 2: continuation in nu from nu/4, nu/16, ... at box phase 1/2 with the box following
     k0, then in the box phase."""
+
+    name = "nu_following"
 
     def attempt(self, ctx: SolveContext) -> Attempt:
         box = ctx.box
@@ -310,7 +316,9 @@ def tail_adapted_path(ctx: SolveContext, N, c, nu_t, m_tail):
 class TailAdapted:
     """Stage 3: continuation in nu in boxes referred to the measured tail wavenumber, then in L
     (natural steps; where they stop, pseudo-arclength in L decides between a fold of the family
-    and a stall), from one side and then from the other."""
+    and a stall), from one side and then from the other (``route`` "other_side")."""
+
+    name = "tail_adapted"
 
     def attempt(self, ctx: SolveContext) -> Attempt:
         box = ctx.box
@@ -343,10 +351,10 @@ class TailAdapted:
             ctx.log.append(f"homotopy: the other side, from the box of {m_tail + d} + 1/2 measured tail wavelengths")
             reached = ctx.continue_box_length(N, p, got[0], got[1], box.L, "homotopy box length")
             if reached.u is not None:
-                return Attempt(reached.u)
+                return Attempt(reached.u, route="other_side")
             other = box_length_branch(ctx, box, reached.u_last, reached.s_last)
             if other.u is not None:
-                return Attempt(other.u)
+                return Attempt(other.u, route="other_side")
             other = (other, got[1], m_tail + d)
         return Attempt(None, box_verdict(box, branch, L_end, m_tail, measured, L_end * k0 * ratio / (2 * math.pi), other))
 

@@ -22,7 +22,7 @@ from .tailbox import SOLITARY_RATIO, holds_phase, measured_k_tail
 from .tails import TailFit, fit_tail
 
 __all__ = ["Wave", "classify", "make_wave", "centred", "Diagnosis", "diagnose", "KINDS", "WAVE_KINDS", "STATUS",
-           "RS_TOL", "SOLITARY_RATIO", "PERIODIC_RATIO", "TAIL_QUALITY_MAX"]
+           "STARTS", "RS_TOL", "SOLITARY_RATIO", "PERIODIC_RATIO", "TAIL_QUALITY_MAX"]
 
 KINDS = ("solitary", "nanopteron", "zero", "periodic")
 #: the kinds that count as a traveling wave (the others are trivial solutions)
@@ -34,6 +34,19 @@ PERIODIC_RATIO = 0.5
 #: largest rms misfit / amplitude of the far-field sinusoid fit of a nanopteron (measured:
 #: <= 0.23 for tails up to 22% of the core; a core in the far field gives ~7)
 TAIL_QUALITY_MAX = 1.0
+
+#: :attr:`Wave.start`: where the Newton solve that gave the wave's profile started
+STARTS = {
+    "seed": "the solver's own seed (the nu = 0 solitary wave, through the Newton solve on a coarse grid)",
+    "given": "the caller's seed",
+    "half_phase": "the box of box phase 1/2, continued in the box phase (homotopy)",
+    "nu_following": "continuation in nu with the box following k0, then in the box phase (homotopy)",
+    "tail_adapted": "continuation in nu in boxes of m + 1/2 measured tail wavelengths, then in the box length "
+                    "(homotopy, and a start of phase_reference='tail')",
+    "other_side": "as tail_adapted, from the box of one measured tail wavelength more or less (homotopy)",
+    "k0_box": "phase_reference='tail': the k0 box (m, phi), then the box length",
+    "k0_box_half": "phase_reference='tail': the k0 box (m, 1/2), then the box length",
+}
 
 STATUS = {
     "converged": "converged",
@@ -180,6 +193,11 @@ class Wave:
     one_sided : OneSidedWave or None
         The causal (tail-behind) form of the wave with its wake and energy-balance decay
         (``solve_wave(..., tail="behind")``, :mod:`nanoptera.waves.onesided`).
+    start : str
+        Where the Newton solve that gave ``u`` started, one of :data:`STARTS` ("seed", "given",
+        the homotopy routes "half_phase", "nu_following", "tail_adapted", "other_side"; with
+        ``phase_reference="tail"`` the starts "given", "k0_box", "tail_adapted", "k0_box_half");
+        after a grid refinement, the start on the first grid.
     """
 
     xi: np.ndarray
@@ -209,6 +227,7 @@ class Wave:
     phase_reference: str = "k0"
     humps: tuple = ()
     one_sided: object = None
+    start: str = "seed"
 
     @functools.cached_property
     def box(self) -> Box:
@@ -266,7 +285,7 @@ class Wave:
             "residual": self.residual, "real_space_residual": self.real_space_residual,
             "kind": self.kind, "status": self.status, "message": self.message, "converged": self.converged,
             "n_newton_total": self.n_newton_total, "n_krylov_total": self.n_krylov_total,
-            "path": list(self.path), "wall_s": self.wall_s,
+            "start": self.start, "path": list(self.path), "wall_s": self.wall_s,
             **({"n_humps": len(self.humps), "hump_positions": list(self.humps)} if self.humps else {}),
             **({f"one_sided_{k}": v for k, v in self.one_sided.summary().items()} if self.one_sided else {}),
         }
@@ -291,13 +310,13 @@ def _status(status, kind, rs, rs_tol, tail_phase, diag, L):
 
 def make_wave(box: Box, u, status, resid, newton_res, path, rs_tol, backend, wall_s, work=(0, 0), *,
               wavelengths=None, box_phase=None, phase_reference="k0", detail=None,
-              diagnosis: Diagnosis | None = None) -> Wave:
+              diagnosis: Diagnosis | None = None, start: str = "seed") -> Wave:
     """The :class:`Wave` of the half-grid solution ``u`` of ``box``, classified and checked.
 
     ``status`` is the solver's; "converged" stays only for a solitary wave or nanopteron whose
     real-space residual is <= ``rs_tol`` (and, ``phase_reference="tail"``, whose box holds m +
     phi measured tail wavelengths). ``work``: (Newton steps, GMRES iterations) of the whole solve;
-    ``diagnosis``: :func:`diagnose` of ``u`` if already made.
+    ``diagnosis``: :func:`diagnose` of ``u`` if already made; ``start``: :attr:`Wave.start`.
     """
     nu, c, L = box.nu, box.c, box.L
     status = str(status)  # a plain str (a continuation.NewtonStatus is a str subclass h5py refuses)
@@ -329,4 +348,4 @@ def make_wave(box: Box, u, status, resid, newton_res, path, rs_tol, backend, wal
                 amplitude=amp, tail_amplitude=tf.amplitude, tail_phase=tf.phase, tail=tf, residual=resid,
                 real_space_residual=rs, kind=kind, status=status, message=message, newton=newton_res,
                 path=tuple(path), wall_s=wall_s, u=u, n_newton_total=int(work[0]), n_krylov_total=int(work[1]),
-                phase_reference=phase_reference)
+                phase_reference=phase_reference, start=start)

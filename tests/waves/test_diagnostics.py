@@ -100,3 +100,41 @@ def test_lazy_tail_wavenumber_is_the_tail_box_measurement(waves):
         kappa = prob.measured_kappa(prob.join(w.u, w.L / prob.L0(p)), p)
         # started at its target kappa rather than the sinusoid's: the same fit to its Newton tolerance
         assert abs(kappa / w.L - w.tail_wavenumber) < 1e-10 * w.tail_wavenumber
+
+
+def _residual_by_direct_sums(R, S, nu, c, L, offsets=(0.5, 0.2360679775)):
+    """eqs. (35)/(36) at the points j dx +- offset dx of the real-space residual, by direct
+    cosine sums (interp.evaluate, no FFT), relative to max F(R)."""
+    from nanoptera.waves import interp
+
+    F = lambda r: np.maximum(r, 0.0) ** 1.5  # noqa: E731 - the Hertz force written out again
+    YR, YS = interp.coefficients(R, "numpy"), interp.coefficients(S, "numpy")
+    dx = L / (2 * (R.size - 1))
+    j = np.arange(R.size) * dx
+    xi = np.concatenate([np.concatenate([j + o * dx, j - o * dx]) for o in offsets])
+    r0, rp, rm = (interp.evaluate(YR, L, xi + s) for s in (0.0, 1.0, -1.0))
+    s0 = interp.evaluate(YS, L, xi)
+    e5 = c * c * interp.evaluate(YR, L, xi, 2) - (F(rp) + F(rm) - 2 * F(r0)) + r0 - s0
+    e6 = nu * c * c * interp.evaluate(YS, L, xi, 2) + s0 - r0
+    return float(max(np.max(np.abs(e5)), np.max(np.abs(e6))) / np.max(F(R))), e5, e6
+
+
+def test_real_space_residual_is_the_maximum_at_its_points():
+    """interp.real_space_residual (inverse real FFTs; eq. (36) evaluated only where its coefficient
+    bound exceeds eq. (35)'s maximum) is the maximum of eqs. (35)/(36) at j dx +- d by direct sums,
+    to round-off (1e-11 of max F: sums of ~N terms of order 1), on every backend: for a wave
+    (eq. (35) dominates) and with S perturbed by 1e-3 cos(k xi) at the box mode k nearest 3 k0,
+    which eq. (36) sees as (1 - nu c^2 k^2) 1e-3, about 10 times what eq. (35) sees, so that
+    eq. (36) dominates and must be evaluated."""
+    from nanoptera.waves import WaveProblem, interp
+
+    w = solve_wave(0.1, 1.0, n_points=512, wavelengths=20, warn=False, rs_tol=0.5)
+    S = WaveProblem(w.N, L=w.L).S_of(w.u, {"nu": w.nu, "c": w.c})
+    mode = round(3 * w.k0 * w.L / (2 * math.pi))
+    bumped = S + 1e-3 * np.cos(2 * math.pi * mode * w.xi_half / w.L)
+    for s, dominant in ((S, 5), (bumped, 6)):
+        ref, e5, e6 = _residual_by_direct_sums(w.u, s, w.nu, w.c, w.L)
+        assert (np.max(np.abs(e6)) > np.max(np.abs(e5))) == (dominant == 6)
+        for backend in ("pyfftw", "scipy", "numpy"):
+            got = interp.real_space_residual(w.u, s, w.nu, w.c, w.L, backend=backend)
+            assert abs(got - ref) <= 1e-11

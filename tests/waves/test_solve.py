@@ -234,6 +234,6 @@ def test_large_tail_reached_by_tail_adapted_homotopy():
     fail; the continuation in boxes referred to the measured tail wavenumber gets there."""
     w = solve_wave(0.3, 3.0)
     assert w.converged and w.kind == "nanopteron"
-    assert any("tail-adapted" in s for s in w.path)
+    assert w.start == "tail_adapted"
     assert w.tail_amplitude / w.amplitude > 0.1
     assert w.real_space_residual < 1e-4

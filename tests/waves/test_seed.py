@@ -1,0 +1,66 @@
+"""The start of solve_wave: the coarse-grid Newton solve that seeds the requested grid, and
+Wave.start, the route that reached the wave."""
+import math
+
+import numpy as np
+
+from nanoptera.waves import NewtonOptions, WaveProblem, newton_krylov, solve_wave, symbol
+from nanoptera.waves.seed import SEED_MIN_LEVELS, coarse_grid, coarse_start, solitary_seed
+from nanoptera.waves.wave import STARTS
+
+NU, C = 0.05, 1.0
+K0 = symbol.k0(NU, C)
+L = 2 * math.pi * 40.5 / K0
+P = {"nu": NU, "c": C}
+
+
+def test_coarse_grid_keeps_the_tail_resolved():
+    """The coarsest N/2^k with dx <= SEED_DX and >= 12 points per tail wavelength, L = 120:
+    k0 = 4.58 (wavelength 1.37): dx = 0.059 (0.117 would be 11.7 points); k0 = 20: dx = 0.029 is
+    already 10.7 points, no coarser grid; no tail: dx = 0.059 (0.117 > SEED_DX)."""
+    assert coarse_grid(16384, 120.0, 4.58) == (2048, 3)
+    assert coarse_grid(4096, 120.0, 20.0) == (4096, 0)
+    assert coarse_grid(4096, 120.0) == (2048, 1)
+    assert coarse_start(4096, 120.0, 0.0, 1.0, math.inf, NewtonOptions()) is None   # 1 < SEED_MIN_LEVELS
+
+
+def test_coarse_start_reaches_the_same_wave_in_fewer_fine_steps():
+    """Newton from the interpolated coarse solution and Newton from the nu = 0 wave on the fine
+    grid (the solve without a coarse stage) reach the same wave; the coarse start is within the
+    coarse grid's discretization error of it (measured 4e-9 relative), so the fine grid takes 2
+    Newton steps instead of 4 (work counts, so that a slower start shows)."""
+    N = 2 ** 13
+    prob = WaveProblem(N, L=L)
+    cs = coarse_start(N, L, NU, C, K0, NewtonOptions(tol=1e-12))
+    assert cs.result.converged and cs.n_points * 2 ** SEED_MIN_LEVELS <= N
+    ref = newton_krylov(prob, solitary_seed(N, L, C), P, NewtonOptions(tol=1e-12))
+    new = newton_krylov(prob, cs.u, P, NewtonOptions(tol=1e-12))
+    assert ref.converged and new.converged
+    scale = float(np.max(ref.u))
+    assert np.max(np.abs(new.u - ref.u)) / scale < 1e-3 * np.max(np.abs(solitary_seed(N, L, C) - ref.u)) / scale
+    assert np.max(np.abs(new.u - ref.u)) / scale < 1e-10        # both solve G = 0 to 1e-12: 100 tol
+    assert np.max(np.abs(cs.u - ref.u)) / scale < 1e-6
+    assert new.n_newton <= 2 < ref.n_newton
+    w = solve_wave(NU, C, L=L, n_points=N)
+    assert w.converged and w.start == "seed" and "coarse grid" in w.path[0]
+    assert np.max(np.abs(w.u - new.u)) / scale < 1e-12              # that very solve
+
+
+def test_a_failed_coarse_solve_falls_back_to_the_seed_on_the_grid():
+    """nu = 0.2, c = 1, L = 120, dx = 0.01: Newton fails from the coarse seed as from the fine one;
+    the solve goes on from the nu = 0 wave on the requested grid and reaches the wave by the
+    box-phase homotopy, as without a coarse stage."""
+    w = solve_wave(0.2, 1.0, L=120.0, dx=0.01, warn=False)
+    assert w.converged and w.start == "half_phase"
+    assert "coarse grid" in w.path[0] and w.path[1] == "seed: nu=0 solitary wave (Pego-English)"
+
+
+def test_start_names_the_route():
+    """Wave.start is one of STARTS, in summary(); a given seed is "given", the refined default grid
+    keeps the start of its first grid; the tail-referenced box names its start."""
+    w = solve_wave(NU, C, L=L, n_points=2 ** 12)
+    again = solve_wave(NU, C, L=L, n_points=2 ** 12, seed=w.u)
+    assert (w.start, again.start) == ("seed", "given") and again.n_newton_total <= 1
+    assert w.summary()["start"] == "seed" and set(STARTS) >= {"seed", "given", "tail_adapted", "k0_box"}
+    t = solve_wave(0.1, 1.0, wavelengths=40, box_phase=0.3, phase_reference="tail")
+    assert t.converged and t.start == "k0_box"
