@@ -61,7 +61,7 @@ def run_extended(ext, U0, p_free, param, free_param, n, algorithm, options, moni
     r = newton(ext, U0, p_free, options.newton)
     if not r.converged:
         b = Branch(free_param, p_free)
-        b.status, b.message = int(Status.START_FAILED), f"{what}: start did not converge: {r.message}"
+        b.status, b.message = Status.START_FAILED, f"{what}: start did not converge: {r.message}"
         return b
     mons = {param: (lambda U, p: float(U[-1]))}
     mons.update(wrap(dict(monitors or {}), ext, n))

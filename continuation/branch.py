@@ -1,48 +1,15 @@
 """The result of a continuation run: :class:`Branch`, its :class:`SpecialPoint` s and status."""
 from __future__ import annotations
 
-import enum
 import math
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional
 
 import numpy as np
 
-__all__ = ["Status", "STATUS_MESSAGES", "SpecialPoint", "Branch"]
+from .status import Status
 
-
-class Status(enum.IntEnum):
-    """Why a branch ended (``Branch.status``); ``>= 0`` is a normal end, ``< 0`` a failure."""
-
-    MAX_STEPS = 0        #: ``max_steps`` accepted steps
-    P_BOUND = 1          #: landed on ``p_min`` or ``p_max``
-    EVENT_STOP = 2       #: an event with ``stop=True`` was located
-    CALLBACK_STOP = 3    #: the callback returned True
-    CLOSED_LOOP = 4      #: the branch returned to its first point in the same direction
-    STEP_TOO_SMALL = -1  #: the corrector failed for every step down to ``ds_min``
-    START_FAILED = -2    #: Newton (or the tangent) failed at the starting point
-
-    @property
-    def description(self) -> str:
-        """One line saying what the status means (``STATUS_MESSAGES``)."""
-        return STATUS_MESSAGES[self]
-
-    @property
-    def success(self) -> bool:
-        """A normal end (``>= 0``)."""
-        return self.value >= 0
-
-
-#: what each :class:`Status` means (the branch's ``message`` adds where and the numbers)
-STATUS_MESSAGES = {
-    Status.MAX_STEPS: "max_steps accepted steps were done",
-    Status.P_BOUND: "the branch landed on p_min or p_max",
-    Status.EVENT_STOP: "an event with stop=True was located",
-    Status.CALLBACK_STOP: "the callback returned True",
-    Status.CLOSED_LOOP: "the branch returned to its first point in the same direction",
-    Status.STEP_TOO_SMALL: "every step down to ds_min was rejected",
-    Status.START_FAILED: "the starting point could not be corrected or its tangent computed",
-}
+__all__ = ["Status", "SpecialPoint", "Branch"]
 
 
 @dataclass
@@ -156,7 +123,10 @@ class Branch:
     solutions : dict of int -> ndarray
         Stored solutions by point index (see ``ContinuationOptions.save_solutions``).
     special_points : list of SpecialPoint
-    status : int (a :class:`Status`) and message : str
+    status : Status
+        Why the branch ended (a string; ``Status(k)`` reads the integers of older stored
+        branches, and assigning one converts it).
+    message : str
     info : dict
         Run metadata: ``algorithm``, ``theta``, ``n``, ``bp_method`` (the branch-point test used:
         ``"dense"``, ``"bordered"`` or None), ``n_rejected``, ``newton_total`` and
@@ -172,7 +142,7 @@ class Branch:
     (array([0.]), 1)
     """
 
-    def __init__(self, param: str, params: dict, *, status: int = Status.MAX_STEPS,
+    def __init__(self, param: str, params: dict, *, status: Status | str | int = Status.MAX_STEPS,
                  message: str = "", info: dict | None = None):
         self.param = str(param)
         self.params = {str(k): float(v) for k, v in dict(params).items()}
@@ -180,7 +150,7 @@ class Branch:
         self._n = 0
         self.solutions: Dict[int, np.ndarray] = {}
         self.special_points: List[SpecialPoint] = []
-        self.status = int(status)
+        self.status = status
         self.message = str(message)
         self.info: Dict[str, Any] = dict(info or {})
 
@@ -219,9 +189,18 @@ class Branch:
         return name in self._columns
 
     @property
+    def status(self) -> Status:
+        """Why the branch ended (:class:`Status`)."""
+        return self._status
+
+    @status.setter
+    def status(self, value) -> None:
+        self._status = Status(value)
+
+    @property
     def success(self) -> bool:
-        """``status >= 0`` (a normal end, see :class:`Status`)."""
-        return self.status >= 0
+        """A normal end (``status.success``, see :class:`Status`)."""
+        return self._status.success
 
     @property
     def values(self) -> np.ndarray:
@@ -285,12 +264,12 @@ class Branch:
         return {"param": self.param, "params": dict(self.params), "records": self.records,
                 "solution_indices": idx, "solutions": sols,
                 "special_points": [sp.to_dict() for sp in self.special_points],
-                "status": int(self.status), "message": self.message, "info": dict(self.info)}
+                "status": self.status.value, "message": self.message, "info": dict(self.info)}
 
     @classmethod
     def from_dict(cls, d: dict) -> "Branch":
         """Rebuild from :meth:`to_dict`'s output (``Branch.from_dict(b.to_dict()) == b``)."""
-        b = cls(d["param"], d["params"], status=int(d["status"]), message=str(d["message"]),
+        b = cls(d["param"], d["params"], status=d["status"], message=str(d["message"]),
                 info=dict(d.get("info", {})))
         rec = {str(k): np.asarray(v, dtype=float) for k, v in dict(d["records"]).items()}
         n = len(next(iter(rec.values()))) if rec else 0

@@ -257,8 +257,8 @@ class BranchIterator:
     >>> it = BranchIterator(Circle(), [1.0], {"p": 0.0}, "p",
     ...                     options=ContinuationOptions(ds=0.1, ds_max=0.2, max_steps=5))
     >>> lams = [round(float(pt.lam), 3) for pt in it]
-    >>> len(lams), it.branch.status, len(it.branch)
-    (5, 0, 6)
+    >>> len(lams), str(it.branch.status), len(it.branch)
+    (5, 'steps_done', 6)
     """
 
     def __init__(self, problem, u0, p0: Mapping[str, float], param: str, *,
@@ -344,7 +344,7 @@ class BranchIterator:
                         f"points (none can be detected there): "
                         + linear_failure(max(run.bp_failures), options.newton))
         branch.info["bp_unconverged"] = len(run.bp_failures)
-        branch.status, branch.message = int(status), message
+        branch.status, branch.message = status, message
         branch.info["wall_s"] = time.perf_counter() - self.t0
         if len(branch):
             rec = branch.records

@@ -100,7 +100,7 @@ def switch_branch(problem, bp: SpecialPoint, param: str, *, ds: float | None = N
         h *= 0.5
     p_star, last = dict(bp.params), landing.results
     b = Branch(param, p_star)
-    b.status = int(Status.START_FAILED)
+    b.status = Status.START_FAILED
     b.message = ("branch switching failed: no corrector converged onto a second branch for "
                  f"ds down to ds_min={options.ds_min:g}")
     if last:

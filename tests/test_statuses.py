@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from continuation import Status
 from nanoptera._status import StatusEnum
 from nanoptera.families.status import AntiresonanceStatus, TraceStatus
 from nanoptera.lattice.status import LatticeStatus
@@ -16,7 +17,8 @@ from nanoptera.sweeps.status import PointStatus, SweepStatus
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "statuses.md"
 #: (enum, where it appears)
-ENUMS = ((LatticeStatus, "`SimulationResult.status` (`nanoptera simulate`)"),
+ENUMS = ((Status, "`Branch.status` (`continuation.continuation`, `BranchIterator`)"),
+         (LatticeStatus, "`SimulationResult.status` (`nanoptera simulate`)"),
          (PointStatus, "`SweepResult.point_statuses()`, `PointResult.status`, the `point_status` of `sweep --json`"),
          (SweepStatus, "`SweepResult.status` (`nanoptera sweep`, `attenuation-map`)"),
          (TraceStatus, "`TraceResult.status`, a stored branch's `status` (`nanoptera trace`)"),
@@ -51,15 +53,13 @@ def test_a_word_means_one_thing_across_the_enums():
             assert seen.setdefault(m.value, m.success) == m.success, m.value
 
 
-def test_every_driver_status_has_a_branch_status():
-    """Each continuation.Status names a TraceStatus of the same success, and back."""
-    from continuation import Status
-
+def test_every_driver_status_is_a_branch_status():
+    """Each continuation.Status is the TraceStatus of the same string and success, and back."""
     for st in Status:
         t = TraceStatus.of_branch(st)
-        ok = st.success if hasattr(st, "success") else int(st) >= 0
-        assert t.success == ok or st.name == "NONFINITE"
-        assert TraceStatus.of_branch(t.driver_status) is t or st.name == "NONFINITE"
+        assert t == st and t.success == st.success and t.driver_status is st
+    for t in TraceStatus:  # the ends only the families know map to a driver status of the same success
+        assert t.driver_status.success == t.success
 
 
 def test_the_docs_list_every_status():

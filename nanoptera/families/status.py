@@ -6,6 +6,8 @@ hold an integer; :meth:`TraceStatus.from_stored` reads both.
 """
 from __future__ import annotations
 
+from continuation.status import Status
+
 from .._status import StatusEnum
 
 __all__ = ["TraceStatus", "AntiresonanceStatus"]
@@ -37,27 +39,18 @@ class TraceStatus(StatusEnum):
 
     @classmethod
     def of_branch(cls, status) -> "TraceStatus":
-        """The status of a :class:`continuation.Branch` (a ``continuation.Status``) in this
-        vocabulary (looked up by member name)."""
+        """The status of a :class:`continuation.Branch` (a ``continuation.Status``, whose
+        strings are members of this vocabulary; an integer of older stored branches too)."""
         if isinstance(status, cls):
             return status
         if isinstance(status, str) and status in cls._value2member_map_:
             return cls(status)
-        from continuation import Status
-
-        st = Status(status)
-        name = _OF_DRIVER.get(st.name, st.name)
-        if name in cls.__members__:
-            return cls[name]
-        # a status the driver gained after this table: a success or a failure, as the driver says
-        return cls.STOPPED_BY_CALLBACK if _driver_success(st) else cls.STEP_TOO_SMALL
+        return cls(Status(status).value)
 
     @property
-    def driver_status(self):
+    def driver_status(self) -> Status:
         """The nearest :class:`continuation.Status` (what ``TraceResult.branch.status`` holds)."""
-        from continuation import Status
-
-        return Status[_TO_DRIVER.get(self.name, self.name)]
+        return Status(_TO_DRIVER.get(self, self.value))
 
     @classmethod
     def from_stored(cls, value, message: str = "") -> "TraceStatus":
@@ -84,18 +77,11 @@ class TraceStatus(StatusEnum):
         return _OLD_CODES.get(code, cls.INTERRUPTED)
 
 
-def _driver_success(st) -> bool:
-    """Whether a ``continuation.Status`` is a normal end (its ``success``, or ``>= 0`` for an
-    integer status)."""
-    return bool(st.success) if hasattr(st, "success") else int(st) >= 0
-
-
-_OF_DRIVER = {"MAX_STEPS": "STEPS_DONE", "P_BOUND": "REACHED_BOUND", "CALLBACK_STOP": "STOPPED_BY_CALLBACK",
-              "NONFINITE": "STEP_TOO_SMALL"}
-_TO_DRIVER = {"STEPS_DONE": "MAX_STEPS", "REACHED_BOUND": "P_BOUND", "MAX_TAIL": "CALLBACK_STOP", "PERIODIC": "CALLBACK_STOP",
-              "UNIFORM_STRAIN": "CALLBACK_STOP", "STOPPED_BY_CALLBACK": "CALLBACK_STOP",
-              "STALLED": "STEP_TOO_SMALL", "REBOX_FAILED": "START_FAILED", "HOLD_FAILED": "START_FAILED",
-              "INTERRUPTED": "START_FAILED"}
+#: the driver's status of the branch ends that only the families know (a stop rule is a callback)
+_TO_DRIVER = {TraceStatus.MAX_TAIL: Status.CALLBACK_STOP, TraceStatus.PERIODIC: Status.CALLBACK_STOP,
+              TraceStatus.UNIFORM_STRAIN: Status.CALLBACK_STOP, TraceStatus.STALLED: Status.STEP_TOO_SMALL,
+              TraceStatus.REBOX_FAILED: Status.START_FAILED, TraceStatus.HOLD_FAILED: Status.START_FAILED,
+              TraceStatus.INTERRUPTED: Status.START_FAILED}
 _OLD_CODES = {0: TraceStatus.STEPS_DONE, 1: TraceStatus.REACHED_BOUND, 2: TraceStatus.EVENT_STOP,
               -1: TraceStatus.STEP_TOO_SMALL, -2: TraceStatus.START_FAILED}
 _OLD_STOPS = (("tail amplitude exceeded", TraceStatus.MAX_TAIL), ("the tail reached", TraceStatus.PERIODIC),

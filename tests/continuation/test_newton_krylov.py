@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from continuation import NewtonKrylov, NewtonOptions, NewtonResult, NewtonStatus, newton
+from continuation import NewtonKrylov, NewtonOptions, NewtonResult, NewtonStatus, Status, newton
 from continuation.examples import Bratu
 
 
@@ -259,7 +259,7 @@ def test_continuation_runs_with_an_eisenstat_walker_corrector():
 
     tight = run(None, 1e-12)
     ew = run(NewtonKrylov(forcing="eisenstat-walker"), 1e-2)
-    assert tight.status == ew.status == 1 and len(tight.folds) == len(ew.folds) == 1
+    assert tight.status == ew.status == Status.P_BOUND and len(tight.folds) == len(ew.folds) == 1
     assert abs(ew.folds[0].param("lam") - tight.folds[0].param("lam")) < 1e-10
     assert ew.info["krylov_total"] < 0.6 * tight.info["krylov_total"]
     with pytest.raises(ValueError, match="corrector"):

@@ -117,9 +117,29 @@ def test_algorithms_are_an_open_protocol():
 
 
 def test_every_status_has_its_message():
-    from continuation import NewtonStatus, Status
-    from continuation.branch import STATUS_MESSAGES
+    from continuation import NewtonStatus, Status, StatusEnum
     from continuation.newton import NEWTON_MESSAGES
-    assert set(STATUS_MESSAGES) == set(Status) and set(NEWTON_MESSAGES) == set(NewtonStatus)
-    assert all(s.description and s.success == (s >= 0) for s in Status)
+    assert issubclass(Status, StatusEnum) and set(NEWTON_MESSAGES) == set(NewtonStatus)
+    assert all(s.message and isinstance(s.success, bool) for s in Status)
+    assert {s for s in Status if not s.success} == {Status.STEP_TOO_SMALL, Status.START_FAILED}
     assert NewtonStatus("max_iter").description.startswith("max_iter")
+
+
+def test_status_is_its_string_and_reads_the_integers_of_older_branches():
+    import json
+
+    from continuation import Branch, Status
+    # the integer codes of branches stored before the statuses were strings
+    old = {0: "steps_done", 1: "reached_bound", 2: "event_stop", 3: "stopped_by_callback", 4: "closed_loop",
+           -1: "step_too_small", -2: "start_failed"}
+    assert {k: Status(k).value for k in old} == old and set(old.values()) == {s.value for s in Status}
+    b = Branch("p", {"p": 0.0}, status=-1)
+    assert b.status is Status.STEP_TOO_SMALL and not b.success
+    assert json.dumps({"status": b.status}) == '{"status": "step_too_small"}' and str(b.status) == "step_too_small"
+    d = b.to_dict()
+    assert d["status"] == "step_too_small" and Branch.from_dict(d) == b
+    assert Branch.from_dict({**d, "status": -1}) == b  # a dict of an older branch
+    b.status = 1
+    assert b.status == "reached_bound" and b.success
+    with pytest.raises(ValueError):
+        Status(7)

@@ -51,7 +51,7 @@ def test_n3_at_c1_is_below_round_off():
 
 def test_antiresonance_curve_follows_formula():
     cr = antiresonance_curve(1, 1.0, 0.9, box=BOX, max_steps=8)
-    assert cr.branch.status >= 0, cr.branch.message
+    assert cr.branch.success, cr.branch.message
     assert cr.c.min() == pytest.approx(0.9) and cr.c.size >= 3
     # the curve comes from d(tail)/d nu = 0 only; compared with nu_1(c) along its length
     assert cr.max_relative_error < 1e-8   # achieved ~1e-10 (corrector tolerance 1e-12)
