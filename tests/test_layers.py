@@ -1,7 +1,8 @@
 """The layering of the package, as contracts over every import (inside functions too).
 
-Layers, top to bottom: ``cli`` > ``figures`` > ``families``, ``sweeps``, ``stability`` >
-``reduced`` > ``waves`` > ``lattice``; a module may import its own layer's package and the layers
+Layers, top to bottom: ``cli`` > ``figures`` > ``families``, ``sweeps`` > ``stability`` >
+``reduced`` > ``waves`` > ``lattice`` (a sweep may chart the stability of waves; the spectra
+know nothing of sweeps or branches); a module may import its own layer's package and the layers
 below it, never one above, and the packages of one layer do not import each other. The
 top-level private modules of ``nanoptera`` (``_status``, ``_validation``, ``_json``, ...) sit
 below every layer. ``continuation`` is independent: it never imports ``nanoptera``. The imports
@@ -16,7 +17,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 #: the layers, top first; the packages of one layer are independent of each other
-LAYERS = (("cli",), ("figures",), ("families", "sweeps", "stability"), ("reduced",), ("waves",),
+LAYERS = (("cli",), ("figures",), ("families", "sweeps"), ("stability",), ("reduced",), ("waves",),
           ("lattice",))
 RANK = {pkg: i for i, layer in enumerate(LAYERS) for pkg in layer}
 
@@ -115,6 +116,13 @@ def test_no_import_cycle(top):
     packages = {m for m in graph if (ROOT / Path(*m.split(".")) / "__init__.py").exists()}
     graph = {m: deps - packages - {m} for m, deps in graph.items() if m not in packages}
     assert cycles(graph) == []
+
+
+def test_stability_knows_nothing_of_sweeps_or_families():
+    """The chart's edge points one way: sweeps may import stability, never the reverse."""
+    graph = {"nanoptera.stability.verdict": {"nanoptera.sweeps.engine"},
+             "nanoptera.sweeps.wave_stability": {"nanoptera.stability"}}
+    assert layer_violations(graph) == ["nanoptera.stability.verdict -> nanoptera.sweeps.engine"]
 
 
 def test_the_contracts_can_fail(tmp_path):

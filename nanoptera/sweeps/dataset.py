@@ -2,12 +2,13 @@
 
 Layout of the Dataset::
 
-    dims     eps (n_eps), nu (n_nu)
+    dims     eps (n_eps), nu (n_nu)  (a stability chart: nu (n_nu), c (n_c))
     coords   eps, nu: the grid (eps~ of eq. (32), the mass ratio nu)
     data     <observable> (eps, nu): e.g. v_last_max or decay_rate, NaN where not done;
              done (bool), status (the point status as a string: "settled", "undefined",
              "not_settled", ..., "not_run"), n_rhs, wall_s, cpu_s, attempts, session,
-             computed_at (eps, nu)
+             computed_at (eps, nu); the observable's other fields (a chart's verdict and
+             message as strings, max_multiplier, tail_over_core, ...)
     attrs    format, format_version, observable, observable_description, the run settings
              (n_beads, n_plain, v0, method, rtol, atol, dt, t_max), sessions, nanoptera_version
 
@@ -16,6 +17,8 @@ Every variable carries ``units`` and ``long_name`` (the model is dimensionless: 
 version 1, whose observable is stored as ``/value``, give the same Dataset.
 """
 from __future__ import annotations
+
+import numpy as np
 
 from .status import PointStatus
 from .store import FIELDS, VALUE, SweepStore
@@ -62,13 +65,18 @@ def open_dataset(path):
         raise ImportError("nanoptera.sweeps.open_dataset needs xarray: pip install xarray") from exc
     with SweepStore.open(path) as st:
         d = st.read()
-        coords = {k: (k, getattr(d.grid, k), st.described(k)) for k in ("eps", "nu")}
+        dims = d.grid.names
+        coords = {k: (k, getattr(d.grid, k), st.described(k)) for k in dims}
         data = {}
         for key in FIELDS:
             values, attrs = getattr(d, key), st.described(key)
             if key == "status":
                 values = PointStatus.names(values).astype(str)
                 attrs = {"long_name": "status of the point's run", "units": "1"}
-            data[d.observable if key == VALUE else key] = (("eps", "nu"), values, attrs)
+            data[d.observable if key == VALUE else key] = (dims, values, attrs)
+        for key, values in d.fields.items():
+            if values.dtype.kind == "S":   # fixed-width UTF-8 text
+                values = np.char.decode(values, "utf-8", "replace").astype(str)
+            data[key] = (dims, values, st.described(key))
         attrs = dict(d.attrs)
     return xr.Dataset(data, coords=coords, attrs=attrs)

@@ -33,7 +33,7 @@ import math
 import os
 import re
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -41,7 +41,7 @@ import numpy as np
 from nanoptera._validation import check_int, check_real
 
 from .grid import Grid
-from .observables import Observable, RunSettings, get_observable
+from .observables import Observable, get_observable
 from .points import PointArrays, outcome
 from .status import PointStatus, SweepStatus
 
@@ -61,7 +61,7 @@ _SCHEDULER_RE = re.compile(r"^(tcp|tls|inproc|ucx|ws|wss)://[^\s:/]+(:\d+)?$|^[^
 
 @dataclass(frozen=True)
 class SweepResult:
-    """Outcome of :func:`run_sweep`; 2-D arrays are ``(n_eps, n_nu)`` (``nu`` fastest).
+    """Outcome of :func:`run_sweep`; 2-D arrays have the grid's shape (inner axis fastest).
 
     Attributes
     ----------
@@ -69,8 +69,8 @@ class SweepResult:
         The swept points.
     observable : str
         Name of the observable.
-    settings : RunSettings
-        Chain, impulse and integrator shared by all runs.
+    settings : RunSettings or the observable's settings type
+        Shared by all points (chain, impulse and integrator for the impact observables).
     values : ndarray
         The observable (NaN where a run failed or the point is not done).
     point_status : ndarray of int8
@@ -105,11 +105,13 @@ class SweepResult:
         One line saying what happened.
     store : str or None
         The HDF5 file, if any.
+    fields : dict of ndarray
+        The observable's other per-point values (:attr:`Observable.fields`), by name.
     """
 
     grid: Grid
     observable: str
-    settings: RunSettings
+    settings: object
     values: np.ndarray
     point_status: np.ndarray
     n_rhs: np.ndarray
@@ -129,6 +131,7 @@ class SweepResult:
     message: str
     store: str | None = None
     n_undefined: int = 0
+    fields: dict = field(default_factory=dict)
 
     @property
     def success(self) -> bool:
@@ -155,8 +158,8 @@ class SweepResult:
 _WARMED: dict[tuple, float] = {}
 
 
-def _ensure_warm(obs: Observable, settings: RunSettings) -> float:
-    key = (obs.name, settings.method)
+def _ensure_warm(obs: Observable, settings) -> float:
+    key = (obs.name, getattr(settings, "method", None))
     if key not in _WARMED:
         t0 = time.perf_counter()
         obs.warm(settings)
@@ -165,31 +168,33 @@ def _ensure_warm(obs: Observable, settings: RunSettings) -> float:
     return 0.0
 
 
-def compute_chunk(obs: Observable, settings: RunSettings, points: np.ndarray) -> dict:
+def compute_chunk(obs: Observable, settings, points: np.ndarray) -> dict:
     """Evaluate ``obs`` at ``points`` in this process (the body of one Dask task).
 
     Parameters
     ----------
     obs : Observable
         What to compute per point.
-    settings : RunSettings
-        Shared chain and integrator settings.
+    settings
+        The observable's settings (:class:`RunSettings` for the impact observables).
     points : array_like, shape (k, 2)
-        ``(eps, nu)`` rows.
+        ``(outer, inner)`` rows (``(eps, nu)`` for the impact problem).
 
     Returns
     -------
     dict
         Per-point arrays ``value``, ``status`` (int8 :class:`~nanoptera.sweeps.status.PointStatus` codes), ``n_rhs``,
         ``wall_s``, ``cpu_s`` (CPU time of the calling thread, insensitive to other load),
-        plus ``warmup_s`` (compile/load time spent before the first point in this process,
-        0 after the first chunk) and ``worker`` (the process id).
+        one array per :attr:`Observable.fields`, plus ``warmup_s`` (compile/load time spent
+        before the first point in this process, 0 after the first chunk) and ``worker``
+        (the process id).
     """
     warm = _ensure_warm(obs, settings)
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
     k = pts.shape[0]
     out = {"value": np.full(k, np.nan), "status": np.zeros(k, dtype=np.int8),
            "n_rhs": np.zeros(k, dtype=np.int64), "wall_s": np.zeros(k), "cpu_s": np.zeros(k)}
+    out.update({f.name: f.empty(k) for f in obs.fields})
     for m in range(k):
         t0 = time.perf_counter()
         c0 = time.thread_time()
@@ -198,6 +203,9 @@ def compute_chunk(obs: Observable, settings: RunSettings, points: np.ndarray) ->
         out["value"][m] = r.value
         out["status"][m] = PointStatus(r.status).code
         out["n_rhs"][m] = r.n_rhs
+        for f in obs.fields:
+            if f.name in r.fields:
+                out[f.name][m] = f.coerce(r.fields[f.name])
         out["wall_s"][m] = time.perf_counter() - t0
     out["warmup_s"] = warm
     out["worker"] = os.getpid()
@@ -399,14 +407,20 @@ def _local_cluster(n_workers: int):
     return cluster, Client(cluster, set_as_default=False)
 
 
-def _check_run_args(grid, settings, no_worker_timeout, chunk_size, n_workers, scheduler, client, resume,
+def _check_run_args(obs, grid, settings, no_worker_timeout, chunk_size, n_workers, scheduler, client, resume,
                     store, progress, on_start):
-    """The checked arguments of :func:`run_sweep` (settings defaulted)."""
-    settings = settings if settings is not None else RunSettings()
-    if not isinstance(settings, RunSettings):
-        raise ValueError(f"settings must be a RunSettings; got {type(settings).__name__}")
+    """The checked arguments of :func:`run_sweep` (settings defaulted, the grid on the observable's axes)."""
+    settings = settings if settings is not None else obs.settings_type()
+    if not isinstance(settings, obs.settings_type):
+        raise ValueError(f"settings must be a {obs.settings_type.__name__}; got {type(settings).__name__}")
     if not isinstance(grid, Grid):
         raise ValueError(f"grid must be a Grid; got {type(grid).__name__}")
+    names = tuple(a.name for a in obs.axes)
+    if grid.names != names:
+        raise ValueError(f"grid: observable {obs.name!r} is defined on ({', '.join(names)}); "
+                         f"got a grid of ({', '.join(grid.names)})")
+    if grid.axes != tuple(obs.axes):  # the observable's ranges hold
+        grid = Grid(grid.outer, grid.inner, axes=obs.axes)
     no_worker_timeout = check_real("no_worker_timeout", no_worker_timeout, 0.0, 86400.0, lo_open=True)
     if chunk_size is not None:
         chunk_size = check_int("chunk_size", chunk_size, 1, 1_000_000)
@@ -421,10 +435,91 @@ def _check_run_args(grid, settings, no_worker_timeout, chunk_size, n_workers, sc
     for name, hook in (("progress", progress), ("on_start", on_start)):
         if hook is not None and not callable(hook):
             raise ValueError(f"{name} must be a callable or None; got {hook!r}")
-    return settings, no_worker_timeout, chunk_size, n_workers, scheduler
+    return grid, settings, no_worker_timeout, chunk_size, n_workers, scheduler
 
 
-def run_sweep(grid: Grid, observable="v_last_max", settings: RunSettings | None = None, *,
+@dataclass
+class _Cluster:
+    """Where the chunks of one sweep run: the client (None in this process) and what the sweep owns."""
+
+    client: object = None
+    where: str = "serial"
+    workers: int = 1
+    own_client: object = None
+    own_cluster: object = None
+
+    @classmethod
+    def start(cls, scheduler, client, n_workers, connect_timeout) -> "_Cluster":
+        """Connect to ``scheduler``, use ``client`` or start a LocalCluster (``"serial"``: none)."""
+        if scheduler == "serial":
+            return cls()
+        if client is None and scheduler is not None:
+            client = connect(scheduler, connect_timeout)
+            c = cls(client, scheduler, own_client=client)
+        elif client is None:
+            from dask.system import CPU_COUNT   # honours CPU affinity and cgroup quotas
+
+            workers = n_workers or CPU_COUNT
+            own_cluster, client = _local_cluster(workers)
+            return cls(client, f"LocalCluster({workers} processes)", workers, client, own_cluster)
+        else:
+            c = cls(client, f"client {client.scheduler.address}")
+        c.workers = max(1, len(client.scheduler_info(n_workers=-1).get("workers", {})))
+        return c
+
+    def close(self) -> None:
+        if self.own_client is not None:
+            self.own_client.close()
+        if self.own_cluster is not None:
+            self.own_cluster.close()
+
+
+def _run_chunks(cluster: _Cluster, obs, settings, grid: Grid, chunks, absorb, *, no_worker_timeout: float,
+                kept: Callable[[], str]) -> None:
+    """Compute ``chunks`` (arrays of flat indices) and hand each result to ``absorb(idx, out)``."""
+    if cluster.client is None:
+        for idx in chunks:
+            absorb(idx, compute_chunk(obs, settings, grid.points(idx)))
+        return
+    client = cluster.client
+    token = f"{os.getpid()}-{time.time_ns()}"
+    futures, index_of = [], {}
+    for c, idx in enumerate(chunks):
+        fut = client.submit(compute_chunk, obs, settings, grid.points(idx), pure=False,
+                            key=f"nanoptera-sweep-{token}-{c}")
+        futures.append(fut)
+        index_of[fut.key] = idx
+    try:
+        _gather(client, futures, lambda fut, out: absorb(index_of[fut.key], out),
+                where=cluster.where, no_worker_timeout=no_worker_timeout)
+    except ClusterLostError as exc:
+        raise ClusterLostError(f"{exc}; {kept()}") from None
+    finally:
+        try:
+            client.cancel(futures)
+        except Exception:  # noqa: BLE001 - the scheduler may be gone
+            pass
+
+
+class _Absorber:
+    """Takes each finished chunk: into the point arrays, then the store, then the progress hook."""
+
+    def __init__(self, pts: PointArrays, st, progress):
+        self.pts, self.st, self.progress = pts, st, progress
+        self.warmup = 0.0
+        self.n_computed = 0
+
+    def __call__(self, idx, out) -> None:
+        self.pts.absorb(idx, out)
+        self.warmup = max(self.warmup, float(out["warmup_s"]))
+        if self.st is not None:
+            self.st.write(idx, out)
+        self.n_computed += idx.size
+        if self.progress is not None:
+            self.progress(int(idx.size))
+
+
+def run_sweep(grid: Grid, observable="v_last_max", settings=None, *,
               store=None, resume: bool = False, client=None, scheduler: str | None = None,
               n_workers: int | None = None, chunk_size: int | None = None,
               connect_timeout: float = 5.0, no_worker_timeout: float = NO_WORKER_TIMEOUT,
@@ -435,11 +530,13 @@ def run_sweep(grid: Grid, observable="v_last_max", settings: RunSettings | None 
     Parameters
     ----------
     grid : Grid
-        The ``eps x nu`` points (eps is eps~ of eq. 32 when ``settings.v0 == 1``).
+        The points, on the observable's axes (``eps x nu`` for the impact observables, eps
+        being eps~ of eq. 32 when ``settings.v0 == 1``; ``nu x c`` for ``growth_rate``).
     observable : str or Observable
         A name in :data:`~nanoptera.sweeps.observables.OBSERVABLES` (e.g. ``"v_last_max"``).
-    settings : RunSettings, optional
-        Chain size, impulse, integrator and tolerances shared by all runs.
+    settings : optional
+        The observable's settings shared by all points (:class:`RunSettings`: chain size,
+        impulse, integrator and tolerances; default: the settings type's defaults).
     store : path, optional
         HDF5 file (:mod:`nanoptera.sweeps.store`). A new file is created; an existing
         one is continued only with ``resume=True`` and only if it holds the same sweep;
@@ -478,109 +575,51 @@ def run_sweep(grid: Grid, observable="v_last_max", settings: RunSettings | None 
 
     t_start = time.perf_counter()
     obs = get_observable(observable)
-    settings, no_worker_timeout, chunk_size, n_workers, scheduler = _check_run_args(
-        grid, settings, no_worker_timeout, chunk_size, n_workers, scheduler, client, resume, store,
+    grid, settings, no_worker_timeout, chunk_size, n_workers, scheduler = _check_run_args(
+        obs, grid, settings, no_worker_timeout, chunk_size, n_workers, scheduler, client, resume, store,
         progress, on_start)
-    pts = PointArrays(grid.shape)
-
-    st = None
-    if store is not None:
-        st = SweepStore.open_for_sweep(store, grid, obs.name, settings, resume=resume,
-                                       description=obs.description)
+    pts = PointArrays(grid.shape, obs.fields)
+    st = None if store is None else SweepStore.open_for_sweep(store, grid, obs, settings, resume=resume)
+    cluster, interrupted = _Cluster(), False
     try:
         if st is not None:
             pts.load(st.read())
-            pending = st.pending()
-        else:
-            pending = np.arange(grid.size)
+        pending = st.pending() if st is not None else np.arange(grid.size)
         n_skipped = grid.size - pending.size
-
-        own_cluster = own_client = None
-        where = "serial"
-        workers = 1
-        if pending.size and scheduler != "serial":
-            if client is None and scheduler is not None:
-                client = own_client = connect(scheduler, connect_timeout)
-                where = scheduler
-            elif client is None:
-                from dask.system import CPU_COUNT   # honours CPU affinity and cgroup quotas
-
-                workers = n_workers or CPU_COUNT
-                own_cluster, client = _local_cluster(workers)
-                own_client = client
-                where = f"LocalCluster({workers} processes)"
-            else:
-                where = f"client {client.scheduler.address}"
-            if own_cluster is None:
-                workers = max(1, len(client.scheduler_info(n_workers=-1).get("workers", {})))
-        csize = chunk_size or default_chunk_size(pending.size, workers)
+        if pending.size:
+            cluster = _Cluster.start(scheduler, client, n_workers, connect_timeout)
+        csize = chunk_size or default_chunk_size(pending.size, cluster.workers)
         chunks = [pending[s:s + csize] for s in range(0, pending.size, csize)]
         if st is not None and chunks:
             st.begin_session()
         if on_start is not None:
             on_start(int(pending.size), int(n_skipped))
-
-        warmup = 0.0
-        n_computed = 0
-        interrupted = False
-
-        def absorb(idx, out):
-            nonlocal warmup, n_computed
-            pts.absorb(idx, out)
-            warmup = max(warmup, float(out["warmup_s"]))
-            if st is not None:
-                st.write(idx, out)
-            n_computed += idx.size
-            if progress is not None:
-                progress(int(idx.size))
-
+        absorb = _Absorber(pts, st, progress)
         try:
-            if not chunks:
-                pass
-            elif scheduler == "serial":
-                for idx in chunks:
-                    absorb(idx, compute_chunk(obs, settings, grid.points(idx)))
-            else:
-                token = f"{os.getpid()}-{time.time_ns()}"
-                futures, index_of = [], {}
-                for c, idx in enumerate(chunks):
-                    fut = client.submit(compute_chunk, obs, settings, grid.points(idx), pure=False,
-                                        key=f"nanoptera-sweep-{token}-{c}")
-                    futures.append(fut)
-                    index_of[fut.key] = idx
-                try:
-                    _gather(client, futures, lambda fut, out: absorb(index_of[fut.key], out),
-                            where=where, no_worker_timeout=no_worker_timeout)
-                except ClusterLostError as exc:
-                    kept = (f"{int(pts.done.sum())} of {grid.size} points stored in {store}; --resume continues"
-                            if store is not None else f"{int(pts.done.sum())} of {grid.size} points were done "
-                            f"(not stored: no --store)")
-                    raise ClusterLostError(f"{exc}; {kept}") from None
-                finally:
-                    try:
-                        client.cancel(futures)
-                    except Exception:  # noqa: BLE001 - the scheduler may be gone
-                        pass
+            _run_chunks(cluster, obs, settings, grid, chunks, absorb, no_worker_timeout=no_worker_timeout,
+                        kept=lambda: _kept(pts, grid, store))
         except KeyboardInterrupt:
             interrupted = True
         finally:
-            if own_client is not None:
-                own_client.close()
-            if own_cluster is not None:
-                own_cluster.close()
+            cluster.close()
     finally:
         if st is not None:
             st.close()
-
     n_failed, n_undefined = pts.counts()
-    code, msg = outcome(interrupted, n_failed, n_undefined, int(pts.done.sum()), grid.size, n_computed,
-                         int(n_skipped), obs.name)
+    code, msg = outcome(interrupted, n_failed, n_undefined, int(pts.done.sum()), grid.size, absorb.n_computed,
+                        int(n_skipped), obs.name)
     return SweepResult(grid=grid, observable=obs.name, settings=settings, values=pts.values,
                        point_status=pts.status, n_rhs=pts.n_rhs, run_wall_s=pts.run_wall, run_cpu_s=pts.run_cpu,
-                       done=pts.done,
-                       n_computed=n_computed, n_skipped=int(n_skipped), n_failed=n_failed,
-                       wall_s=time.perf_counter() - t_start, warmup_s=warmup,
-                       chunk_size=int(csize), n_chunks=len(chunks), n_workers=int(workers),
-                       where=where, status=code, message=msg, n_undefined=n_undefined,
-                       store=None if store is None else str(store))
+                       done=pts.done, n_computed=absorb.n_computed, n_skipped=int(n_skipped), n_failed=n_failed,
+                       wall_s=time.perf_counter() - t_start, warmup_s=absorb.warmup,
+                       chunk_size=int(csize), n_chunks=len(chunks), n_workers=int(cluster.workers),
+                       where=cluster.where, status=code, message=msg, n_undefined=n_undefined,
+                       store=None if store is None else str(store), fields=pts.fields)
 
+
+def _kept(pts: PointArrays, grid: Grid, store) -> str:
+    """What a lost cluster leaves behind (said in its error)."""
+    n = int(pts.done.sum())
+    if store is not None:
+        return f"{n} of {grid.size} points stored in {store}; --resume continues"
+    return f"{n} of {grid.size} points were done (not stored: no --store)"

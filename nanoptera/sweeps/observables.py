@@ -1,6 +1,14 @@
-"""Named observables of a sweep: one lattice run -> one number.
+"""Named observables of a sweep: one computation per point -> one number (and its companions).
 
-Each observable is a module-level function ``f(eps, nu, settings) -> PointResult``
+An :class:`Observable` names what a sweep computes at each point of its grid: a
+module-level function ``f(a, b, settings) -> PointResult`` of the grid's two
+parameters, the grid's :class:`~nanoptera.sweeps.grid.Axis` pair, the settings type
+shared by every point (a frozen dataclass with ``as_attrs``/``from_attrs``), and the
+per-point fields it returns beside its value (:class:`Field`, stored as datasets of
+their own). The engine and the store know nothing else of the problem.
+
+The impact observables below sweep the ``(eps, nu)`` plane with :class:`RunSettings`:
+each is a module-level function ``f(eps, nu, settings) -> PointResult``
 that builds the chain of eq. (30) (``settings.n_beads`` beads, the first
 ``settings.n_plain`` without resonators), starts it with the impulse of eq. (31)
 (``X_1'(0) = V0``), asks the lattice engine to record only what the observable
@@ -19,6 +27,9 @@ Registered observables
     The decay rate ``-d ln(A_k)/dk`` of the primary strain amplitude per contact,
     fitted over Region 2 (the quantity predicted by the map of eq. 18).
 
+The stability chart of traveling waves over ``(nu, c)`` registers its observable
+in :mod:`nanoptera.sweeps.wave_stability`.
+
 Observables are looked up by name in :data:`OBSERVABLES`; a sweep ships the
 :class:`Observable` object itself to its workers, so an observable registered
 with :func:`register_observable` in a module that the workers can import (or
@@ -28,18 +39,19 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
-from typing import Callable
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
 from nanoptera._validation import check_choice, check_int, check_real, check_tolerance
 from nanoptera.lattice import METHOD_NAMES
 
+from .grid import IMPACT_AXES
 from .status import PointStatus
 
 __all__ = [
-    "RunSettings", "PointResult", "Observable", "OBSERVABLES",
+    "RunSettings", "PointResult", "Field", "Observable", "OBSERVABLES",
     "register_observable", "get_observable",
 ]
 
@@ -107,40 +119,95 @@ class PointResult:
     """One point of a sweep.
 
     ``status`` is a :class:`~nanoptera.sweeps.status.PointStatus` (``"settled"``,
-    ``"undefined"``, ``"not_settled"``, or the integrator's failure); ``value`` is NaN
-    when the observable could not be computed.
+    ``"undefined"``, ``"not_settled"``, or the integrator's failure; ``"computed"`` or
+    ``"wave_failed"`` for a wave's stability); ``value`` is NaN when the observable could
+    not be computed. ``fields`` holds the observable's other per-point values by the
+    names of its :attr:`Observable.fields` (a missing one is stored as its fill value).
     """
 
     value: float
     status: PointStatus
     n_rhs: int = 0
     wall_s: float = 0.0
+    fields: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Field:
+    """A per-point value an observable returns beside its main one (an HDF5 dataset of its own).
+
+    Parameters
+    ----------
+    name : str
+        Dataset name (a Python identifier, not one of the store's own fields).
+    dtype : str
+        NumPy dtype; fixed-length byte strings (``"S16"``) for text, so that storing a
+        point rewrites raw data only (text longer than the width is cut).
+    fill
+        The value of a point not computed (or not returned).
+    long_name, units : str
+        The dataset's attributes (``units="1"``: dimensionless model units).
+    """
+
+    name: str
+    dtype: str
+    fill: Any
+    long_name: str
+    units: str = "1"
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name.isidentifier():
+            raise ValueError(f"field name must be a Python identifier; got {self.name!r}")
+        np.dtype(self.dtype)
+
+    def empty(self, shape) -> np.ndarray:
+        """An array of ``shape`` filled with :attr:`fill`."""
+        return np.full(shape, self.fill, dtype=np.dtype(self.dtype))
+
+    def coerce(self, value):
+        """``value`` as stored (text encoded as UTF-8 and cut to the width)."""
+        dt = np.dtype(self.dtype)
+        if dt.kind == "S":
+            raw = value.encode("utf-8", "replace") if isinstance(value, str) else bytes(value)
+            return raw[:dt.itemsize]
+        return value
 
 
 @dataclass(frozen=True)
 class Observable:
-    """A named function of one chain's parameters returning one float.
+    """A named function of a grid point's two parameters returning one float (and companions).
 
     Parameters
     ----------
     name : str
         Registry key, used as the HDF5 dataset attribute and CLI ``--observable``.
     func : callable
-        ``func(eps, nu, settings: RunSettings) -> PointResult``; module level (picklable).
+        ``func(a, b, settings) -> PointResult`` of the grid's outer and inner parameters;
+        module level (picklable).
     description : str
         One line for ``--help`` and the HDF5 file.
     warmup : callable, optional
         ``warmup(settings)``: compile/load the kernels once per worker process, so that
-        compilation is not charged to the first point (default: one cheap call of ``func``).
+        compilation is not charged to the first point (default: none).
+    axes : (Axis, Axis)
+        The plane it is defined on (default the impact problem's ``(eps, nu)``).
+    settings_type : type
+        The frozen settings dataclass shared by all points (``as_attrs()``, ``from_attrs``);
+        default :class:`RunSettings`.
+    fields : tuple of Field
+        Per-point values returned beside ``value`` (in :attr:`PointResult.fields`).
     """
 
     name: str
-    func: Callable[[float, float, RunSettings], PointResult]
+    func: Callable[[float, float, Any], PointResult]
     description: str = ""
-    warmup: Callable[[RunSettings], None] | None = None
+    warmup: Callable[[Any], None] | None = None
+    axes: tuple = IMPACT_AXES
+    settings_type: type = RunSettings
+    fields: tuple = ()
 
-    def __call__(self, eps: float, nu: float, settings: RunSettings) -> PointResult:
-        return self.func(float(eps), float(nu), settings)
+    def __call__(self, a: float, b: float, settings) -> PointResult:
+        return self.func(float(a), float(b), settings)
 
     def warm(self, settings: RunSettings) -> None:
         if self.warmup is not None:

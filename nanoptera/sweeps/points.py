@@ -12,7 +12,9 @@ __all__ = ["PointArrays", "outcome"]
 class PointArrays:
     """The per-point arrays of a sweep, read from its store and filled by finished chunks."""
 
-    def __init__(self, shape):
+    def __init__(self, shape, fields=()):
+        self._fields = tuple(fields)
+        self.fields = {f.name: f.empty(shape) for f in self._fields}
         self.values = np.full(shape, np.nan)
         self.status = np.full(shape, PointStatus.NOT_RUN.code, dtype=np.int8)
         self.n_rhs = np.zeros(shape, dtype=np.int64)
@@ -24,6 +26,8 @@ class PointArrays:
         """The points of a store (:class:`~nanoptera.sweeps.store.SweepData`)."""
         self.values[...], self.status[...], self.n_rhs[...] = data.value, data.status, data.n_rhs
         self.run_wall[...], self.run_cpu[...], self.done[...] = data.wall_s, data.cpu_s, data.done
+        for name, a in self.fields.items():
+            a[...] = data.fields[name]
 
     def absorb(self, idx, out: dict) -> None:
         """The points ``idx`` (flat indices) of one finished chunk (:func:`compute_chunk`)."""
@@ -33,6 +37,8 @@ class PointArrays:
         self.n_rhs[i, j] = out["n_rhs"]
         self.run_wall[i, j] = out["wall_s"]
         self.run_cpu[i, j] = out["cpu_s"]
+        for name, a in self.fields.items():
+            a[i, j] = out[name]
         self.done[i, j] = True
 
     def counts(self) -> tuple[int, int]:

@@ -1,8 +1,8 @@
 """Statuses of a sweep: :class:`PointStatus` per point and :class:`SweepStatus` for the whole.
 
 A point's status is stored in the HDF5 file as an int8 code (:attr:`PointStatus.code`; the
-lattice drivers' codes, plus ``-4`` undefined, ``-5`` energy drift and ``-128`` not run) and given to Python as a
-member.
+lattice drivers' codes, plus ``-4`` undefined, ``-5`` energy drift and ``-128`` not run; for a wave's
+stability ``2`` computed, ``-6`` wave failed, ``-7`` spectrum failed) and given to Python as a member.
 """
 from __future__ import annotations
 
@@ -31,6 +31,10 @@ class PointStatus(StatusEnum):
     NON_FINITE = LatticeStatus.NON_FINITE.value, LatticeStatus.NON_FINITE.message, False
     MAX_STEPS = LatticeStatus.MAX_STEPS.value, LatticeStatus.MAX_STEPS.message, False
     ENERGY_DRIFT = LatticeStatus.ENERGY_DRIFT.value, LatticeStatus.ENERGY_DRIFT.message, False
+    # the stability of a traveling wave (the observable growth_rate)
+    COMPUTED = "computed", "the wave was solved and its spectrum computed", True
+    WAVE_FAILED = "wave_failed", "the traveling wave did not converge (nothing computed)", False
+    SPECTRUM_FAILED = "spectrum_failed", "the wave converged but its spectrum could not be computed", False
     NOT_RUN = "not_run", "not computed", False
 
     @property
@@ -66,7 +70,8 @@ class PointStatus(StatusEnum):
 
 _CODE = {PointStatus.SETTLED: 1, PointStatus.NOT_SETTLED: 0, PointStatus.STEP_UNDERFLOW: -1,
          PointStatus.NON_FINITE: -2, PointStatus.MAX_STEPS: -3, PointStatus.UNDEFINED: -4,
-         PointStatus.ENERGY_DRIFT: -5, PointStatus.NOT_RUN: -128}
+         PointStatus.ENERGY_DRIFT: -5, PointStatus.COMPUTED: 2, PointStatus.WAVE_FAILED: -6,
+         PointStatus.SPECTRUM_FAILED: -7, PointStatus.NOT_RUN: -128}
 _OF_CODE = {v: k for k, v in _CODE.items()}
 _OF_RUN = {LatticeStatus.STOPPED_BY_EVENT: PointStatus.SETTLED,
            LatticeStatus.REACHED_T_END: PointStatus.NOT_SETTLED,

@@ -1,7 +1,8 @@
 """HDF5 store of a sweep: the grid as coordinates, a ``done`` mask, resumable.
 
 Layout (netCDF-4-like, so ``xarray.open_dataset(path, engine="h5netcdf")`` reads it;
-every 2-D dataset has dimensions ``(eps, nu)`` attached as HDF5 dimension scales)::
+every 2-D dataset has the grid's two axes, ``(eps, nu)`` for the impact problem and
+``(nu, c)`` for the stability chart, attached as HDF5 dimension scales)::
 
     /                 attrs: format="nanoptera-sweep", format_version, observable,
                       observable_description, the RunSettings fields (n_beads, n_plain,
@@ -9,6 +10,7 @@ every 2-D dataset has dimensions ``(eps, nu)`` attached as HDF5 dimension scales
                       sessions (how many sweep sessions have written to the file)
     /eps   (n_eps,)   float64 dimension scale (eps~ of eq. 32)
     /nu    (n_nu,)    float64 dimension scale (mass ratio)
+                      (a chart: /nu and /c, the wave speed; attribute axes = "nu c")
     /<observable> (n_eps, n_nu) float64  the observable (e.g. /v_last_max), NaN where not done
     /done  (n_eps, n_nu) uint8    1 once the point is stored (written last)
     /status        int8     SimulationResult.status of the run (-128: not run)
@@ -18,6 +20,8 @@ every 2-D dataset has dimensions ``(eps, nu)`` attached as HDF5 dimension scales
     /attempts      int32    how many times the point was computed and written
     /session       int32    which session (1, 2, ...) computed it (0: none)
     /computed_at   float64  UNIX time at which it was stored
+    /<field>       the observable's other per-point values (``Observable.fields``; none
+                   for the impact observables), e.g. the chart's /verdict (S16)
 
 Every dataset has ``long_name`` and ``units`` attributes (``"1"``: dimensionless model
 units; ``"s"`` for wall_s, cpu_s and computed_at, seconds since 1970-01-01 UTC).
@@ -43,6 +47,7 @@ recomputes the chunk it was writing. Stored points are never overwritten
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from dataclasses import dataclass
@@ -55,8 +60,8 @@ from nanoptera._storefile import StoreDamagedError, WriterLock, damaged, open_h5
 from nanoptera._validation import check_out_path
 from nanoptera._version import __version__
 
-from .grid import Grid
-from .observables import RunSettings
+from .grid import IMPACT_AXES, Axis, Grid
+from .observables import OBSERVABLES, Observable, RunSettings
 
 __all__ = ["SweepStore", "SweepData", "load"]
 
@@ -87,7 +92,7 @@ _OPTIONAL = ("cpu_s",)
 
 _FIELD_DOCS = {
     "value": "the observable",
-    "status": "SimulationResult.status (1 settled by event, 0 reached t_max, <0 failed, -128 not run)",
+    "status": "PointStatus code (1 settled by event, 0 reached t_max, 2 computed, <0 failed, -128 not run)",
     "n_rhs": "right-hand-side evaluations",
     "wall_s": "wall-clock seconds of the run on its worker",
     "cpu_s": "CPU seconds of the run on its worker",
@@ -99,9 +104,6 @@ _FIELD_DOCS = {
 
 #: units of the fields (the model is dimensionless: kappa = 1, unit masses; "1" = model units)
 _FIELD_UNITS = {"wall_s": "s", "cpu_s": "s", "computed_at": "s"}
-
-#: long_name of the grid's dimension scales
-_GRID_DOCS = {"eps": "coupling eps~ (eq. 32)", "nu": "mass ratio nu (eq. 2)"}
 
 #: names an observable's dataset cannot take
 _RESERVED = frozenset(("eps", "nu", *FIELDS))
@@ -130,7 +132,8 @@ def observable_units(observable: str) -> str:
 
 @dataclass(frozen=True)
 class SweepData:
-    """Everything a store holds, read into memory (2-D arrays are ``(n_eps, n_nu)``)."""
+    """Everything a store holds, read into memory (2-D arrays have the grid's shape;
+    ``fields``: the observable's other per-point values by name)."""
 
     path: Path
     grid: Grid
@@ -147,6 +150,39 @@ class SweepData:
     computed_at: np.ndarray
     sessions: int
     attrs: dict
+    fields: dict = dataclasses.field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class _Spec:
+    """What the store needs of an observable: its name, axes, settings type and extra fields."""
+
+    name: str
+    description: str = ""
+    axes: tuple = IMPACT_AXES
+    settings_type: type = RunSettings
+    fields: tuple = ()
+
+    @classmethod
+    def of(cls, observable, description: str = "") -> "_Spec":
+        """From an :class:`Observable`, or a name (registered, or a bare impact observable)."""
+        obs = observable if isinstance(observable, Observable) else OBSERVABLES.get(str(observable))
+        if obs is None:
+            return cls(str(observable), description)
+        return cls(obs.name, description or obs.description, tuple(obs.axes), obs.settings_type, tuple(obs.fields))
+
+    def axes_named(self, names, f: h5py.File) -> tuple:
+        """The observable's axes if ``names`` are theirs, else axes of those names with no range."""
+        if tuple(a.name for a in self.axes) == tuple(names):
+            return self.axes
+        return tuple(Axis(n, str(f[n].attrs.get("long_name", n)), -np.inf, np.inf, False, False) for n in names)
+
+
+def _axis_names(attrs) -> tuple:
+    names = tuple(str(attrs.get("axes", "eps nu")).split())
+    if len(names) != 2:
+        raise ValueError(f"axes attribute {attrs.get('axes')!r} does not name two axes")
+    return names
 
 
 class SweepStore:
@@ -170,16 +206,18 @@ class SweepStore:
             a = file.attrs
             if a.get("format") != FORMAT:
                 raise StoreDamagedError(f"{self.path} is not a nanoptera sweep file (format attribute missing)")
-            self.observable = str(a["observable"])
+            self.spec = _Spec.of(str(a["observable"]))
+            self.observable = self.spec.name
             self.format_version = int(a.get("format_version", 1))
-            self._names = {k: k for k in FIELDS}
+            axes = _axis_names(a)
+            self._names = {k: k for k in (*FIELDS, *(x.name for x in self.spec.fields))}
             self._names[VALUE] = value_dataset(self.observable, self.format_version)
-            missing = [self._names[k] for k in FIELDS if self._names[k] not in file and k not in _OPTIONAL]
-            missing = [k for k in ("eps", "nu") if k not in file] + missing
+            missing = [self._names[k] for k in self._names if self._names[k] not in file and k not in _OPTIONAL]
+            missing = [k for k in axes if k not in file] + missing
             if missing:
                 raise damaged(self.path, f"the sweep file lacks {', '.join(missing)}")
-            self.grid = Grid(_read(file, "eps"), _read(file, "nu"))
-            self.settings = RunSettings.from_attrs(a)
+            self.grid = Grid(_read(file, axes[0]), _read(file, axes[1]), axes=self.spec.axes_named(axes, file))
+            self.settings = self.spec.settings_type.from_attrs(a)
         except StoreDamagedError:
             self.close()
             raise
@@ -193,9 +231,12 @@ class SweepStore:
 
     # ------------------------------------------------------------------ opening
     @classmethod
-    def create(cls, path, grid: Grid, observable: str, settings: RunSettings,
-               description: str = "") -> "SweepStore":
-        """Create a new file (and its directory); refuses to touch an existing one."""
+    def create(cls, path, grid: Grid, observable, settings, description: str = "") -> "SweepStore":
+        """Create a new file (and its directory); refuses to touch an existing one.
+
+        ``observable`` is an :class:`~nanoptera.sweeps.observables.Observable` or the name of one
+        (its extra fields get datasets of their own); ``settings`` its settings object.
+        """
         path = check_out_path("store", path, hint=_RESUME_HINT)
         lock = WriterLock(path)
         try:
@@ -231,7 +272,7 @@ class SweepStore:
         return cls(path, f, lock)
 
     @classmethod
-    def open_for_sweep(cls, path, grid: Grid, observable: str, settings: RunSettings, *,
+    def open_for_sweep(cls, path, grid: Grid, observable, settings, *,
                        resume: bool, description: str = "") -> "SweepStore":
         """Create ``path``, or (``resume=True``) reopen it after checking it is the same sweep."""
         path = check_out_path("store", path, exist_ok=resume, hint=_RESUME_HINT)
@@ -239,16 +280,19 @@ class SweepStore:
             return cls.create(path, grid, observable, settings, description)
         st = cls.open(path, mode="r+")
         try:
-            st._check_same(grid, observable, settings)
+            st._check_same(grid, _Spec.of(observable).name, settings)
         except ValueError:
             st.close()
             raise
         return st
 
-    def _check_same(self, grid: Grid, observable: str, settings: RunSettings) -> None:
+    def _check_same(self, grid: Grid, observable: str, settings) -> None:
         if observable != self.observable:
             raise ValueError(f"--resume: {self.path} holds observable {self.observable!r}, not {observable!r}")
-        for name in ("eps", "nu"):
+        if grid.names != self.grid.names:
+            raise ValueError(f"--resume: {self.path} holds a grid of ({', '.join(self.grid.names)}), "
+                             f"not ({', '.join(grid.names)})")
+        for name in grid.names:
             a, b = getattr(self.grid, name), getattr(grid, name)
             if a.shape != b.shape or not np.array_equal(a, b):
                 raise ValueError(f"--resume: --{name} differs from the grid stored in {self.path}")
@@ -286,7 +330,7 @@ class SweepStore:
         return _read(self._f, "done").astype(bool)
 
     def pending(self) -> np.ndarray:
-        """Flat indices (``nu`` fastest) of the points not yet stored, increasing."""
+        """Flat indices (inner axis fastest) of the points not yet stored, increasing."""
         return np.flatnonzero(~self.done_mask().ravel())
 
     @property
@@ -295,11 +339,14 @@ class SweepStore:
         return self._names[VALUE]
 
     def described(self, key: str) -> dict[str, str]:
-        """The ``long_name`` and ``units`` stored on the dataset of field ``key`` (or of ``eps``, ``nu``)."""
+        """The ``long_name`` and ``units`` stored on the dataset of field ``key`` (or of an axis)."""
         name = self._names.get(key, key)
         a = self._f[name].attrs if name in self._f else {}
-        if key in _GRID_DOCS:
-            default = (_GRID_DOCS[key], "1")
+        extra = {x.name: x for x in self.spec.fields}
+        if key in self.grid.names:
+            default = (self.grid.axes[self.grid.names.index(key)].long_name, "1")
+        elif key in extra:
+            default = (extra[key].long_name, extra[key].units)
         elif key == VALUE:
             default = (self.observable, observable_units(self.observable))
         else:
@@ -323,7 +370,7 @@ class SweepStore:
         idx = idx[order]
         if np.any(np.diff(idx) == 0):
             raise ValueError("write: duplicate point indices")
-        n_nu = self.grid.nu.size
+        n_nu = self.grid.inner.size
         done = self._f["done"]
         runs = _row_runs(idx, n_nu)
         for i, j0, j1, _ in runs:
@@ -332,11 +379,13 @@ class SweepStore:
         now = time.time()
         f = self._f
         names = self._names
-        per_point = {k: np.asarray(fields[k])[order] for k in (VALUE, "status", "n_rhs", "wall_s", "cpu_s")
+        dtypes = {k: FIELDS[k][0] for k in (VALUE, "status", "n_rhs", "wall_s", "cpu_s")}
+        dtypes.update({x.name: np.dtype(x.dtype) for x in self.spec.fields})
+        per_point = {k: np.asarray(fields[k])[order] for k in dtypes
                      if k in fields and names[k] in f}  # files written before cpu_s existed lack it
         for i, j0, j1, sl in runs:
             for k, v in per_point.items():
-                f[names[k]][i, j0:j1] = v[sl].astype(FIELDS[k][0])
+                f[names[k]][i, j0:j1] = v[sl].astype(dtypes[k])
             f["attempts"][i, j0:j1] = f["attempts"][i, j0:j1] + 1
             f["session"][i, j0:j1] = self.session
             f["computed_at"][i, j0:j1] = now
@@ -352,9 +401,10 @@ class SweepStore:
                   for k, (dtype, fill) in FIELDS.items()}
         arrays["done"] = arrays["done"].astype(bool)
         attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
+        extra = {x.name: _read(f, x.name) for x in self.spec.fields}
         return SweepData(path=self.path, grid=self.grid, observable=self.observable,
                          settings=self.settings, sessions=int(f.attrs["sessions"]), attrs=attrs,
-                         **arrays)
+                         fields=extra, **arrays)
 
 
 def _read(f: h5py.File, name: str) -> np.ndarray:
@@ -364,37 +414,46 @@ def _read(f: h5py.File, name: str) -> np.ndarray:
         raise damaged(f.filename, f"dataset /{name} cannot be read", exc) from None
 
 
-def _write_new(path: Path, grid: Grid, observable: str, settings: RunSettings, description: str) -> None:
+def _write_new(path: Path, grid: Grid, observable, settings, description: str = "") -> None:
     """Write a new store under a temporary name and link it to ``path`` if that is still free."""
-    value_name = value_dataset(observable)
+    spec = _Spec.of(observable, description)
+    value_name = value_dataset(spec.name)
+    for x in spec.fields:
+        if x.name in _RESERVED or x.name in (value_name, *grid.names):
+            raise ValueError(f"observable {spec.name!r}: its field {x.name!r} cannot name a dataset of a sweep file")
     tmp = path.with_name(path.name + f".creating-{os.getpid()}")
     with h5py.File(tmp, "w") as f:  # default libver: a killed writer leaves no "open for write" flag
         f.attrs["format"] = FORMAT
         f.attrs["format_version"] = FORMAT_VERSION
-        f.attrs["observable"] = observable
-        f.attrs["observable_description"] = description
+        f.attrs["observable"] = spec.name
+        f.attrs["observable_description"] = spec.description
+        f.attrs["axes"] = " ".join(grid.names)
         for k, v in settings.as_attrs().items():
             f.attrs[k] = v
         f.attrs["nanoptera_version"] = __version__
         f.attrs["created"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
         f.attrs["sessions"] = 0
-        e = f.create_dataset("eps", data=np.asarray(grid.eps, dtype=np.float64), chunks=grid.eps.shape,
-                             fletcher32=True)
-        n = f.create_dataset("nu", data=np.asarray(grid.nu, dtype=np.float64), chunks=grid.nu.shape,
-                             fletcher32=True)
-        e.attrs["long_name"] = _GRID_DOCS["eps"]
-        n.attrs["long_name"] = _GRID_DOCS["nu"]
-        e.attrs["units"] = n.attrs["units"] = "1"
-        e.make_scale("eps")
-        n.make_scale("nu")
-        for name, (dtype, fill) in FIELDS.items():
-            d = f.create_dataset(value_name if name == VALUE else name, data=np.full(grid.shape, fill, dtype=dtype),
+        scales = []
+        for axis, values in zip(grid.axes, (grid.outer, grid.inner)):
+            d = f.create_dataset(axis.name, data=np.asarray(values, dtype=np.float64), chunks=values.shape,
+                                 fletcher32=True)
+            d.attrs["long_name"] = axis.long_name
+            d.attrs["units"] = "1"
+            d.make_scale(axis.name)
+            scales.append(d)
+        described = f"{spec.name}: {spec.description}" if spec.description else spec.name
+        columns = [(value_name if name == VALUE else name, dtype, fill,
+                    described if name == VALUE else _FIELD_DOCS[name],
+                    observable_units(spec.name) if name == VALUE else _FIELD_UNITS.get(name, "1"))
+                   for name, (dtype, fill) in FIELDS.items()]
+        columns += [(x.name, np.dtype(x.dtype), x.fill, x.long_name, x.units) for x in spec.fields]
+        for name, dtype, fill, long_name, units in columns:
+            d = f.create_dataset(name, data=np.full(grid.shape, fill, dtype=dtype),
                                  fillvalue=fill, chunks=(1, grid.shape[1]), fletcher32=True)
-            d.attrs["long_name"] = (_FIELD_DOCS[name] if name != VALUE
-                                    else f"{observable}: {description}" if description else observable)
-            d.attrs["units"] = observable_units(observable) if name == VALUE else _FIELD_UNITS.get(name, "1")
-            d.dims[0].attach_scale(e)
-            d.dims[1].attach_scale(n)
+            d.attrs["long_name"] = long_name
+            d.attrs["units"] = units
+            d.dims[0].attach_scale(scales[0])
+            d.dims[1].attach_scale(scales[1])
     try:
         publish_new(tmp, path)  # the file appears complete or not at all, and never replaces one
     except FileExistsError:
