@@ -20,7 +20,7 @@ import importlib
 import sys
 
 # modules that contribute subcommands, in the order they are listed in --help
-_MODULES = ("simulate", "wave", "families", "reduced", "sweep", "figures", "check", "stability")
+_MODULES = ("simulate", "wave", "families", "reduced", "sweep", "figures", "check", "stability", "chart")
 
 #: subcommand -> (module, the one-line summary of --help), in the order of _MODULES. A module of
 #: _MODULES whose subcommands are not listed here is imported for every parser; list them here
@@ -38,6 +38,7 @@ _COMMANDS = {
     "figures": ("figures", "regenerate the paper's figures as PNG files"),
     "check": ("check", "check that a family or sweep file is intact"),
     "stability": ("stability", "Floquet stability of a traveling wave or of a stored branch"),
+    "stability-chart": ("chart", "stability verdicts of traveling waves over a (nu, c) grid"),
 }
 
 

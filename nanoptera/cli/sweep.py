@@ -21,7 +21,6 @@ from ._common import add_alias, check_store_name as _check_store_name, compile_n
 def _add_run_options(p: argparse.ArgumentParser, *, rtol: float | None = None, atol: float | None = None) -> None:
     """The run and execution options; ``rtol``/``atol``: the command's defaults (RunSettings' if None)."""
     from nanoptera.lattice import METHOD_NAMES
-    from nanoptera.sweeps.engine import NO_WORKER_TIMEOUT
     from nanoptera.sweeps.observables import RunSettings
 
     d = RunSettings()
@@ -34,6 +33,13 @@ def _add_run_options(p: argparse.ArgumentParser, *, rtol: float | None = None, a
     g.add_argument("--n-plain", type=int, default=d.n_plain, help="beads without resonator (default %(default)s)")
     g.add_argument("--v0", type=float, default=d.v0, help="impulse X_1'(0) (default %(default)s)")
     g.add_argument("--t-max", type=float, default=d.t_max, help="safety horizon of each run (default %(default)s)")
+    add_execution_options(p)
+
+
+def add_execution_options(p: argparse.ArgumentParser) -> None:
+    """Where a sweep runs (``--scheduler``, ``--n-workers``, ...) and ``--quiet``."""
+    from nanoptera.sweeps.engine import NO_WORKER_TIMEOUT
+
     x = p.add_argument_group("execution")
     x.add_argument("--scheduler", default=None,
                    help="tcp://HOST:PORT of a running Dask scheduler, or 'serial' (default: a local "
@@ -77,14 +83,15 @@ def _settings(args, *, rtol=None, atol=None):
 class _Progress:
     """A tqdm bar over the points of a sweep (rate and ETA), silent when disabled."""
 
-    def __init__(self, enabled: bool, desc: str):
+    def __init__(self, enabled: bool, desc: str, note=compile_note):
         self.enabled = enabled
         self.desc = desc
+        self.note = note
         self.bar = None
 
     def start(self, n_pending: int, n_skipped: int) -> None:
         # the sweep's inputs and store are checked by now: the first run compiles the kernels
-        compile_note(not self.enabled or not n_pending)
+        self.note(not self.enabled or not n_pending)
         if not self.enabled:
             return
         from tqdm import tqdm
@@ -103,7 +110,9 @@ class _Progress:
             self.bar.close()
 
 
-def _run(args, grid, observable, settings, store, desc):
+def _run(args, grid, observable, settings, store, desc, note=compile_note):
+    """``run_sweep`` with the execution options of ``args``, a progress bar and ``note``
+    (said before the first point, when the kernels are not compiled yet)."""
     from nanoptera._validation import check_real
     from nanoptera.sweeps import run_sweep
 
@@ -114,7 +123,7 @@ def _run(args, grid, observable, settings, store, desc):
 
         _check_scheduler(args.scheduler)
         _quiet_distributed()
-    bar = _Progress(not args.quiet, desc)
+    bar = _Progress(not args.quiet, desc, note)
     try:
         return run_sweep(grid, observable, settings, store=store, resume=args.resume,
                          scheduler=args.scheduler, n_workers=args.n_workers,
@@ -139,8 +148,11 @@ def _quiet_distributed() -> None:
 def _cmd_sweep(args) -> int:
     from nanoptera.sweeps import Grid, get_observable
 
-    grid = Grid.from_ranges(args.eps, args.nu)
     obs = get_observable(args.observable)
+    if tuple(a.name for a in obs.axes) != ("eps", "nu"):
+        raise ValueError(f"--observable {obs.name} is defined on ({', '.join(a.name for a in obs.axes)}), not "
+                         f"(eps, nu); use nanoptera stability-chart")
+    grid = Grid.from_ranges(args.eps, args.nu)
     settings = _settings(args)
     if args.resume and args.store is None:
         raise ValueError("--resume needs --store FILE.h5")
@@ -245,7 +257,8 @@ def register(subparsers) -> None:
     p.add_argument("--eps", required=True, help="eps~ values, e.g. 0.01:1:100")
     p.add_argument("--nu", required=True, help="nu values, e.g. 0.01:1:100")
     p.add_argument("--observable", default="v_last_max",
-                   help=f"one of {', '.join(sorted(OBSERVABLES))} (default %(default)s)")
+                   help=f"one of {', '.join(sorted(k for k, o in OBSERVABLES.items() if o.axes[0].name == 'eps'))} "
+                        f"(default %(default)s)")
     p.add_argument("--store", default=None, metavar="FILE.h5",
                    help="HDF5 file for the results (needed for --resume); without --store or --json the "
                         "values are printed as a table (every value up to 100 points, else their range)")

@@ -63,8 +63,10 @@ class Axis:
 
 #: the impact problem's plane: eps~ of eq. (32) and the mass ratio (both > 0)
 IMPACT_AXES = (Axis("eps", "coupling eps~ (eq. 32)"), Axis("nu", "mass ratio nu (eq. 2)"))
-#: the traveling waves' plane: the mass ratio (>= 0: nu = 0 is the plain Hertz chain) and the speed
-WAVE_AXES = (Axis("nu", "mass ratio nu (eq. 2)", lo_open=False), Axis("c", "wave speed c (eqs. 35-36)"))
+#: the traveling waves' plane: the mass ratio (>= 0: nu = 0 is the plain Hertz chain) and the speed,
+#: within the wave solver's ranges (nu <= 100, c <= 10)
+WAVE_AXES = (Axis("nu", "mass ratio nu (eq. 2)", 0.0, 100.0, lo_open=False, hi_open=False),
+             Axis("c", "wave speed c (eqs. 35-36)", 0.0, 10.0, hi_open=False))
 #: the impact axes by name (the default of :func:`parse_range`)
 AXES = {a.name: a for a in IMPACT_AXES}
 #: physical range of each impact parameter: (lo, hi, lo_open, hi_open)
