@@ -25,11 +25,11 @@ def _calls():
     from nanoptera.reduced import compare_to_lattice, predict
     from nanoptera.stability import FloquetOptions, StabilityOptions, stability_of
     from nanoptera.stability.branch import write_stability
-    from nanoptera.sweeps import Grid, RunSettings, attenuation_map, run_sweep
+    from nanoptera.sweeps import ChartSettings, Grid, RunSettings, attenuation_map, run_sweep, stability_chart
     from nanoptera.waves import canonical_tail, solve_wave, verify
     from continuation import ContinuationOptions
 
-    sweep = (Grid, RunSettings, run_sweep)
+    sweep = (Grid.impact, RunSettings, run_sweep)
     calls = {
         "simulate": (Chain, simulate),
         "wave": (solve_wave, canonical_tail, verify),
@@ -43,6 +43,7 @@ def _calls():
         "figures": (run_figures,),
         "check": (check_file,),
         "stability": (stability_of, StabilityOptions, FloquetOptions, write_stability),
+        "stability-chart": (stability_chart, Grid.waves, ChartSettings, run_sweep),
     }
     return {k: v for k, v in calls.items() if k in _COMMANDS}
 
@@ -90,6 +91,7 @@ EXCEPTIONS = {
     ("stability", "refine"): "refined_wave(stored, j, refine)",
     ("stability", "name"): "read_branch(path, name)",
     ("stability", "no_write"): "skips write_stability(...)",
+    ("stability-chart", "no_tail"): "ChartSettings(tail=False)",
 }
 
 

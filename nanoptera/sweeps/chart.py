@@ -20,7 +20,7 @@ import numpy as np
 
 from nanoptera._validation import check_int
 
-from .grid import WAVE_AXES, Grid
+from .grid import Grid
 from .status import PointStatus
 from .wave_stability import VERDICT_CODES, ChartSettings
 
@@ -55,7 +55,7 @@ def antiresonance_c(nu, n: int = 1) -> np.ndarray:
 
 def chart_grid(nu, c) -> Grid:
     """The ``nu x c`` grid of a chart (nu >= 0 outer, c > 0 inner)."""
-    return Grid(nu, c, axes=WAVE_AXES)
+    return Grid.waves(nu, c)
 
 
 def _text(a) -> np.ndarray:
@@ -217,8 +217,10 @@ def stability_chart(nu, c, *, settings: ChartSettings | None = None, store=None,
 
     Examples
     --------
-    >>> chart, res = stability_chart([0.05, 0.2], [0.9, 1.2], scheduler="serial")   # doctest: +SKIP
-    >>> print(chart.report())                                                        # doctest: +SKIP
+    >>> small = ChartSettings(sites=24, dx=0.05, tail=False)      # a quick look: a small ring
+    >>> chart, res = stability_chart([0.05], [0.8, 1.5], settings=small, scheduler="serial")
+    >>> chart.verdict.tolist()
+    [['reentry', 'core_unstable']]
     """
     from .engine import run_sweep
 

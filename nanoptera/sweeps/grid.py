@@ -215,6 +215,16 @@ class Grid:
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     @classmethod
+    def impact(cls, eps, nu) -> "Grid":
+        """The impact problem's grid ``eps x nu`` (:data:`IMPACT_AXES`)."""
+        return cls(eps, nu, axes=IMPACT_AXES)
+
+    @classmethod
+    def waves(cls, nu, c) -> "Grid":
+        """The traveling waves' grid ``nu x c`` (:data:`WAVE_AXES`: nu >= 0, c > 0)."""
+        return cls(nu, c, axes=WAVE_AXES)
+
+    @classmethod
     def from_ranges(cls, outer: str, inner: str, axes: tuple = IMPACT_AXES) -> "Grid":
         """Build from the command-line texts of the two axes (``--eps`` and ``--nu`` by default)."""
         a, b = axes

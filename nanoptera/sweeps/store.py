@@ -165,11 +165,15 @@ class _Spec:
 
     @classmethod
     def of(cls, observable, description: str = "") -> "_Spec":
-        """From an :class:`Observable`, or a name (registered, or a bare impact observable)."""
-        obs = observable if isinstance(observable, Observable) else OBSERVABLES.get(str(observable))
+        """From an :class:`Observable` (its description unless ``description`` is given), or a name
+        (of a registered observable, or a bare impact observable) with ``description``."""
+        if isinstance(observable, Observable):
+            obs, description = observable, description or observable.description
+        else:
+            obs = OBSERVABLES.get(str(observable))
         if obs is None:
             return cls(str(observable), description)
-        return cls(obs.name, description or obs.description, tuple(obs.axes), obs.settings_type, tuple(obs.fields))
+        return cls(obs.name, description, tuple(obs.axes), obs.settings_type, tuple(obs.fields))
 
     def axes_named(self, names, f: h5py.File) -> tuple:
         """The observable's axes if ``names`` are theirs, else axes of those names with no range."""

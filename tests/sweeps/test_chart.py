@@ -60,7 +60,19 @@ def test_the_store_is_a_dataset_on_nu_and_c(small_chart):
         np.testing.assert_array_equal(ds["nu"].values, NU)
         np.testing.assert_array_equal(ds["c"].values, C)
         assert [v.decode() for v in ds["verdict"].values.ravel()] == list(chart.verdict.ravel())
-        assert ds.attrs["observable"] == "wave_stability" and ds.attrs["axes"] == "nu c"
+        assert ds.attrs["observable"] == "growth_rate" and ds.attrs["axes"] == "nu c"
+        np.testing.assert_array_equal(ds["growth_rate"].values, chart.growth_rate)
+
+
+def test_open_dataset_gives_text_as_strings(small_chart):
+    pytest.importorskip("xarray")
+    from nanoptera.sweeps import open_dataset
+
+    p, chart, _ = small_chart
+    ds = open_dataset(p)
+    assert ds["verdict"].dims == ("nu", "c") and ds["verdict"].values.tolist() == chart.verdict.tolist()
+    assert ds["message"].values.tolist() == chart.message.tolist()
+    assert ds["status"].values.tolist() == chart.status.tolist()
 
 
 def test_resume_after_an_interruption_recomputes_nothing_stored(tmp_path, small_chart):
@@ -121,8 +133,8 @@ def test_the_chart_lists_only_the_curves_that_cross_it(small_chart):
     (["--nu", "0.1", "--c", "1.6:0.8:4"], "--c", "stop must be greater than start"),
     (["--nu", "0.1", "--c", "1", "--sites", "3"], "--sites", "[8, 2000]"),
     (["--nu", "0.1", "--c", "1", "--geometry", "torus"], "--geometry", "ring"),
-    (["--nu", "0.1", "--c", "1", "--resume"], "--resume", "--out"),
-    (["--nu", "0.1", "--c", "1", "--out", "chart.txt"], "--out", "HDF5"),
+    (["--nu", "0.1", "--c", "1", "--resume"], "--resume", "--store"),
+    (["--nu", "0.1", "--c", "1", "--store", "chart.txt"], "--store", "HDF5"),
     (["--nu", "0.1", "--c", "1", "--plot", "chart.pdf"], "--plot", ".png"),
     (["--nu", "0.1", "--c", "1", "--scheduler", "not an address"], "--scheduler", "tcp://"),
 ])
@@ -135,14 +147,14 @@ def test_cli_rejects_bad_input_in_one_line(argv, option, fragment, capsys, tmp_p
 
 
 def test_the_sweep_command_points_to_the_chart(capsys):
-    rc = main(["sweep", "--eps", "0.1", "--nu", "0.1", "--observable", "wave_stability", "--quiet"])
+    rc = main(["sweep", "--eps", "0.1", "--nu", "0.1", "--observable", "growth_rate", "--quiet"])
     assert rc == 2 and "stability-chart" in capsys.readouterr().err
 
 
 def test_cli_json_and_plot(tmp_path, capsys):
     out, png = tmp_path / "c.h5", tmp_path / "c.png"
     rc = main(["stability-chart", "--nu", "0.05", "--c", "0.8,1.5", "--sites", "24", "--dx", "0.05", "--no-tail",
-               "--out", str(out), "--plot", str(png), "--scheduler", "serial", "--json", "--quiet"])
+               "--store", str(out), "--plot", str(png), "--scheduler", "serial", "--json", "--quiet"])
     assert rc == 0
     rep = json.loads(capsys.readouterr().out)
     assert rep["status"] == "complete" and rep["nu"] == [0.05] and rep["c"] == [0.8, 1.5]
@@ -150,12 +162,12 @@ def test_cli_json_and_plot(tmp_path, capsys):
     assert png.stat().st_size > 10_000
     # resumed: nothing computed, the same chart
     rc = main(["stability-chart", "--nu", "0.05", "--c", "0.8,1.5", "--sites", "24", "--dx", "0.05", "--no-tail",
-               "--out", str(out), "--resume", "--scheduler", "serial", "--json", "--quiet"])
+               "--store", str(out), "--resume", "--scheduler", "serial", "--json", "--quiet"])
     again = json.loads(capsys.readouterr().out)
     assert rc == 0 and again["n_computed"] == 0 and again["verdict"] == rep["verdict"]
     # other settings: refused
     rc = main(["stability-chart", "--nu", "0.05", "--c", "0.8,1.5", "--sites", "26", "--dx", "0.05", "--no-tail",
-               "--out", str(out), "--resume", "--scheduler", "serial", "--quiet"])
+               "--store", str(out), "--resume", "--scheduler", "serial", "--quiet"])
     assert rc == 2 and "sites" in capsys.readouterr().err
 
 
