@@ -2,8 +2,10 @@
 
 Every dataset is read in full, so that HDF5 verifies the Fletcher-32 checksum of each
 chunk, and the file is then read back the way the commands read it (every branch of a
-family file, the whole grid of a sweep file). Exit code 0: intact; 1: damaged, truncated
-or not a nanoptera store (each problem on its own line); 2: no such file.
+family file, the whole grid of a sweep file). A file that a writer holds open, or that a
+killed writer left flagged open, is read as its readers read it (HDF5's SWMR mode) and said
+to be so. Exit code 0: intact; 1: damaged, truncated or not a nanoptera store (each problem
+on its own line); 2: no such file.
 """
 from __future__ import annotations
 
@@ -18,9 +20,17 @@ def check_file(path) -> dict:
     from nanoptera._storefile import StoreDamagedError, damaged, open_h5, verify_h5
 
     report = {"file": str(path), "kind": "unknown", "ok": False, "problems": [], "datasets": 0,
-              "checksummed": 0, "unchecked": []}
+              "checksummed": 0, "unchecked": [], "left_open": False}
     try:
-        with open_h5(path, "r", kind="store") as f:
+        try:
+            f = open_h5(path, "r", kind="store")
+        except StoreDamagedError as exc:
+            if "already open for write" not in str(exc):
+                raise
+            # flagged open by a live or killed writer: what a reader sees is read in SWMR mode
+            f = open_h5(path, "r", kind="store", swmr=True, locking=False)
+            report["left_open"] = True
+        with f:
             try:
                 attrs = dict(f.attrs)
             except (OSError, KeyError, RuntimeError) as exc:
@@ -71,6 +81,8 @@ def run_check(args) -> int:
         if report["ok"]:
             note = (f"; {len(report['unchecked'])} without checksum (written by an older version)"
                     if report["unchecked"] else "")
+            if report["left_open"]:
+                note += "; flagged open by a writer (running, or killed: the next writer repairs it)"
             print(f"{p}: {report['kind']} file intact ({report['datasets']} datasets read, "
                   f"{report['checksummed']} checksummed{note})")
     return 0 if report["ok"] else 1

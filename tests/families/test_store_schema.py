@@ -172,8 +172,10 @@ def test_a_first_schema_file_of_a_killed_writer_is_repaired_into_the_current_sch
     records, sol, u = _legacy_rows(4)
     assert b.n_points == 4 and b.status == StoredBranch.INTERRUPTED
     np.testing.assert_array_equal(b.records["amplitude"], records["amplitude"])
+    assert main(["check", str(path)]) == 0  # read as readers read it, and said to be left open
+    assert "family file intact" in (out := capsys.readouterr().out) and "flagged open by a writer" in out
     assert repair(path) is True
-    assert main(["check", str(path)]) == 0 and "family file intact" in capsys.readouterr().out
+    assert main(["check", str(path)]) == 0 and "flagged open" not in capsys.readouterr().out
     assert read_branch(path, "b").equals(b)
     rec = _open_raw(path, "branches/b/records", "h5netcdf")
     np.testing.assert_array_equal(rec["amplitude"].values, records["amplitude"])
