@@ -58,6 +58,7 @@ def _parameters(f) -> set[str]:
 CLI_ONLY = {
     "json": "print the result as one JSON object",
     "quiet": "no progress or notes on stderr",
+    "progress": "the progress bar on stderr also when it is not a terminal",
     "allow_large": "lifts the memory/time budget (nanoptera._validation.allow_large, a context)",
     "overwrite": "replace an output file (the library's functions take overwrite= where they write)",
     "plot": "draw a figure of the result (nanoptera.figures)",
@@ -79,7 +80,6 @@ EXCEPTIONS = {
     ("wave", "verify"): "calls verify(wave, t_end) as well",
     ("trace", "newton_tol"): "options.newton.tol (NewtonOptions.tol of the corrector)",
     ("trace", "stability"): "options.stability = FloquetMonitor()",
-    ("trace", "progress"): "options.progress = True (a bar also off a terminal)",
     ("verify", "file"): "the positional path",
     ("plot", "file"): "the positional path",
     ("map", "compare"): "calls compare_to_lattice(...) instead of predict(...) alone",

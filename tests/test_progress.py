@@ -52,3 +52,61 @@ def test_verify_says_the_lattice_run_failed_when_every_check_passed():
 def test_verify_advice_for_a_wave_that_failed_its_check(status, advised):
     row = {"point": 1, "release_passed": None, "wave_status": status, "error": "did not pass the wave check"}
     assert (f"--refine {ADVISED_REFINE}" in _verdict(row, refine=1)) == advised
+
+
+# --------------------------------------------------------------------------- progress bars
+def test_simulate_progress_is_told_the_time_reached_and_changes_nothing():
+    from nanoptera.lattice import Chain, simulate
+    from nanoptera.lattice import simulation
+
+    chain = Chain(n_beads=60, n_plain=20)
+    plain = simulate(chain, 200.0)
+    seen = []
+    watched = simulate(chain, 200.0, progress=lambda t, t_end: seen.append((t, t_end)))
+    assert seen and seen[-1] == (200.0, 200.0) and all(t_end == 200.0 for _, t_end in seen)
+    assert [t for t, _ in seen] == sorted(t for t, _ in seen)            # the time only grows
+    assert watched.n_steps == plain.n_steps and watched.n_rhs == plain.n_rhs   # the same run
+    assert watched.final_state.to_flat(chain).tobytes() == plain.final_state.to_flat(chain).tobytes()
+    assert watched.records["v_last_max"] == plain.records["v_last_max"]
+    assert simulation.PROGRESS_INTERVAL_S <= 1.0
+    with pytest.raises(ValueError, match="progress"):
+        simulate(chain, 1.0, progress=3)
+
+
+SMALL = ["--n-points", "384", "--L-target", "30"]
+
+
+@pytest.fixture(scope="module")
+def family_file(tmp_path_factory):
+    from nanoptera.cli import main
+
+    p = tmp_path_factory.mktemp("fam") / "f.h5"
+    assert main(["trace", "--param", "nu", "--start", "0.05", "--stop", "0.3", "--c", "1", "--max-steps", "1",
+                 "--out", str(p), "--quiet", *SMALL]) == 0
+    return p
+
+
+def _long_commands(family_file):
+    return {
+        "simulate": ["simulate", "--n-beads", "60", "--n-plain", "20", "--t-end", "200"],
+        "wave": ["wave", "--nu", "0.05", "--c", "1", "--verify", "--t-end", "20"],
+        "verify": ["verify", str(family_file), "--every", "100", "--t-end", "20"],
+        "stability": ["stability", str(family_file), "--points", "0", "--refine", "1", "--no-write"],
+    }
+
+
+@pytest.mark.parametrize("name", ["simulate", "wave", "verify", "stability"])
+def test_progress_goes_to_stderr_only_and_quiet_turns_it_off(name, family_file, capsys):
+    import json
+
+    from nanoptera.cli import main
+
+    argv = _long_commands(family_file)[name]
+    main([*argv, "--json", "--progress"])
+    cap = capsys.readouterr()
+    assert len(cap.out.strip().splitlines()) == 1 and json.loads(cap.out)      # stdout: the JSON alone
+    assert "100%" in cap.err                                                     # the bar, finished
+    main([*argv, "--json", "--progress", "--quiet"])
+    cap = capsys.readouterr()
+    json.loads(cap.out)
+    assert "%|" not in cap.err and "releasing" not in cap.err

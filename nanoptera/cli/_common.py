@@ -7,7 +7,7 @@ import sys
 
 __all__ = ["emit_json", "to_jsonable", "option_names", "name_the_option", "check_store_name",
            "HDF5_SUFFIXES", "add_quiet", "progress_bar", "compile_note", "COMPILE_NOTE",
-           "add_allow_large", "add_alias"]
+           "add_allow_large", "add_alias", "add_progress", "bar_of", "time_bar", "StageBar"]
 
 
 def add_allow_large(parser) -> None:
@@ -104,6 +104,74 @@ def add_quiet(parser: argparse.ArgumentParser) -> None:
                         help="no progress bar or notes on stderr (results and errors only)")
 
 
+def add_progress(parser: argparse.ArgumentParser, quiet: bool = True) -> None:
+    """``--progress`` (the bar also when stderr is not a terminal) and, with ``quiet``, ``--quiet``."""
+    parser.add_argument("--progress", action="store_true",
+                        help="show the progress bar on stderr even when it is not a terminal (default: on a "
+                             "terminal, after 2 s)")
+    if quiet:
+        add_quiet(parser)
+
+
+def bar_of(args, total: float, desc: str, *, unit: str = "it", bar_format: str | None = None):
+    """The progress bar of a command (:func:`progress_bar` with its ``--quiet`` and ``--progress``)."""
+    return progress_bar(bool(getattr(args, "quiet", False)), total, desc, unit=unit,
+                        force=bool(getattr(args, "progress", False)), bar_format=bar_format)
+
+
+#: a bar over a run's time: t reached of t_end
+_TIME_FORMAT = "{desc}: {percentage:3.0f}%|{bar}| t = {n:.5g} of {total:.5g} [{elapsed}<{remaining}]"
+
+
+def time_bar(args, t_end: float, desc: str):
+    """``(bar, progress)``: a bar over a run's time and the ``progress(t, t_end)`` that moves it
+    (None when no bar is shown, so that the run is not watched at all)."""
+    bar = bar_of(args, t_end, desc, unit="time", bar_format=_TIME_FORMAT)
+    if isinstance(bar, _NoBar):
+        return bar, None
+
+    def progress(t: float, _t_end: float) -> None:
+        bar.update(min(t, t_end) - bar.n)
+
+    return bar, progress
+
+
+class StageBar:
+    """A bar over the stages of a command (``["solve", "release"]``), the running stage named;
+    :meth:`time` is the ``progress(t, t_end)`` of a lattice run inside a stage (None without a bar).
+
+    >>> import argparse
+    >>> st = StageBar(argparse.Namespace(quiet=True), ["solve"], "wave")
+    >>> with st.stage("solve"):
+    ...     pass
+    >>> st.time is None
+    True
+    """
+
+    def __init__(self, args, stages, desc: str):
+        self.desc = desc
+        self.bar = bar_of(args, len(stages), desc, unit="stage")
+        self.time = None if isinstance(self.bar, _NoBar) else self._time
+
+    def _time(self, t: float, t_end: float) -> None:
+        self.bar.set_postfix_str(f"t = {t:.5g} of {t_end:.5g}")
+
+    def stage(self, name: str):
+        import contextlib
+
+        @contextlib.contextmanager
+        def running():
+            self.bar.set_description_str(f"{self.desc}: {name}")
+            yield
+            self.bar.set_postfix_str("")
+            self.bar.update(1)
+
+        return running()
+
+    def close(self) -> None:
+        self.bar.close()
+
+
 class _NoBar:
     """What :func:`progress_bar` gives when there is no bar to show."""
 
@@ -122,7 +190,8 @@ class _NoBar:
         pass
 
 
-def progress_bar(quiet: bool, total: float, desc: str, *, unit: str = "it", force: bool = False):
+def progress_bar(quiet: bool, total: float, desc: str, *, unit: str = "it", force: bool = False,
+                 bar_format: str | None = None):
     """A tqdm bar on stderr, shown after 2 s when stderr is a terminal (always with ``force``),
     never with ``quiet``; otherwise an object with the same ``update``/``close`` that shows
     nothing."""
@@ -131,7 +200,7 @@ def progress_bar(quiet: bool, total: float, desc: str, *, unit: str = "it", forc
     from tqdm import tqdm
 
     return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, dynamic_ncols=True,
-                delay=0.0 if force else 2.0, smoothing=0.05)
+                delay=0.0 if force else 2.0, smoothing=0.05, bar_format=bar_format)
 
 
 def compile_note(quiet: bool, *, stream=None) -> bool:

@@ -15,7 +15,7 @@ import shlex
 import sys
 import textwrap
 
-from ._common import add_quiet
+from ._common import add_progress, add_quiet
 
 _TRACE_HELP = """Trace a nanopteron family by pseudo-arclength continuation of eq. (37), the
 Fourier form of the traveling-wave equations (box following
@@ -105,7 +105,7 @@ def register(subparsers) -> None:
                         "(default 1: the stored grid). Large tails need it: at c = 1, nu >= 0.21 the stored "
                         "N = 1024 is under-resolved in the real-space residual")
     v.add_argument("--json", action="store_true", help="print one JSON object")
-    add_quiet(v)
+    add_progress(v)
     v.set_defaults(func=run_verify)
 
     q = subparsers.add_parser("plot", help="plot a stored family (amplitude and tail amplitude)",
@@ -233,12 +233,12 @@ def _verdict(row: dict, refine: int) -> str:
 
 def run_verify(args) -> int:
     from nanoptera._validation import check_int, check_real
-    from nanoptera.cli._common import compile_note, emit_json, progress_bar
+    from nanoptera.cli._common import bar_of, compile_note, emit_json
     from nanoptera.families.release import verify_family
 
     every = check_int("every", args.every, 1)
     t_end = check_real("t_end", args.t_end, 0.0, math.inf, lo_open=True, hi_open=True)
-    bar = progress_bar(args.quiet, 0, "verify", unit="point")
+    bar = bar_of(args, 0, "verify", unit="point")
 
     def progress(done, total):
         if done == 0:  # the file is read and checked: the first release compiles the kernels

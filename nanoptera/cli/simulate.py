@@ -5,7 +5,7 @@ import argparse
 
 from nanoptera.lattice import METHOD_NAMES
 
-from ._common import add_alias, add_quiet, compile_note
+from ._common import add_alias, add_progress, compile_note, time_bar
 
 _HELP = """Simulate the impact of bead 1 (X_1'(0) = V0, the kick of eq. (31)) on the locally
 resonant chain (eq. (30), the impact problem): beads 1..K plain, K+1..N with a resonator (eps = kappa~, mass ratio nu).
@@ -49,7 +49,7 @@ def register(subparsers) -> None:
     p.add_argument("--plot-field", choices=["strain", "velocity"], default="strain",
                    help="field of the space-time plot (default strain)")
     p.add_argument("--plot-every", type=float, default=0.25, help="sampling interval of the plot")
-    add_quiet(p)
+    add_progress(p)
     from ._units import add_units_arguments
     add_units_arguments(p)
     from ._common import add_allow_large
@@ -82,9 +82,13 @@ def run(args) -> int:
     check_step_budget(chain, args.t_end, InitialState.impulse(chain, v0), method=args.method, rtol=args.rtol,
                       atol=args.atol, dt=args.dt)
     compile_note(args.quiet)
-    res = simulate(chain, args.t_end, initial=InitialState.impulse(chain, v0), record=record,
-                   method=args.method, rtol=args.rtol, atol=args.atol, dt=args.dt,
-                   stop=LastBeadSettled() if args.stop_settled else None)
+    bar, progress = time_bar(args, args.t_end, "simulate")
+    try:
+        res = simulate(chain, args.t_end, initial=InitialState.impulse(chain, v0), record=record,
+                       method=args.method, rtol=args.rtol, atol=args.atol, dt=args.dt,
+                       stop=LastBeadSettled() if args.stop_settled else None, progress=progress)
+    finally:
+        bar.close()
     rec = res.records
     out = {
         "status": res.status,

@@ -52,6 +52,9 @@ def register(subparsers) -> None:
     p.add_argument("--plot", metavar="FILE.png", default=None,
                    help="draw the multipliers with the unit circle (one wave)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    from ._common import add_progress
+
+    add_progress(p)
     p.set_defaults(func=run, option_of={"floquet": "--method"})
 
 
@@ -100,6 +103,14 @@ def run(args) -> int:
     return 0 if r.status == "ok" else 1
 
 
+def _print_row(args, param: str, row: dict) -> None:
+    """One analysed point on stdout (text output only)."""
+    if not args.json:
+        print(f"point {row['point']:4d}  {param} = {row[param]:.5f}  N = {row['n_sites']:4d}  "
+              f"{row['verdict'] or row['status']:14s} growth {row['growth_rate']:.4g}  "
+              f"tail/core {row['tail_over_core']:.3g}", flush=True)
+
+
 def _run_file(args, opts) -> int:
     import math
     import time
@@ -123,14 +134,18 @@ def _run_file(args, opts) -> int:
     if not args.no_write:
         check_writable(args.file, stored.name, args.overwrite)
     rows = []
-    for j in points:
-        point, rec, wave, _ = refined_wave(stored, j, args.refine)
-        row = point_row(point, stored.param, rec[stored.param], rec["amplitude"], wave, opts)
-        rows.append(row)
-        if not args.json:
-            print(f"point {row['point']:4d}  {stored.param} = {row[stored.param]:.5f}  N = {row['n_sites']:4d}  "
-                  f"{row['verdict'] or row['status']:14s} growth {row['growth_rate']:.4g}  "
-                  f"tail/core {row['tail_over_core']:.3g}", flush=True)
+    from ._common import bar_of
+
+    bar = bar_of(args, len(points), "stability", unit="point")
+    try:
+        for j in points:
+            point, rec, wave, _ = refined_wave(stored, j, args.refine)
+            row = point_row(point, stored.param, rec[stored.param], rec["amplitude"], wave, opts)
+            rows.append(row)
+            bar.update(1)
+            _print_row(args, stored.param, row)
+    finally:
+        bar.close()
     if not args.no_write:
         write_stability(args.file, stored.name, stored.param, rows, refine=args.refine, options=opts)
     wall = time.perf_counter() - t0

@@ -16,7 +16,7 @@ import sys
 import time
 import warnings
 
-from ._common import add_quiet, compile_note
+from ._common import StageBar, add_progress, compile_note
 
 
 def _tolerance_help() -> str:
@@ -54,7 +54,7 @@ def register(subparsers) -> None:
     p.add_argument("--plot", metavar="FILE.png", default=None,
                    help="draw Figs. 1 and 2 for this wave into a .png (runs the lattice release of --verify "
                         "to --t-end for the second panel)")
-    add_quiet(p)
+    add_progress(p)
     p.add_argument("--overwrite", action="store_true", help="replace an existing --plot file")
     from ._units import add_units_arguments
     add_units_arguments(p, eps=True)
@@ -63,7 +63,21 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+def _stages(args) -> list[str]:
+    """What ``wave`` does, in order (the stages of its progress bar)."""
+    return (["solve"] + (["canonical tail"] if args.canonical_tail else [])
+            + (["release"] if args.verify or args.plot else []))
+
+
 def run(args) -> int:
+    stages = StageBar(args, _stages(args), "wave")
+    try:
+        return _run(args, stages)
+    finally:
+        stages.close()
+
+
+def _run(args, stages: StageBar) -> int:
     from nanoptera._validation import check_out_path, check_real
     from nanoptera.cli._common import emit_json
     from nanoptera.waves import canonical_tail, solve_wave
@@ -79,7 +93,7 @@ def run(args) -> int:
         check_real("t_end", args.t_end, 0.0, math.inf, lo_open=True, hi_open=True)
     if args.plot:
         check_out_path("plot", args.plot, exist_ok=args.overwrite, suffix=".png")
-    with warnings.catch_warnings(record=True) as caught:  # told on stderr and kept in the result
+    with warnings.catch_warnings(record=True) as caught, stages.stage("solve"):  # told on stderr, kept
         warnings.simplefilter("always")
         wave = solve_wave(args.nu, args.c, wavelengths=args.wavelengths, box_phase=args.box_phase, L=args.L,
                           dx=args.dx, tol=args.tol, backend=args.backend, phase_reference=args.phase_reference,
@@ -95,8 +109,9 @@ def run(args) -> int:
     for text in out["warnings"]:
         warnings.warn(text, stacklevel=1)
     if args.canonical_tail:
-        ct = canonical_tail(args.nu, args.c, wavelengths=wave.wavelengths, dx=args.dx, tol=args.tol,
-                            backend=args.backend, phase_reference=args.phase_reference)
+        with stages.stage("canonical tail"):
+            ct = canonical_tail(args.nu, args.c, wavelengths=wave.wavelengths, dx=args.dx, tol=args.tol,
+                                backend=args.backend, phase_reference=args.phase_reference)
         out.update({"canonical_tail_amplitude": ct.amplitude, "canonical_box_phase": ct.box_phase,
                     "canonical_tail_phase": ct.wave.tail_phase if ct.wave is not None else math.nan,
                     "canonical_tail_predicted": ct.predicted, "canonical_tail_ratio": ct.ratio,
@@ -110,7 +125,8 @@ def run(args) -> int:
                 why = "--verify" if args.verify else "--plot (Fig. 2 shows it)"
                 print(f"releasing the wave on the lattice to t = {args.t_end:g} for {why}", file=sys.stderr)
                 compile_note(False)
-            release = verify(wave, t_end=args.t_end)
+            with stages.stage("release"):
+                release = verify(wave, t_end=args.t_end, progress=stages.time)
             if args.verify:
                 from ._tolerance import release_tolerance
 

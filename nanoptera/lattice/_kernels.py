@@ -1,6 +1,7 @@
 """Numba drivers of the chain (eq. 30): the DOP853 and symplectic loops.
 
-Everything here is a pure ``@njit(cache=True)`` function on flat float64 arrays; the
+Everything here is a pure ``@njit(cache=True)`` function on flat float64 arrays (the two
+drivers also ``nogil``: while one runs, ``stats[0]`` holds the time it has reached); the
 Python layer (:mod:`nanoptera.lattice.simulation`) validates input and builds the arrays.
 The kernels trust their arguments; integers that are constants at a call site (``nrows`` of
 the continuous extension, the kind of a root) are passed as run-time values (``F.shape[0]``,
@@ -29,7 +30,7 @@ import math
 import numpy as np
 
 from . import _dop853_stages as _st
-from ._kernels_model import _jit, accel, energy_momentum, rhs  # noqa: F401
+from ._kernels_model import _jit, _jit_driver, accel, energy_momentum, rhs  # noqa: F401
 from ._observe import _obs_dense, _obs_need_dense, _obs_start, _obs_step
 
 #: the arrays of the observer tuple ``obs``, in order
@@ -112,7 +113,7 @@ def _initial_step(y, f0, ytmp, tmp, fw, span, rtol, atol, N, M, ridx, eps, inv_n
     return min(100.0 * h0, h1, span)
 
 
-@_jit
+@_jit_driver
 def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
                N, M, ridx, rpos, eps, nu, p, hertz, obs, stats,
                beta=0.0, safety=0.9, min_factor=0.2, max_factor=10.0):
@@ -237,6 +238,7 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
         _unpack(z[:m], z[m:], yc, N, M)
         t_old = t
         t = t_new
+        stats[0] = t                                    # the time reached, for a watching thread
         have_dense = _obs_need_dense(t_old, t, y_old, yc, f_old, f_new, N, obs)
         if have_dense:
             _st.dense(z_old, z, Acc, q, F, h, fw, N, M, ridx, eps, inv_nu, p, hertz)
@@ -261,7 +263,7 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
 
 
 # --------------------------------------------------------------------------- symplectic
-@_jit
+@_jit_driver
 def symplectic_run(y, t0, t_end, h_req, weights, max_steps,
                    N, M, ridx, rpos, eps, nu, p, hertz, obs, stats):
     """Fixed-step composition of velocity-Verlet (kick-drift-kick) substeps.
@@ -332,6 +334,7 @@ def symplectic_run(y, t0, t_end, h_req, weights, max_steps,
                 y[i] = y_old[i]
             break
         hs = t - t_old
+        stats[0] = t                                    # the time reached, for a watching thread
         have_dense = _obs_need_dense(t_old, t, y_old, y, f_old, f_new, N, obs)
         if have_dense:
             for i in range(n):

@@ -10,6 +10,8 @@ from numba import njit
 
 # IEEE semantics for division (inf/nan instead of exceptions): failures surface as status
 _jit = njit(cache=True, error_model="numpy")
+# the integration drivers: they release the GIL, so that a Python thread may watch a run's time
+_jit_driver = njit(cache=True, error_model="numpy", nogil=True)
 # reductions that may be reassociated (vectorized); never used for the solution itself
 _jit_fast = njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})
 # stage combinations: fused multiply-add allowed (one rounding instead of two), nothing else

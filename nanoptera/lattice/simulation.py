@@ -342,7 +342,7 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
              record=None, method="dop853", rtol: float | None = None,
              atol: float | None = None, dt: float | None = None,
              stop: LastBeadSettled | None = None, v0: float = 1.0,
-             max_energy_drift: float = ENERGY_DRIFT_BOUND) -> SimulationResult:
+             max_energy_drift: float = ENERGY_DRIFT_BOUND, progress=None) -> SimulationResult:
     """Integrate the mass-in-mass chain (eq. 30) from t = 0 to ``t_end``.
 
     Parameters
@@ -368,6 +368,10 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
     max_energy_drift : float
         A run that ends with a relative energy drift above this (or a non-finite state)
         is a failure (status -4, or -2), not a success.
+    progress : callable, optional
+        ``progress(t, t_end)``, called about every :data:`PROGRESS_INTERVAL_S` seconds with the
+        time the run has reached (from a watching thread: the kernel releases the GIL), and
+        once at the end. The integration is the same with or without it.
 
     Returns
     -------
@@ -386,7 +390,9 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
     obs, names = _observer_arrays(record, stop, chain, initial, y, t_end)
     e0, m0 = _k.energy_momentum(y, chain.n_beads, chain.n_resonators, chain.resonator_index, chain.eps,
                                 chain.nu, chain.p)
-    stats, wall = _integrate(integ, chain, y, t_end, obs)
+    if progress is not None and not callable(progress):
+        raise ValueError(f"progress must be a callable or None; got {progress!r}")
+    stats, wall = _integrate(integ, chain, y, t_end, obs, progress)
     t_final, n_steps, n_rej, n_rhs, code = stats
     e1, m1 = _k.energy_momentum(y, chain.n_beads, chain.n_resonators, chain.resonator_index, chain.eps,
                                 chain.nu, chain.p)
@@ -422,23 +428,60 @@ def _checked_call(chain, t_end, initial, record, method, rtol, atol, dt, stop, v
     return t_end, integ, initial, record, max_energy_drift
 
 
-def _integrate(integ, chain: Chain, y: np.ndarray, t_end: float, obs: tuple):
+def _integrate(integ, chain: Chain, y: np.ndarray, t_end: float, obs: tuple, progress=None):
     """Run the integrator's kernel on the flat state ``y`` (in place) from 0 to ``t_end``:
-    ``(stats, wall_s)`` with stats = [t_final, n_steps, n_rejected, n_rhs, status code]."""
+    ``(stats, wall_s)`` with stats = [t_final, n_steps, n_rejected, n_rhs, status code].
+    ``progress(t, t_end)``: told the time reached while the kernel runs (:class:`_Watch`)."""
     N, M, ridx = chain.n_beads, chain.n_resonators, chain.resonator_index
     rpos = np.full(N, -1, dtype=np.int64)
     rpos[ridx] = np.arange(M)
     stats = np.zeros(5)
     common = (N, M, ridx, rpos, chain.eps, chain.nu, chain.p, chain.p == 1.5, obs, stats)
     t0 = time.perf_counter()
-    if isinstance(integ, DOP853):
-        _k.dop853_run(y, 0.0, t_end, integ.rtol, integ.atol,
-                      integ.first_step or 0.0, integ.dt or 0.0, integ.max_steps, *common,
-                      beta=integ.beta, safety=integ.safety, min_factor=integ.min_factor,
-                      max_factor=integ.max_factor)
-    else:
-        _k.symplectic_run(y, 0.0, t_end, integ.dt, integ.weights, integ.max_steps, *common)
+    with _Watch(stats, t_end, progress):
+        if isinstance(integ, DOP853):
+            _k.dop853_run(y, 0.0, t_end, integ.rtol, integ.atol,
+                          integ.first_step or 0.0, integ.dt or 0.0, integ.max_steps, *common,
+                          beta=integ.beta, safety=integ.safety, min_factor=integ.min_factor,
+                          max_factor=integ.max_factor)
+        else:
+            _k.symplectic_run(y, 0.0, t_end, integ.dt, integ.weights, integ.max_steps, *common)
     return stats, time.perf_counter() - t0
+
+
+#: seconds between two calls of a run's ``progress``
+PROGRESS_INTERVAL_S = 0.25
+
+
+class _Watch:
+    """While a kernel runs (it releases the GIL and keeps the time it has reached in
+    ``stats[0]``), a daemon thread calls ``progress(stats[0], t_end)`` every
+    :data:`PROGRESS_INTERVAL_S`; once more when the run ends. Nothing without ``progress``."""
+
+    def __init__(self, stats: np.ndarray, t_end: float, progress):
+        self.stats, self.t_end, self.progress = stats, t_end, progress
+        self._done = None
+        self._thread = None
+
+    def _loop(self) -> None:
+        while not self._done.wait(PROGRESS_INTERVAL_S):
+            self.progress(float(self.stats[0]), self.t_end)
+
+    def __enter__(self):
+        if self.progress is not None:
+            import threading
+
+            self._done = threading.Event()
+            self._thread = threading.Thread(target=self._loop, name="simulate-progress", daemon=True)
+            self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        if self._thread is not None:
+            self._done.set()
+            self._thread.join()
+            self.progress(float(self.stats[0]), self.t_end)
+        return False
 
 
 def _outcome(status: LatticeStatus, integ, y, e0, e1, t_final, t_end, max_energy_drift):

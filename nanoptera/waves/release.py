@@ -270,7 +270,7 @@ def _tail_persistence(wave, strain_end, s_end: float, W: float, T: float) -> flo
 
 def verify(wave, t_end: float = 200.0, *, W: float | None = None, T: float = 10.0, front: str = "keep",
            tolerances: ReleaseTolerances | None = None, rtol: float = 1e-11, atol: float = 1e-14,
-           n_snapshots: int = 21) -> ReleaseResult:
+           n_snapshots: int = 21, progress=None) -> ReleaseResult:
     """Release ``wave`` on the lattice and measure what it does for ``t_end`` time units.
 
     Parameters
@@ -291,6 +291,8 @@ def verify(wave, t_end: float = 200.0, *, W: float | None = None, T: float = 10.
         DOP853 tolerances of the lattice run.
     n_snapshots : int
         Strain snapshots recorded (for plots; the last one is at t_end).
+    progress : callable, optional
+        ``progress(t, t_end)`` while the lattice runs (:func:`~nanoptera.lattice.simulate`'s).
 
     Returns
     -------
@@ -314,7 +316,7 @@ def verify(wave, t_end: float = 200.0, *, W: float | None = None, T: float = 10.
     n_beads = j0 + travel + ahead + int(math.ceil(W)) + 10 + int(math.ceil(T))
     chain, state = release_state(wave, n_beads, j0, W, T, front)
     times = tuple(np.linspace(0.0, t_end, n_snapshots))
-    sim = simulate(chain, t_end, initial=state, rtol=rtol, atol=atol,
+    sim = simulate(chain, t_end, initial=state, rtol=rtol, atol=atol, progress=progress,
                    record=(PrimaryPeaks(max_peaks=1, threshold=0.5 * amp), Snapshots(times)))
     rec = sim.records
     speed, drift = _speed_and_drift(rec, j0, travel, amp)
