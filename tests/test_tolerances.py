@@ -39,6 +39,7 @@ def _argv(command, family):
         "attenuation-map": ["--out", "{tmp}/m.png", "--eps", "0.1,0.2", "--nu", "0.4,0.5", "--scheduler",
                             "serial", "--n-beads", "20", "--n-plain", "5"],
         "stability": ["--nu", "0", "--c", "1", "--sites", "20"],
+        "stability-chart": ["--nu", "0", "--c", "1", "--sites", "20", "--scheduler", "serial", "--no-tail"],
     }[command]
 
 
@@ -50,7 +51,7 @@ def _tolerance_keys_ok(tol: dict) -> bool:
 
 def test_every_command_is_covered():
     assert set(NO_TOLERANCE) | {"simulate", "wave", "trace", "antiresonance", "verify", "map", "sweep",
-                                "attenuation-map", "stability"} >= set(_COMMANDS)
+                                "attenuation-map", "stability", "stability-chart"} >= set(_COMMANDS)
 
 
 @pytest.mark.parametrize("command", sorted(set(_COMMANDS) - set(NO_TOLERANCE)))
@@ -58,7 +59,7 @@ def test_json_states_the_tolerance_and_the_error_it_buys(command, family, tmp_pa
     argv = [a.format(tmp=tmp_path) for a in _argv(command, family)]
     capsys.readouterr()
     rc = main([command, *argv, "--json", *(["--quiet"] if command in ("simulate", "sweep", "attenuation-map",
-                                                                      "verify", "map") else [])])
+                                                                      "verify", "map", "stability-chart") else [])])
     assert rc == 0
     out = json.loads(capsys.readouterr().out)
     assert isinstance(out.get("tolerance"), dict), f"{command} --json has no 'tolerance'"

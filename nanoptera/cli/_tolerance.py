@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 __all__ = ["trace_tolerance", "antiresonance_tolerance", "release_tolerance", "stability_tolerance",
-           "map_tolerance", "wave_help", "trace_help", "STABILITY_HELP", "RELEASE_HELP", "RELEASE_RUN"]
+           "map_tolerance", "chart_tolerance", "wave_help", "trace_help", "STABILITY_HELP", "RELEASE_HELP", "RELEASE_RUN"]
 
 
 def _newton_errors(residuals) -> dict:
@@ -69,6 +69,18 @@ def stability_tolerance(summaries, options, c: float) -> dict:
     return {"growth_tol": options.growth_tol, "method": fl.method, "steps_per_period": fl.steps_per_period,
             "min_steps": fl.min_steps, "arnoldi_tol": fl.arnoldi_tol, "neutral_radius": fl.neutral_radius,
             "multiplier_error": err, "growth_error": None if err is None else c * err}
+
+
+def chart_tolerance(settings, multiplier_errors=()) -> dict:
+    """A stability chart (:class:`~nanoptera.sweeps.ChartSettings`): the growth that counts, the
+    integrator, and the largest translation-mode error over its points where they were kept."""
+    import numpy as np
+
+    errs = np.asarray(multiplier_errors, dtype=float).ravel()
+    errs = errs[np.isfinite(errs)]
+    err = float(errs.max()) if errs.size else None
+    return {"growth_tol": settings.growth_tol, "method": settings.method, "dx": settings.dx,
+            "multiplier_error": err, "growth_error": None}
 
 
 def map_tolerance(compare: bool, rtol: float, atol: float) -> dict:

@@ -55,11 +55,20 @@ def compile_note(quiet: bool, *, stream=None) -> bool:
     return True
 
 
+def _tolerance_help() -> str:
+    import textwrap
+
+    from ._tolerance import STABILITY_HELP
+
+    return textwrap.fill(STABILITY_HELP, 88)
+
+
 def register(subparsers) -> None:
     from .sweep import add_execution_options
 
     p = subparsers.add_parser("stability-chart", help="stability verdicts of traveling waves over a (nu, c) grid",
-                              description=_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+                              description=_HELP + "\n\n" + _tolerance_help(),
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--nu", required=True, help="mass ratios nu >= 0, e.g. 0.02:0.3:10")
     p.add_argument("--c", required=True, help="wave speeds c > 0, e.g. 0.8:1.6:8")
     p.add_argument("--store", default=None, metavar="FILE.h5",
@@ -120,6 +129,9 @@ def run(args) -> int:
                    n_skipped=res.n_skipped, n_failed=res.n_failed, wall_s=res.wall_s, where=res.where,
                    chunk_size=res.chunk_size, cost_per_point_s=res.cost_per_run_s,
                    cpu_per_point_s=res.cpu_per_run_s, store=args.store, plot=plot)
+        from ._tolerance import chart_tolerance
+
+        out["tolerance"] = chart_tolerance(settings)
         emit_json(out)
     else:
         stored = f"; stored in {args.store}" if args.store else ""
