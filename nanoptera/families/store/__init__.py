@@ -3,6 +3,7 @@
 The rooms of the store, each one concept:
 
 * :mod:`.branch` -- :class:`StoredBranch`, a branch as the store holds it;
+* :mod:`.meta` -- what each dataset holds: its ``long_name`` and ``units``;
 * :mod:`.layout` -- the schema: groups, datasets, checksums, dimension scales;
 * :mod:`.codec` -- JSON in the file (tagged arrays, branch attributes);
 * :mod:`.reader` -- :func:`read_branch`, :func:`list_branches` (committed rows only);

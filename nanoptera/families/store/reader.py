@@ -43,41 +43,37 @@ def open_read(path) -> h5py.File:
         return open_h5(path, "r", kind="family file", swmr=True, locking=False)
 
 
-def _growing(group: h5py.Group) -> dict[str, h5py.Dataset]:
-    """The datasets of a group that grow by rows (its fixed scales and counter left out)."""
-    return {k: d for k, d in group.items() if isinstance(d, h5py.Dataset) and d.maxshape[0] is None}
-
-
-def committed_rows(group: h5py.Group) -> int:
-    """How many rows of ``group`` are complete.
+def committed_rows(group: h5py.Group, datasets: dict[str, h5py.Dataset] | None = None) -> int:
+    """How many rows of ``group`` are complete (``datasets``: its datasets, if already opened).
 
     No dataset of the group is shorter, and row ``i`` is complete where the group's row
     dimension scale reads ``i`` (written after the row's data); in files of the first schema
     the group's ``committed`` counter says it.
     """
-    growing = _growing(group)
+    datasets = dict(group.items()) if datasets is None else datasets
+    growing = {k: d for k, d in datasets.items() if isinstance(d, h5py.Dataset) and d.maxshape[0] is None}
     n = min((d.shape[0] for d in growing.values()), default=0)
-    if LEGACY_COUNTER in group:
-        return min(n, int(group[LEGACY_COUNTER][0]))
+    if LEGACY_COUNTER in datasets:
+        return min(n, int(datasets[LEGACY_COUNTER][0]))
     rows = growing[ROW_DIM[group.name.rsplit("/", 1)[1]]][:n]
     short = np.flatnonzero(rows != np.arange(n))
     return int(short[0]) if len(short) else n
 
 
 def _read_columns(group: h5py.Group) -> dict[str, np.ndarray]:
-    for ds in group.values():
-        try:
+    datasets = dict(group.items())
+    swmr = group.file.swmr_mode
+    for ds in datasets.values():
+        if swmr:  # a file a writer holds: its datasets as they are now
             ds.refresh()
-        except Exception:  # not opened in SWMR mode: nothing to refresh
-            pass
     try:
-        n = committed_rows(group)
+        n = committed_rows(group, datasets)
     except (OSError, KeyError) as exc:
         raise damaged(group.file.filename, f"the committed rows of {group.name} cannot be read", exc) from None
     out = {}
-    legacy = LEGACY_COUNTER in group
-    for key, ds in _growing(group).items():
-        if not legacy and key == ROW_DIM[group.name.rsplit("/", 1)[1]]:
+    skip = LEGACY_COUNTER if LEGACY_COUNTER in datasets else ROW_DIM[group.name.rsplit("/", 1)[1]]
+    for key, ds in datasets.items():
+        if key == skip or ds.maxshape[0] is not None:
             continue
         try:
             if ds.dtype.kind == "O" or h5py.check_string_dtype(ds.dtype) is not None:
