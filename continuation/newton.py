@@ -21,7 +21,6 @@ GMRES (Jacobian products from ``problem.jacobian_operator`` or ``problem.jvp``, 
 """
 from __future__ import annotations
 
-import enum
 import math
 import time
 import warnings
@@ -32,14 +31,15 @@ import numpy as np
 
 from . import _checks, _linalg
 from .options import NewtonOptions
+from .status import StatusEnum
 
 __all__ = ["NewtonStatus", "NEWTON_MESSAGES", "NewtonResult", "NewtonKrylov", "newton", "Arclength", "FORCINGS"]
 
 #: forcing terms of :class:`NewtonKrylov` (the GMRES relative tolerance of each step)
 FORCINGS = ("fixed", "eisenstat-walker")
 
-class NewtonStatus(str, enum.Enum):
-    """Why a Newton solve stopped; a ``str`` (``r.status == "converged"``).
+class NewtonStatus(StatusEnum):
+    """Why a Newton solve stopped; a ``str`` (``r.status == "converged"``) with its message.
 
     ``converged``
         The residual norm reached ``tol`` (or the step criterion of ``NewtonOptions.step_tol``).
@@ -57,36 +57,19 @@ class NewtonStatus(str, enum.Enum):
         otherwise with ``NewtonKrylov.reject_status``, e.g. ``"collapsed"``).
     """
 
-    CONVERGED = "converged"
-    MAX_ITER = "max_iter"
-    DIVERGED = "diverged"
-    LINE_SEARCH_FAILED = "line_search_failed"
-    NON_FINITE = "non_finite"
-    REJECTED = "rejected"
-
-    def __str__(self):
-        return self.value
-
-    __format__ = str.__format__
-
-    @property
-    def description(self) -> str:
-        """One line saying what the status means (``NEWTON_MESSAGES``)."""
-        return NEWTON_MESSAGES[self]
+    CONVERGED = "converged", "the residual norm reached tol (or the step criterion held)", True
+    MAX_ITER = "max_iter", "max_iter iterations without convergence", False
+    DIVERGED = "diverged", "the residual exceeded divergence_factor times the first one", False
+    LINE_SEARCH_FAILED = "line_search_failed", "the line search went below min_step without decrease", False
+    NON_FINITE = "non_finite", "non-finite residual or linear-solve values", False
+    REJECTED = "rejected", "the reject hook refused an iterate", False
 
     def __repr__(self):
         return repr(self.value)
 
 
 #: what each :class:`NewtonStatus` means (a result's ``message`` adds the numbers)
-NEWTON_MESSAGES = {
-    NewtonStatus.CONVERGED: "the residual norm reached tol (or the step criterion held)",
-    NewtonStatus.MAX_ITER: "max_iter iterations without convergence",
-    NewtonStatus.DIVERGED: "the residual exceeded divergence_factor times the first one",
-    NewtonStatus.LINE_SEARCH_FAILED: "the line search went below min_step without decrease",
-    NewtonStatus.NON_FINITE: "non-finite residual or linear-solve values",
-    NewtonStatus.REJECTED: "the reject hook refused an iterate",
-}
+NEWTON_MESSAGES = {s: s.message for s in NewtonStatus}
 
 
 @dataclass

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from continuation import Status
+from continuation import NewtonStatus, Status
 from nanoptera._status import StatusEnum
 from nanoptera.families.status import AntiresonanceStatus, TraceStatus
 from nanoptera.lattice.status import LatticeStatus
@@ -18,6 +18,7 @@ from nanoptera.sweeps.status import PointStatus, SweepStatus
 DOC = Path(__file__).resolve().parents[1] / "docs" / "statuses.md"
 #: (enum, where it appears)
 ENUMS = ((Status, "`Branch.status` (`continuation.continuation`, `BranchIterator`)"),
+         (NewtonStatus, "`NewtonResult.status` (`continuation.newton`, `nanoptera.waves.newton_krylov`)"),
          (LatticeStatus, "`SimulationResult.status` (`nanoptera simulate`)"),
          (PointStatus, "`SweepResult.point_statuses()`, `PointResult.status`, the `point_status` of `sweep --json`"),
          (SweepStatus, "`SweepResult.status` (`nanoptera sweep`, `attenuation-map`)"),

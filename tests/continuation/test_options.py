@@ -119,10 +119,12 @@ def test_algorithms_are_an_open_protocol():
 def test_every_status_has_its_message():
     from continuation import NewtonStatus, Status, StatusEnum
     from continuation.newton import NEWTON_MESSAGES
-    assert issubclass(Status, StatusEnum) and set(NEWTON_MESSAGES) == set(NewtonStatus)
+    assert issubclass(Status, StatusEnum) and issubclass(NewtonStatus, StatusEnum)
+    assert NEWTON_MESSAGES == {s: s.message for s in NewtonStatus}
     assert all(s.message and isinstance(s.success, bool) for s in Status)
     assert {s for s in Status if not s.success} == {Status.STEP_TOO_SMALL, Status.START_FAILED}
-    assert NewtonStatus("max_iter").description.startswith("max_iter")
+    assert NewtonStatus("max_iter").message.startswith("max_iter") and not NewtonStatus.MAX_ITER.success
+    assert repr(NewtonStatus.CONVERGED) == "'converged'" and NewtonStatus.CONVERGED.success
 
 
 def test_status_is_its_string_and_reads_the_integers_of_older_branches():
