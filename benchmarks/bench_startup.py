@@ -47,17 +47,18 @@ class Compiles(event.Listener):
     def on_start(self, e):
         Compiles.depth += 1
         if Compiles.depth == 1:
-            self.t = time.perf_counter()
+            self.t = (time.perf_counter(), time.process_time())
     def on_end(self, e):
         Compiles.depth -= 1
         if Compiles.depth == 0:
-            spans.append(time.perf_counter() - self.t)
+            spans.append((time.perf_counter() - self.t[0], time.process_time() - self.t[1]))
 event.register("numba:compile", Compiles())
 import contextlib, io
 from nanoptera.cli import main
 with contextlib.redirect_stdout(io.StringIO()):
     main(["simulate", "--json"])
-print(json.dumps({"wall": time.perf_counter() - t0, "compile": sum(spans), "n": len(spans)}))
+print(json.dumps({"wall": time.perf_counter() - t0, "compile": sum(s[0] for s in spans),
+                  "compile_cpu": sum(s[1] for s in spans), "n": len(spans)}))
 """
 
 
@@ -119,17 +120,19 @@ def bench_compile(lines, repeat: int, baseline: Path | None, label: str):
     lines += ["## First compile of `nanoptera simulate --json`", "",
               f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}. Empty numba cache (`NUMBA_CACHE_DIR` a new "
               "temporary folder: a fresh clone), one thread, the trees alternated. `compile`: time inside numba's "
-              "outermost compile events; `second run`: the same command again with that cache (loads the "
-              "compiled kernels).", "",
-              "| tree | wall | compile | outermost compiles | second run wall | load before | load after |",
-              "|---|---|---|---|---|---|---|"]
+              "outermost compile events; `compile CPU`: the process's CPU time inside them (what the compile "
+              "costs, less sensitive than wall time to other jobs on a shared machine); `second run`: the same "
+              "command again with that cache (loads the compiled kernels).", "",
+              "| tree | wall | compile | compile CPU | outermost compiles | second run wall | load before | load after |",
+              "|---|---|---|---|---|---|---|---|"]
     for _ in range(repeat):
         for name, src in trees.items():
             with tempfile.TemporaryDirectory() as cache:
                 before = _load()
                 first = json.loads(_run(COMPILE, env=_env(src, NUMBA_CACHE_DIR=cache))[1].strip().splitlines()[-1])
                 second = json.loads(_run(COMPILE, env=_env(src, NUMBA_CACHE_DIR=cache))[1].strip().splitlines()[-1])
-            lines.append(f"| {name} | {first['wall']:.1f} s | {first['compile']:.1f} s | {first['n']} | "
+            lines.append(f"| {name} | {first['wall']:.1f} s | {first['compile']:.1f} s | "
+                         f"{first['compile_cpu']:.1f} s | {first['n']} | "
                          f"{second['wall']:.1f} s | {before} | {_load()} |")
             print(lines[-1], flush=True)
     lines.append("")

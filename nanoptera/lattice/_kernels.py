@@ -34,8 +34,10 @@ from ._kernels_model import _jit, _jit_driver, accel, energy_momentum, rhs  # no
 from ._observe import _obs_dense, _obs_need_dense, _obs_start, _obs_step
 
 #: the arrays of the observer tuple ``obs``, in order
-OBSERVER_ARRAYS = ("iobs", "fobs", "peak_amp", "peak_time", "peak_count", "s_idx", "s_t", "s_val", "s_in",
-                   "b_idx", "b_t", "b_val", "b_in", "e_t", "e_val", "snap_t", "snap_val")
+OBSERVER_ARRAYS = ("iobs", "fobs", "peak_amp", "peak_time", "peak_count")
+#: the arrays of the tuple ``samples`` (None for a run without samples: the drivers compile once
+#: per type of ``samples``, and without samples the sampling code is not compiled), in order
+SAMPLE_ARRAYS = ("s_idx", "s_t", "s_val", "s_in", "b_idx", "b_t", "b_val", "b_in", "e_t", "e_val", "snap_t", "snap_val")
 
 # status codes of the drivers (also used by SimulationResult)
 RUNNING = 2
@@ -115,12 +117,13 @@ def _initial_step(y, f0, ytmp, tmp, fw, span, rtol, atol, N, M, ridx, eps, inv_n
 
 @_jit_driver
 def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
-               N, M, ridx, rpos, eps, nu, p, hertz, obs, stats,
+               N, M, ridx, rpos, eps, nu, p, hertz, obs, samples, stats,
                beta=0.0, safety=0.9, min_factor=0.2, max_factor=10.0):
     """Integrate with DOP853 (Hairer's step control as scipy's) from t0 to t_end in place.
 
     ``fixed_h > 0`` takes fixed steps of (about) that size without error control
-    (used for convergence-order tests).  ``stats`` (float64[5]) receives
+    (used for convergence-order tests).  ``obs`` and ``samples`` are the observers' arrays
+    (:mod:`._observe`; ``samples`` None: no samples).  ``stats`` (float64[5]) receives
     [t_final, n_steps, n_rejected, n_rhs, status].
 
     The steps run in the Nystrom form of the tableau (:mod:`._gen_dop853`) on the packed
@@ -162,7 +165,7 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
     t = t0
     status = RUNNING
     iobs, fobs = obs[0], obs[1]
-    _obs_start(y, t0, N, M, rpos, ridx, eps, nu, p, obs)
+    _obs_start(y, t0, N, M, rpos, ridx, eps, nu, p, obs, samples)
     rhs(y, f_old, fw, N, M, ridx, eps, inv_nu, p, hertz)
     n_rhs += 1
     _pack(y, z[:m], z[m:], N, M)
@@ -239,12 +242,12 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
         t_old = t
         t = t_new
         stats[0] = t                                    # the time reached, for a watching thread
-        have_dense = _obs_need_dense(t_old, t, y_old, yc, f_old, f_new, N, obs)
+        have_dense = _obs_need_dense(t_old, t, y_old, yc, f_old, f_new, N, obs, samples)
         if have_dense:
             _st.dense(z_old, z, Acc, q, F, h, fw, N, M, ridx, eps, inv_nu, p, hertz)
             n_rhs += 3
             _obs_dense(t_old, h, y_old, yc, f_old, f_new, F, F.shape[0],
-                       N, M, rpos, ridx, eps, nu, p, obs, tmp)
+                       N, M, rpos, ridx, eps, nu, p, obs, samples, tmp)
         stop = _obs_step(t, yc, N, M, rpos, nu, iobs, fobs)
         # FSAL
         for i in range(m):
@@ -265,7 +268,7 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
 # --------------------------------------------------------------------------- symplectic
 @_jit_driver
 def symplectic_run(y, t0, t_end, h_req, weights, max_steps,
-                   N, M, ridx, rpos, eps, nu, p, hertz, obs, stats):
+                   N, M, ridx, rpos, eps, nu, p, hertz, obs, samples, stats):
     """Fixed-step composition of velocity-Verlet (kick-drift-kick) substeps.
 
     ``weights`` are the substep fractions (``[1]`` = Verlet, 3 = Yoshida 4, 7 = Yoshida 6).
@@ -289,7 +292,7 @@ def symplectic_run(y, t0, t_end, h_req, weights, max_steps,
     status = RUNNING
     t = t0
     iobs, fobs = obs[0], obs[1]
-    _obs_start(y, t0, N, M, rpos, ridx, eps, nu, p, obs)
+    _obs_start(y, t0, N, M, rpos, ridx, eps, nu, p, obs, samples)
     rhs(y, f_new, fw, N, M, ridx, eps, inv_nu, p, hertz)
     n_rhs += 1
     while status == RUNNING:
@@ -335,7 +338,7 @@ def symplectic_run(y, t0, t_end, h_req, weights, max_steps,
             break
         hs = t - t_old
         stats[0] = t                                    # the time reached, for a watching thread
-        have_dense = _obs_need_dense(t_old, t, y_old, y, f_old, f_new, N, obs)
+        have_dense = _obs_need_dense(t_old, t, y_old, y, f_old, f_new, N, obs, samples)
         if have_dense:
             for i in range(n):
                 dy = y[i] - y_old[i]
@@ -343,7 +346,7 @@ def symplectic_run(y, t0, t_end, h_req, weights, max_steps,
                 F[1, i] = hs * f_old[i] - dy
                 F[2, i] = 2.0 * dy - hs * (f_new[i] + f_old[i])
             _obs_dense(t_old, hs, y_old, y, f_old, f_new, F, F.shape[0],
-                       N, M, rpos, ridx, eps, nu, p, obs, tmp)
+                       N, M, rpos, ridx, eps, nu, p, obs, samples, tmp)
         stop = _obs_step(t, y, N, M, rpos, nu, iobs, fobs)
         if stop:
             status = STOPPED

@@ -20,9 +20,13 @@ Integer observer configuration/state ``iobs`` (int64):
 10    stop stage (0 wait compress, 1 wait open, 2 open)
 ====  ==========================================================
 
-The observers' arrays travel as one tuple ``obs`` in the order of :data:`nanoptera.lattice._kernels.OBSERVER_ARRAYS`
-(``iobs``, ``fobs``, the primary peaks, the strain and velocity samples, the energy
-checkpoints, the snapshots); each function unpacks what it reads.
+The observers' arrays travel as two tuples: ``obs`` in the order of
+:data:`nanoptera.lattice._kernels.OBSERVER_ARRAYS` (``iobs``, ``fobs``, the primary peaks) and
+``samples`` in the order of :data:`nanoptera.lattice._kernels.SAMPLE_ARRAYS` (the strain and
+velocity samples, the energy checkpoints, the snapshots), or ``None`` when a run takes no
+samples: numba compiles the drivers once per type of ``samples``, and with ``None`` the sampling
+code (:func:`_record_samples`, its branches pruned on the argument's type) is not compiled at all,
+so that a run that only records peaks compiles only what it runs.
 
 Float observer configuration/state ``fobs`` (float64):
 
@@ -126,10 +130,9 @@ def _root(kind, F, nrows, y_old, i1, i2, g0, g1):
 
 # --------------------------------------------------------------------------- observers
 @_jit_inline
-def _obs_need_dense(t_old, t_new, y_old, y_new, f_old, f_new, N, obs):
+def _obs_need_dense(t_old, t_new, y_old, y_new, f_old, f_new, N, obs, samples):
     """True if an observer needs the continuous extension in the step (t_old, t_new]."""
-    (iobs, fobs, peak_amp, peak_time, peak_count, s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
-     e_t, e_val, snap_t, snap_val) = obs
+    iobs, fobs, peak_count = obs[0], obs[1], obs[4]
     if iobs[0] == 1:
         K = iobs[1]
         thr = 0.5 * fobs[0]
@@ -143,22 +146,37 @@ def _obs_need_dense(t_old, t_new, y_old, y_new, f_old, f_new, N, obs):
     if iobs[2] == 1:
         if f_old[2 * N - 1] > 0.0 and f_new[2 * N - 1] <= 0.0:
             return True
-    if iobs[6] < s_t.shape[0] and s_t[iobs[6]] <= t_new:
-        return True
-    if iobs[7] < b_t.shape[0] and b_t[iobs[7]] <= t_new:
-        return True
-    if iobs[8] < e_t.shape[0] and e_t[iobs[8]] <= t_new:
-        return True
-    if iobs[9] < snap_t.shape[0] and snap_t[iobs[9]] <= t_new:
-        return True
+    return _samples_due(t_new, iobs, samples)
+
+
+@_jit
+def _samples_due(t_new, iobs, samples):
+    """True if a sample falls due by t_new (False without samples: nothing else is compiled)."""
+    if samples is not None:
+        s_t, b_t, e_t, snap_t = samples[1], samples[5], samples[8], samples[10]
+        if iobs[6] < s_t.shape[0] and s_t[iobs[6]] <= t_new:
+            return True
+        if iobs[7] < b_t.shape[0] and b_t[iobs[7]] <= t_new:
+            return True
+        if iobs[8] < e_t.shape[0] and e_t[iobs[8]] <= t_new:
+            return True
+        if iobs[9] < snap_t.shape[0] and snap_t[iobs[9]] <= t_new:
+            return True
     return False
 
 
 @_jit
-def _record_samples(t_old, h, y_old, F, nrows, N, M, rpos, ridx, eps, nu, p, obs, tmp, t_new, y_new):
-    """Samples whose time falls in (t_old, t_new], read off the continuous extension."""
-    (iobs, fobs, peak_amp, peak_time, peak_count, s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
-     e_t, e_val, snap_t, snap_val) = obs
+def _record_samples(t_old, h, y_old, F, nrows, N, M, rpos, ridx, eps, nu, p, iobs, samples, tmp, t_new, y_new):
+    """Samples whose time falls in (t_old, t_new], read off the continuous extension (nothing,
+    and nothing compiled, for ``samples`` None)."""
+    if samples is not None:
+        _take_samples(t_old, h, y_old, F, nrows, N, M, rpos, ridx, eps, nu, p, iobs, samples, tmp, t_new, y_new)
+
+
+@_jit
+def _take_samples(t_old, h, y_old, F, nrows, N, M, rpos, ridx, eps, nu, p, iobs, samples, tmp, t_new, y_new):
+    """:func:`_record_samples` for a tuple ``samples`` (:data:`~nanoptera.lattice._kernels.SAMPLE_ARRAYS`)."""
+    s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in, e_t, e_val, snap_t, snap_val = samples
     b2 = 2 * N
     while iobs[6] < s_t.shape[0] and s_t[iobs[6]] <= t_new:
         k = iobs[6]
@@ -206,7 +224,7 @@ def _record_samples(t_old, h, y_old, F, nrows, N, M, rpos, ridx, eps, nu, p, obs
 
 @_jit
 def _obs_dense(t_old, h, y_old, y_new, f_old, f_new, F, nrows,
-               N, M, rpos, ridx, eps, nu, p, obs, tmp):
+               N, M, rpos, ridx, eps, nu, p, obs, samples, tmp):
     """Observers that read the continuous extension F of the step (t_old, t_old + h]."""
     iobs, fobs, peak_amp, peak_time, peak_count = obs[0], obs[1], obs[2], obs[3], obs[4]
     t_new = t_old + h
@@ -243,7 +261,7 @@ def _obs_dense(t_old, h, y_old, y_new, f_old, f_new, F, nrows,
             if v > fobs[5]:
                 fobs[5] = v
                 fobs[6] = t_old + x * h
-    _record_samples(t_old, h, y_old, F, nrows, N, M, rpos, ridx, eps, nu, p, obs, tmp, t_new, y_new)
+    _record_samples(t_old, h, y_old, F, nrows, N, M, rpos, ridx, eps, nu, p, iobs, samples, tmp, t_new, y_new)
 
 
 @_jit_inline
@@ -293,12 +311,13 @@ def _obs_step(t_new, y_new, N, M, rpos, nu, iobs, fobs):
 
 
 @_jit
-def _obs_start(y0, t0, N, M, rpos, ridx, eps, nu, p, obs):
+def _obs_start(y0, t0, N, M, rpos, ridx, eps, nu, p, obs, samples):
     """Samples at the initial time (no interpolation needed)."""
     iobs, fobs = obs[0], obs[1]
-    F = np.zeros((1, y0.shape[0]))
-    tmp = np.empty_like(y0)
-    _record_samples(t0 - 1.0, 1.0, y0, F, F.shape[0], N, M, rpos, ridx, eps, nu, p, obs, tmp, t0, y0)
+    if samples is not None:
+        F = np.zeros((1, y0.shape[0]))
+        tmp = np.empty_like(y0)
+        _take_samples(t0 - 1.0, 1.0, y0, F, F.shape[0], N, M, rpos, ridx, eps, nu, p, iobs, samples, tmp, t0, y0)
     if iobs[2] == 1:
         fobs[5] = y0[2 * N - 1]
         fobs[6] = t0

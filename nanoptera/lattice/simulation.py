@@ -1,12 +1,14 @@
 """The driver: validate, build the observer arrays, run a numba integrator, wrap the result."""
 from __future__ import annotations
 
+import inspect
 import math
 import time
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba.core import types
 
 from .._validation import check_budget, check_choice, check_real
 from . import METHOD_NAMES
@@ -91,14 +93,17 @@ class SimulationResult:
                 f"records=[{keys}])")
 
 
-def kernels_compiled() -> bool:
-    """Whether the integrators' numba kernels are compiled in this process or cached on this
-    machine for the current source (a first :func:`simulate` then compiles nothing)."""
+def kernels_compiled(samples: bool = False) -> bool:
+    """Whether the integrators' numba kernels for runs with (``samples``) or without samples
+    (strain or velocity samples, energy checkpoints, snapshots) are compiled in this process or
+    cached on this machine for the current source (a first :func:`simulate` then compiles nothing)."""
     for kernel in (_k.dop853_run, _k.symplectic_run):
-        if kernel.signatures:
+        at = list(inspect.signature(kernel.py_func).parameters).index("samples")
+        if any(isinstance(sig[at], types.NoneType) != samples for sig in kernel.signatures):
             continue
         try:
-            if not kernel._cache._cache_file._load_index():   # numba's cache index of the kernel
+            index = kernel._cache._cache_file._load_index()   # numba's cache index of the kernel
+            if not any(isinstance(key[0][at], types.NoneType) != samples for key in index):
                 return False
         except Exception:   # another numba: no way to tell, assume it is compiled
             continue
@@ -235,8 +240,10 @@ def _put_samples(rec, name, which, k, t, val, idx, inner_on, inner):
 
 
 def _observer_arrays(record, stop, chain: Chain, initial: InitialState, y: np.ndarray, t_end: float):
-    """The observers' arrays of the kernels (the tuple ``obs`` in the order of
-    ``_kernels.OBSERVER_ARRAYS``) and the names of the observers in ``record``."""
+    """The observers' arrays of the kernels, ``(obs, samples)`` in the order of
+    ``_kernels.OBSERVER_ARRAYS`` and ``_kernels.SAMPLE_ARRAYS`` (``samples`` None when ``record``
+    takes no samples, so that the kernels without sampling are the ones compiled and run), and the
+    names of the observers in ``record``."""
     N, nc, p = chain.n_beads, chain.n_beads - 1, chain.p
     # strain scale of the motion: V0^(2/(p+1)) of an impulse (eq. 32), or the largest
     # initial compression if that is larger (e.g. a released traveling wave)
@@ -297,14 +304,18 @@ def _observer_arrays(record, stop, chain: Chain, initial: InitialState, y: np.nd
         else:
             fobs[3] = 0.0
 
-    return (iobs, fobs, peak_amp, peak_time, peak_count, s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
-            e_t, e_val, snap_t, snap_val), names
+    samples = (s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in, e_t, e_val, snap_t, snap_val)
+    sampling = names & {"StrainSamples", "BeadVelocities", "EnergyCheckpoints", "Snapshots"}
+    return (iobs, fobs, peak_amp, peak_time, peak_count), samples if sampling else None, names
 
 
-def _records(obs: tuple, names: set, chain: Chain) -> dict[str, Any]:
+def _records(obs: tuple, samples: tuple | None, names: set, chain: Chain) -> dict[str, Any]:
     """``SimulationResult.records`` from the observers' arrays after a run."""
-    (iobs, fobs, peak_amp, peak_time, peak_count, s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in,
-     e_t, e_val, snap_t, snap_val) = obs
+    iobs, fobs, peak_amp, peak_time, peak_count = obs
+    empty_i, empty_f, empty_2 = np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros((0, 0))
+    if samples is None:
+        samples = (empty_i, empty_f, empty_2, empty_2) * 2 + (empty_f, empty_2) * 2
+    s_idx, s_t, s_val, s_in, b_idx, b_t, b_val, b_in, e_t, e_val, snap_t, snap_val = samples
     rec: dict[str, Any] = {}
     if iobs[0]:
         rec["primary_amplitude"] = peak_amp[:, 0].copy()
@@ -387,17 +398,17 @@ def simulate(chain: Chain, t_end: float, initial: InitialState | None = None,
     t_end, integ, initial, record, max_energy_drift = _checked_call(
         chain, t_end, initial, record, method, rtol, atol, dt, stop, v0, max_energy_drift)
     y = initial.to_flat(chain)
-    obs, names = _observer_arrays(record, stop, chain, initial, y, t_end)
+    obs, samples, names = _observer_arrays(record, stop, chain, initial, y, t_end)
     e0, m0 = _k.energy_momentum(y, chain.n_beads, chain.n_resonators, chain.resonator_index, chain.eps,
                                 chain.nu, chain.p)
     if progress is not None and not callable(progress):
         raise ValueError(f"progress must be a callable or None; got {progress!r}")
-    stats, wall = _integrate(integ, chain, y, t_end, obs, progress)
+    stats, wall = _integrate(integ, chain, y, t_end, obs, samples, progress)
     t_final, n_steps, n_rej, n_rhs, code = stats
     e1, m1 = _k.energy_momentum(y, chain.n_beads, chain.n_resonators, chain.resonator_index, chain.eps,
                                 chain.nu, chain.p)
     status, msg = _outcome(LatticeStatus.from_code(code), integ, y, e0, e1, t_final, t_end, max_energy_drift)
-    rec = _records(obs, names, chain)
+    rec = _records(obs, samples, names, chain)
     return SimulationResult(
         status=status, message=msg, t_final=float(t_final), records=rec,
         n_steps=int(n_steps), n_rejected=int(n_rej), n_rhs=int(n_rhs), wall_s=wall,
@@ -428,15 +439,17 @@ def _checked_call(chain, t_end, initial, record, method, rtol, atol, dt, stop, v
     return t_end, integ, initial, record, max_energy_drift
 
 
-def _integrate(integ, chain: Chain, y: np.ndarray, t_end: float, obs: tuple, progress=None):
-    """Run the integrator's kernel on the flat state ``y`` (in place) from 0 to ``t_end``:
-    ``(stats, wall_s)`` with stats = [t_final, n_steps, n_rejected, n_rhs, status code].
-    ``progress(t, t_end)``: told the time reached while the kernel runs (:class:`_Watch`)."""
+def _integrate(integ, chain: Chain, y: np.ndarray, t_end: float, obs: tuple, samples: tuple | None,
+               progress=None):
+    """Run the integrator's kernel on the flat state ``y`` (in place) from 0 to ``t_end`` with the
+    observers' arrays ``obs``, ``samples``: ``(stats, wall_s)`` with stats = [t_final, n_steps,
+    n_rejected, n_rhs, status code]. ``progress(t, t_end)``: told the time reached while the kernel
+    runs (:class:`_Watch`)."""
     N, M, ridx = chain.n_beads, chain.n_resonators, chain.resonator_index
     rpos = np.full(N, -1, dtype=np.int64)
     rpos[ridx] = np.arange(M)
     stats = np.zeros(5)
-    common = (N, M, ridx, rpos, chain.eps, chain.nu, chain.p, chain.p == 1.5, obs, stats)
+    common = (N, M, ridx, rpos, chain.eps, chain.nu, chain.p, chain.p == 1.5, obs, samples, stats)
     t0 = time.perf_counter()
     with _Watch(stats, t_end, progress):
         if isinstance(integ, DOP853):
