@@ -21,7 +21,7 @@ from .pego_english import pego_english
 from .problem import WaveProblem
 
 __all__ = ["solitary_seed", "coarse_grid", "coarse_start", "CoarseStart", "SEED_DX", "SEED_TOL",
-           "SEED_POINTS_PER_WAVELENGTH", "SEED_NEWTON_TOL", "SEED_MIN_LEVELS"]
+           "SEED_COARSE_DX", "SEED_POINTS_PER_WAVELENGTH", "SEED_NEWTON_TOL", "SEED_MIN_LEVELS"]
 
 #: the seed is iterated on the coarsest grid N / 2^k with spacing <= SEED_DX (the nu = 0 core is
 #: ~5 sites wide: 50 points) and interpolated spectrally
@@ -31,27 +31,32 @@ SEED_DX = 0.1
 #: c = 1, N = 2^14 and 2^16: 4 Newton / 19 GMRES either way; nu = 0.1, c = 3: 5 / 30; nu = 0.01,
 #: c = 0.5: 3 / 10 and 3 / 11), at a seventh of the cost (benchmarks/bench_waves.py)
 SEED_TOL = 1e-4
-#: the coarse grid of :func:`coarse_start` keeps at least this many points per tail wavelength 2 pi/k0
-SEED_POINTS_PER_WAVELENGTH = 12
-#: Newton tolerance on the coarse grid: its solution, interpolated, is ~1e-8 from the fine one
-#: whatever the coarse tolerance below ~1e-8 (measured at nu = 0.05, c = 1, N = 2^14, 2^16 from
-#: N = 1024-4096: 2-5e-9 at 1e-9 and at 1e-12; 1e-6 leaves 3 more GMRES iterations on the fine grid)
+#: the coarse grid of :func:`coarse_start`: spacing at most SEED_COARSE_DX and at least
+#: SEED_POINTS_PER_WAVELENGTH points per tail wavelength 2 pi/k0. Its solution, interpolated, starts
+#: the fine grid as far away as the coarse grid's discretization error: measured at N = 2^15, L ~ 80,
+#: (nu, c) = (0.05, 1): 4e-7 / 4e-8 / 7e-9 at 4.4 / 8.8 / 17.5 points per wavelength, 2 fine Newton
+#: steps from any; (0.2, 1) and (0.1, 3), large tails: 1e-5 ... 3e-7 from dx = 0.16 ... 0.02, 2-3 steps
+SEED_COARSE_DX = 0.2
+SEED_POINTS_PER_WAVELENGTH = 8
+#: Newton tolerance on the coarse grid: below the discretization error that its solution carries
+#: (measured at nu = 0.05, c = 1, N = 2^14, 2^16 from N = 1024-4096: the start 2e-8 ... 1e-9 away
+#: at 1e-9 and at 1e-12 alike; 1e-6 leaves 3 more GMRES iterations on the fine grid)
 SEED_NEWTON_TOL = 1e-9
 #: :func:`coarse_start` is used only for a coarse grid of at most N / 2^SEED_MIN_LEVELS points
 SEED_MIN_LEVELS = 2
 
 
-def coarse_grid(N: int, L: float, k0: float = math.inf) -> tuple[int, int]:
+def coarse_grid(N: int, L: float, k0: float = math.inf, dx: float = SEED_DX) -> tuple[int, int]:
     """``(n_c, levels)``: the coarsest grid n_c = N / 2^levels (n_c/2 even, >= 8) with spacing
-    L/n_c <= :data:`SEED_DX` and, for a tail (k0 finite), at least
-    :data:`SEED_POINTS_PER_WAVELENGTH` points per tail wavelength 2 pi/k0.
+    L/n_c <= ``dx`` and, for a tail (k0 finite), at least :data:`SEED_POINTS_PER_WAVELENGTH`
+    points per tail wavelength 2 pi/k0.
 
     Examples
     --------
-    >>> coarse_grid(16384, 120.0, 4.58)
-    (2048, 3)
+    >>> coarse_grid(16384, 120.0, 4.58, dx=SEED_COARSE_DX)
+    (1024, 4)
     """
-    dx_max = SEED_DX if not math.isfinite(k0) else min(SEED_DX, 2 * math.pi / k0 / SEED_POINTS_PER_WAVELENGTH)
+    dx_max = dx if not math.isfinite(k0) else min(dx, 2 * math.pi / k0 / SEED_POINTS_PER_WAVELENGTH)
     n_c, levels = N, 0
     while n_c % 4 == 0 and n_c // 2 >= 8 and L / (n_c // 2) <= dx_max:
         n_c //= 2
@@ -100,7 +105,8 @@ class CoarseStart:
 
 def coarse_start(N: int, L: float, nu: float, c: float, k0: float, options: NewtonOptions,
                  backend="pyfftw") -> CoarseStart | None:
-    """Newton at (nu, c) on the coarse grid of :func:`coarse_grid` from the nu = 0 wave there, to
+    """Newton at (nu, c) on the coarse grid of :func:`coarse_grid` (spacing at most
+    :data:`SEED_COARSE_DX`) from the nu = 0 wave there, to
     :data:`SEED_NEWTON_TOL` (or ``options.tol`` if larger), interpolated spectrally to N points.
 
     None where the coarse grid is less than :data:`SEED_MIN_LEVELS` halvings below N; ``u`` None
@@ -111,9 +117,9 @@ def coarse_start(N: int, L: float, nu: float, c: float, k0: float, options: Newt
     --------
     >>> s = coarse_start(4096, 40.0, 0.05, 1.0, 4.58, NewtonOptions())
     >>> s.n_points, s.u.shape, s.result.converged
-    (512, (2049,), True)
+    (256, (2049,), True)
     """
-    n_c, levels = coarse_grid(N, L, k0)
+    n_c, levels = coarse_grid(N, L, k0, SEED_COARSE_DX)
     if levels < SEED_MIN_LEVELS:
         return None
     prob = WaveProblem(n_c, L=L, backend=backend)

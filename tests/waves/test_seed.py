@@ -15,13 +15,13 @@ P = {"nu": NU, "c": C}
 
 
 def test_coarse_grid_keeps_the_tail_resolved():
-    """The coarsest N/2^k with dx <= SEED_DX and >= 12 points per tail wavelength, L = 120:
-    k0 = 4.58 (wavelength 1.37): dx = 0.059 (0.117 would be 11.7 points); k0 = 20: dx = 0.029 is
-    already 10.7 points, no coarser grid; no tail: dx = 0.059 (0.117 > SEED_DX)."""
-    assert coarse_grid(16384, 120.0, 4.58) == (2048, 3)
-    assert coarse_grid(4096, 120.0, 20.0) == (4096, 0)
+    """The coarsest N/2^k with dx <= the given spacing and >= 8 points per tail wavelength, L = 120:
+    k0 = 4.58 (wavelength 1.37), dx <= 0.2: dx = 0.117 (0.234 > 0.2); k0 = 20 (wavelength 0.31):
+    dx = 0.029 is 10.7 points, 0.059 would be 5.4; no tail, dx <= 0.1: 0.059 (0.117 > 0.1)."""
+    assert coarse_grid(16384, 120.0, 4.58, 0.2) == (1024, 4)
+    assert coarse_grid(4096, 120.0, 20.0, 0.2) == (4096, 0)
     assert coarse_grid(4096, 120.0) == (2048, 1)
-    assert coarse_start(4096, 120.0, 0.0, 1.0, math.inf, NewtonOptions()) is None   # 1 < SEED_MIN_LEVELS
+    assert coarse_start(1024, 80.0, 0.0, 1.0, math.inf, NewtonOptions()) is None   # dx = 0.078: 1 < SEED_MIN_LEVELS
 
 
 def test_coarse_start_reaches_the_same_wave_in_fewer_fine_steps():
