@@ -2,18 +2,20 @@
 
 * dense:   the dense Floquet spectrum (monodromy, 4N columns, + LAPACK eig) of rings of N = 64 and
            256 sites (nu = 0.2, c = 1), wave solve timed apart; medians of 3.
-* arnoldi: the 10 leading multipliers at N = 1024 (nu = 0, matrix-free ARPACK), capped at --cap s.
+* krylov:  the 10 leading multipliers at N = 1024 (nu = 0): the open chain by blocked Krylov in the
+           weighted norm (nanoptera.stability.krylov), the ring's re-entry band dense (dim 2N = 2048);
+           Krylov against the dense spectrum of the same monodromy at N = 256-400.
 * branch:  the stored c = 1 branch (data/families_nu_c1.h5, 14 points), as `nanoptera stability FILE`.
 
 Single-threaded (OMP/OpenBLAS/numba one thread each); the load average is printed with each table.
 
 Usage: OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 NUMBA_NUM_THREADS=1 python benchmarks/bench_stability.py
-       [--sections dense arnoldi branch] [--cap 120] [--out docs/benchmarks/stability.md]
+       [--sections dense krylov branch] [--out docs/benchmarks/stability.md]
 """
 from __future__ import annotations
 
 import argparse
-import multiprocessing as mp
+import math
 import os
 import shutil
 import statistics
@@ -49,30 +51,55 @@ def dense(lines):
     lines += ["", f"load average (1/5/15 min) at the end: {_load()}", ""]
 
 
-def _arnoldi(q, N):
+def _ritz_rows(lines, sp, k=10):
+    lines += ["| j | mu | abs(mu) | residual | converged |", "|---|---|---|---|---|"]
+    for j in range(min(k, sp.multipliers.shape[0])):
+        z = sp.multipliers[j]
+        res = f"{sp.residuals[j]:.1e}" if j < sp.residuals.shape[0] else ""
+        conv = ("yes" if sp.converged[j] else "no") if j < sp.converged.shape[0] else ""
+        lines.append(f"| {j + 1} | {z.real:.9f} {z.imag:+.9f}i | {abs(z):.9f} | {res} | {conv} |")
+    lines.append("")
+
+
+def krylov(lines):
     from nanoptera.stability import FloquetOptions, floquet, wave_on_sites
+    from nanoptera.stability.verdict import REENTRY_CONSTANT
 
+    lines += ["## The 10 leading multipliers at N = 1024 (nu = 0, c = 1)", ""]
+    floquet(wave_on_sites(0.0, 1.0, 20)[1], "open", FloquetOptions(solver="krylov"))  # compile
     t = time.perf_counter()
-    w, s = wave_on_sites(0.0, 1.0, N)
+    w, s = wave_on_sites(0.0, 1.0, 1024)
     tw = time.perf_counter() - t
-    sp = floquet(s, "ring", FloquetOptions(solver="arnoldi", n_leading=10, arnoldi_tol=1e-8))
-    q.put((tw, sp.wall_s, sp.n_products, sp.status, float(np.max(np.abs(sp.multipliers)))))
-
-
-def arnoldi(lines, cap):
-    lines += ["## 10 leading multipliers by Arnoldi (nu = 0, c = 1, ring)", "",
-              "| N | wave (s) | eigs (s) | products | status | max abs(mu) | goal |", "|---|---|---|---|---|---|---|"]
-    for N in (256, 1024):
-        q = mp.get_context("fork").Queue()
-        p = mp.get_context("fork").Process(target=_arnoldi, args=(q, N))
-        p.start()
-        p.join(cap)
-        if p.is_alive():
-            p.terminate()
-            lines.append(f"| {N} | | > {cap:g} | | not finished | | <= 30 s |")
-        else:
-            tw, te, n, st, m = q.get()
-            lines.append(f"| {N} | {tw:.2f} | {te:.1f} | {n} | {st} | {m:.6f} | <= 30 s |")
+    op = floquet(s, "open", FloquetOptions(solver="krylov"))
+    lines += [f"Open chain, `solver=\"krylov\"` (weight a = 0.2, block 16, 8 periods per iteration): "
+              f"{op.wall_s:.1f} s (wave {tw:.2f} s), {op.n_products} column-periods, status `{op.status}`: "
+              f"{op.message}", ""]
+    _ritz_rows(lines, op)
+    ring = floquet(s, "ring", FloquetOptions(solver="dense"))
+    law = math.exp(math.log(REENTRY_CONSTANT * 1024) / 1024)
+    mu = np.abs(ring.multipliers)
+    lines += [f"Ring, `solver=\"dense\"` (dim 2048): {ring.wall_s:.1f} s; max abs(mu) = {mu[0]:.7f} "
+              f"(re-entry law exp(log(0.58 N)/N) = {law:.7f}); {int(np.sum(mu > mu[0] - 1e-3))} multipliers within "
+              f"1e-3 of it, {int(np.sum(mu > 1 + 1e-3))} outside 1 + 1e-3: the leading set is the re-entry band", ""]
+    _ritz_rows(lines, ring)
+    short = floquet(s, "ring", FloquetOptions(solver="krylov", max_products=3200))
+    lines += [f"Ring, `solver=\"krylov\"` with the open chain's budget (3200 column-periods, {short.wall_s:.1f} s): "
+              f"status `{short.status}`, max abs(Ritz value) {short.max_multiplier:.4f}: within fewer periods than "
+              f"a round trip (N) no product has re-entered, and the band does not show", ""]
+    lines += ["### Krylov against the dense spectrum of the same monodromy (open chain)", "",
+              "| wave | N | dense (s) | krylov (s) | column-periods | status | converged Ritz values | their distance "
+              "to the dense spectrum | largest other dense abs(mu) |", "|---|---|---|---|---|---|---|---|---|"]
+    for nu, N in ((0.0, 400), (0.2101, 256)):
+        w, s = wave_on_sites(nu, 1.0, N)
+        dn = floquet(s, "open", FloquetOptions(solver="dense"))
+        kr = floquet(s, "open", FloquetOptions(solver="krylov"))
+        conv = kr.multipliers[:kr.converged.shape[0]][kr.converged]
+        near = [int(np.argmin(np.abs(dn.multipliers - z))) for z in conv]
+        dist = max((abs(dn.multipliers[j] - z) for j, z in zip(near, conv)), default=math.nan)
+        other = np.abs(np.delete(dn.multipliers, near))
+        vals = ", ".join(f"{z.real:.8f}{z.imag:+.8f}i" for z in conv)
+        lines.append(f"| nu = {nu:g} | {N} | {dn.wall_s:.1f} | {kr.wall_s:.1f} | {kr.n_products} | `{kr.status}` | "
+                     f"{vals} | {dist:.1e} | {other.max():.4f} |")
     lines += ["", f"load average at the end: {_load()}", ""]
 
 
@@ -90,17 +117,13 @@ def branch(lines):
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
-    ap.add_argument("--sections", nargs="+", default=["dense", "arnoldi", "branch"])
-    ap.add_argument("--cap", type=float, default=120.0)
+    ap.add_argument("--sections", nargs="+", default=["dense", "krylov", "branch"])
     ap.add_argument("--out", default="docs/benchmarks/stability.md")
     a = ap.parse_args()
     lines = ["# Benchmarks: nanoptera.stability", "",
              f"`python benchmarks/bench_stability.py` (shared 2-core machine, one thread each; load average "
              f"at the start {_load()})", ""]
     for name in a.sections:
-        if name == "arnoldi":
-            arnoldi(lines, a.cap)
-        else:
-            globals()[name](lines)
+        globals()[name](lines)
     Path(a.out).write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -68,18 +68,43 @@ def branch():
                   f"({r.open.leading_core_fraction:.0%}) | {tg:.4f} |", flush=True)
 
 
+def _linear_rate(t, d, ref, t_min=10.0, linear=1e-3):
+    """Exponential rate of the distance d(t) over its linear regime: t >= t_min (past the
+    transient) and d <= ``linear`` times the unperturbed strain norm ``ref`` (before the
+    perturbation saturates); returns (rate, t_first, t_last)."""
+    sel = (t >= t_min) & (d <= linear * ref)
+    return np.polyfit(t[sel], np.log(d[sel]), 1)[0], t[sel].min(), t[sel].max()
+
+
+def _ring_random_rate(sites, t_end, t_min=10.0, seed=3):
+    """The same experiment in the ring's linearization: a random strain perturbation carried by
+    the monodromy (one product per period), the strain norm's rate fitted over t >= t_min."""
+    m = Monodromy(sites, "ring")
+    v = np.zeros(m.dim)
+    v[:m.n] = np.random.default_rng(seed).standard_normal(m.n)
+    norms = [np.linalg.norm(v[:m.n])]
+    for _ in range(int(t_end * sites.c)):
+        v = m.apply(v)
+        norms.append(np.linalg.norm(v[:m.n]))
+    t = np.arange(len(norms)) / sites.c
+    sel = t >= t_min
+    return np.polyfit(t[sel], np.log(np.asarray(norms)[sel]), 1)[0]
+
+
 def release():
-    """Released waves: two lattice runs (free-end chain), one with a 1e-8 random strain
-    perturbation on the kept part; the distance's rate over t in [t_fit, t_end]."""
+    """Released waves: lattice runs (free-end chain) of the wave and of the wave plus a random
+    strain perturbation of size 1e-8 and 1e-7 on the kept part; the distance's exponential rate
+    over its linear regime (t >= 10, distance <= 1e-3 of the strain norm)."""
     from nanoptera.families import read_branch
     from nanoptera.families.release import refined_wave
     from nanoptera.lattice import InitialState, Snapshots, simulate
     from nanoptera.waves.release import release_state
 
     st = read_branch("data/families_nu_c1.h5")
-    print("| nu | Floquet: ring / open (core) / tail growth | lattice run: fitted rate | fit window |")
-    print("|---|---|---|---|")
-    for idx, t_end, t_fit in ((8, 120.0, 40.0), (10, 60.0, 20.0), (13, 50.0, 15.0)):
+    print("| nu | Floquet: ring / open (core) / tail growth | lattice rate, perturbation 1e-8 (window) | "
+          "1e-7 (window) | lattice / ring | ring, linear flow of a random strain perturbation, same fit |")
+    print("|---|---|---|---|---|---|")
+    for idx, t_end in ((8, 120.0), (10, 60.0), (13, 50.0)):
         _, rec, w, _ = refined_wave(st, idx, 2)
         wi, _ = wave_in_sites(w)
         r = stability(WaveOnSites.from_wave(wi), wi)
@@ -88,23 +113,28 @@ def release():
         n_beads = j0 + int(math.ceil(wi.c * t_end)) + int(math.ceil(t_end)) + 80
         chain, s0 = release_state(wi, n_beads, j0, W, 10.0, "keep")
         y0 = s0.to_flat(chain)
-        rng = np.random.default_rng(3)
-        dy = np.zeros_like(y0)
         nb = chain.n_beads
-        dy[:nb] = np.cumsum(rng.standard_normal(nb)[::-1])[::-1] * 1e-8  # displacements: strain noise 1e-8
-        times = tuple(np.arange(0.0, t_end + 1e-9, 2.0))
-        runs = []
-        for y in (y0, y0 + dy):
-            sim = simulate(chain, t_end, initial=InitialState.from_flat(chain, y), rtol=1e-12, atol=1e-15,
-                           record=(Snapshots(times),))
-            runs.append(np.asarray(sim.records["snapshot_strain"]))
-        d = np.linalg.norm(runs[0] - runs[1], axis=1)
-        t = np.asarray(times)
-        sel = t >= t_fit
-        rate = np.polyfit(t[sel], np.log(d[sel]), 1)[0]
+        noise = np.cumsum(np.random.default_rng(3).standard_normal(nb)[::-1])[::-1]  # displacements: strain noise
+        t = np.arange(0.0, t_end + 1e-9, 1.0)
+
+        def run(eps):
+            dy = np.zeros_like(y0)
+            dy[:nb] = noise * eps
+            sim = simulate(chain, t_end, initial=InitialState.from_flat(chain, y0 + dy), rtol=1e-12, atol=1e-15,
+                           record=(Snapshots(tuple(t)),))
+            return np.asarray(sim.records["snapshot_strain"])
+
+        base = run(0.0)
+        ref = np.linalg.norm(base, axis=1)
+        cells = []
+        for eps in (1e-8, 1e-7):
+            rate, a, b = _linear_rate(t, np.linalg.norm(run(eps) - base, axis=1), ref)
+            cells.append((rate, f"{rate:.4f} ({a:g}-{b:g})"))
         tg = r.tail.growth_rate if r.tail is not None else math.nan
         print(f"| {wi.nu:.4f} | {r.ring.growth_rate:.4f} / {r.open.growth_rate:.4f} ({r.open.leading_core_fraction:.0%})"
-              f" / {tg:.4f} | {rate:.4f} (distance {d[0]:.1e} -> {d[-1]:.1e}) | {t_fit:g}-{t_end:g} |", flush=True)
+              f" / {tg:.4f} | {cells[0][1]} | {cells[1][1]} | {cells[0][0] / r.ring.growth_rate:.3f}, "
+              f"{cells[1][0] / r.ring.growth_rate:.3f} | {_ring_random_rate(WaveOnSites.from_wave(wi), t_end):.4f} |",
+              flush=True)
 
 
 if __name__ == "__main__":

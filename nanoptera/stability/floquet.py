@@ -145,9 +145,9 @@ class Spectrum:
         Columns propagated; steps per period.
     status, message : str
         ``ok``; ``arnoldi_failed`` (ARPACK: the Ritz values that converged are kept);
-        ``not_converged`` (Krylov: the product budget ran out before the leading Ritz pairs
-        outside the essential disk converged; all Ritz pairs are kept, :attr:`converged` says
-        which).
+        ``stalled`` or ``not_converged`` (Krylov: the residuals of some leading Ritz pairs stopped
+        falling, or the product budget ran out, before they converged; all Ritz pairs are kept,
+        :attr:`converged` says which, :mod:`.krylov`).
     wall_s : float
     residuals : ndarray
         ||M v - mu v|| / ||v|| of each leading mode (Krylov: in its weighted norm).

@@ -38,6 +38,8 @@ __all__ = ["RitzResult", "leading_multipliers", "AMPLIFICATION"]
 
 #: how far a multiplier just outside the essential disk must have risen over it
 AMPLIFICATION = 1e8
+#: iterations without a halving of the unconverged residuals after which the iteration stops
+STALL = 6
 
 
 @dataclasses.dataclass(frozen=True)
@@ -58,7 +60,9 @@ class RitzResult:
     n_products, iterations : int
     status, message : str
         ``ok``: every Ritz value among the ``n_wanted`` leading ones outside the essential disk
-        converged; ``not_converged``: the product budget ran out first.
+        converged; ``stalled``: some converged, the residuals of the others stopped falling
+        (a continuous spectrum of the far field that the weight does not remove, e.g. a
+        nanopteron's tail); ``not_converged``: the product budget ran out first.
     """
 
     values: np.ndarray
@@ -134,7 +138,7 @@ def leading_multipliers(mono: Monodromy, n_wanted: int, *, block: int, periods: 
     rng = np.random.default_rng(seed)
     Q, _ = np.linalg.qr(rng.standard_normal((mono.dim, block)))
     min_periods = math.ceil(math.log(AMPLIFICATION) / math.log1p(margin)) if math.isfinite(ess) else 0
-    used, it, done_periods = 0, 0, 0
+    used, it, done_periods, history, stalled = 0, 0, 0, [], False
     while True:
         it += 1
         Y = apply(Q)
@@ -146,7 +150,13 @@ def leading_multipliers(mono: Monodromy, n_wanted: int, *, block: int, periods: 
         if math.isfinite(ess):
             wanted &= np.abs(theta) > ess
         done = bool(np.all(conv[wanted])) and done_periods >= min_periods
-        if done or used + periods * block > max_products:
+        open_res = res[wanted & ~conv]
+        history.append(float(np.max(open_res)) if open_res.size else 0.0)
+        # the unconverged leading Ritz values no longer improve (a factor 2 in STALL iterations):
+        # they belong to a continuous part of the spectrum that the weight has not removed
+        stalled = (not done and done_periods >= min_periods and len(history) > STALL
+                   and history[-1] > 0.5 * history[-1 - STALL] and np.any(conv[:n_wanted]))
+        if done or stalled or used + periods * block > max_products:
             break
         Z = Y
         for _ in range(periods - 1):
@@ -167,6 +177,11 @@ def leading_multipliers(mono: Monodromy, n_wanted: int, *, block: int, periods: 
     if done:
         status = "ok"
         msg = f"{n_conv} of the {n_wanted} leading Ritz pairs converged (residual <= {tol:g}){where}"
+    elif stalled:
+        status = "stalled"
+        msg = (f"{n_conv} of the {n_wanted} leading Ritz pairs converged (residual <= {tol:g}) within {used} "
+               f"products; the residuals of the others stopped falling (largest {history[-1]:.1e}): they lie in a "
+               f"continuous part of the spectrum (the far field's, in the weighted norm), not point spectrum")
     else:
         status = "not_converged"
         msg = (f"{n_conv} of the {n_wanted} leading Ritz pairs converged within {used} products "
