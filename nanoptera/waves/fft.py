@@ -104,6 +104,10 @@ class FFTBackend:
         """dct1(sym * dct1(f)): a real even Fourier multiplier (``sym`` already divided by N)."""
         return self.dct1(sym * self.dct1(f))
 
+    def irfft_of_product(self, Y: np.ndarray, phase: np.ndarray, n: int) -> np.ndarray:
+        """irfft(Y * phase, n): e.g. the values of a cosine series shifted by s (phase e^{i k s})."""
+        return self.irfft(Y * phase, n)
+
     def __repr__(self):
         return f"<{type(self).__name__} {self.name!r}>"
 
@@ -268,6 +272,14 @@ class PyFFTWBackend(FFTBackend):
         plan = self.plan("irfft", n)
         with self._lock:
             plan.input_array[:] = X
+            plan.execute()
+            return plan.output_array / n
+
+    def irfft_of_product(self, Y, phase, n):
+        """The product written into the plan's input (no temporary)."""
+        plan = self.plan("irfft", n)
+        with self._lock:
+            np.multiply(Y, phase, out=plan.input_array)
             plan.execute()
             return plan.output_array / n
 

@@ -144,13 +144,20 @@ def continuum_max(Y: np.ndarray, L: float, u: np.ndarray, *, tol: float = 1e-14,
 
 
 @functools.lru_cache(maxsize=8)
-def _site_phase(n: int, L: float):
-    """k_j = 2 pi j/L and the phases e^{+-i k_j} of the shift by one site, read-only."""
+def _shift_phases(n: int, L: float, offsets: tuple) -> tuple:
+    """k_j = 2 pi j/L and, for each offset (in units of dx = L/(2 (n - 1))), the phases
+    e^{i k d}, e^{i k (d + 1)}, e^{i k (d - 1)} of the shifts by d and d +- 1 (read-only; a box
+    solved again, e.g. along a continuation, reuses them)."""
     k = 2 * math.pi * np.arange(n) / L
-    out = (k, np.exp(1j * k), np.exp(-1j * k))
-    for a in out:
+    dx = L / (2 * (n - 1))
+    up, down = np.exp(1j * k), np.exp(-1j * k)
+    out = [k]
+    for off in offsets:
+        ph = np.exp(1j * (off * dx) * k)
+        out.append((ph, ph * up, ph * down))
+    for a in (out[0], *(x for trio in out[1:] for x in trio)):
         a.flags.writeable = False
-    return out
+    return tuple(out)
 
 
 def real_space_residual(R: np.ndarray, S: np.ndarray, nu: float, c: float, L: float,
@@ -195,30 +202,29 @@ def real_space_residual(R: np.ndarray, S: np.ndarray, nu: float, c: float, L: fl
     fft = get_backend(backend)
     n = R.shape[0]
     N = 2 * (n - 1)
-    dx = L / N
     scale = float(np.max(hertz_force(R)))
     if scale == 0:
         scale = 1.0
-    k, up1, down1 = _site_phase(n, float(L))
+    k, *phases = _shift_phases(n, float(L), tuple(float(o) for o in offsets))
     YR = coefficients(R, backend)
     YS = coefficients(S, backend)
     # the linear parts of eq. (35) and eq. (36) as cosine series: c^2 R'' + R - S and nu c^2 S'' + S - R
     k2 = k * k
     Y5 = (1.0 - (c * c) * k2) * YR - YS
     Y6 = (1.0 - (nu * c * c) * k2) * YS - YR
-    worst5, phases = 0.0, []
-    for off in offsets:
-        ph = np.exp(1j * (off * dx) * k)        # the full grid l dx + d, l = 0..N-1: both sides +-d
-        f0 = hertz_force(fft.irfft(YR * ph, N))
-        lin = fft.irfft(Y5 * ph, N)
-        f_up = hertz_force(fft.irfft(YR * (ph * up1), N))              # R(x + 1)
+    worst5 = 0.0
+    for off, (ph, ph_up, ph_down) in zip(offsets, phases):
+        # the full grid l dx + d, l = 0..N-1: both sides +-d of the half grid
+        f0 = hertz_force(fft.irfft_of_product(YR, ph, N))
+        e5 = fft.irfft_of_product(Y5, ph, N)
+        e5 += 2 * f0
+        f_up = hertz_force(fft.irfft_of_product(YR, ph_up, N))                  # R(x + 1)
+        e5 -= f_up
         if off == 0.5:   # 2 d = dx: R(l dx + d - 1) = R((N - 1 - l) dx + d + 1) (even, periodic)
-            f_down = f_up[::-1]
+            e5 -= f_up[::-1]
         else:
-            f_down = hertz_force(fft.irfft(YR * (ph * down1), N))      # R(x - 1)
-        e5 = lin - (f_up + f_down - 2 * f0)
+            e5 -= hertz_force(fft.irfft_of_product(YR, ph_down, N))             # R(x - 1)
         worst5 = max(worst5, float(np.max(np.abs(e5))))
-        phases.append(ph)
     # eq. (36) is linear: its residual is the interpolant of Y6 (the spectral residual of S, ~roundoff),
     # bounded everywhere by sum_j w_j |Y6_j| / N; evaluated at the points only where that bound matters
     w6 = 2 * np.abs(Y6)
@@ -226,6 +232,6 @@ def real_space_residual(R: np.ndarray, S: np.ndarray, nu: float, c: float, L: fl
     w6[-1] *= 0.5
     worst = worst5
     if float(np.sum(w6)) / N > worst5:
-        for ph in phases:
-            worst = max(worst, float(np.max(np.abs(fft.irfft(Y6 * ph, N)))))
+        for ph, _, _ in phases:
+            worst = max(worst, float(np.max(np.abs(fft.irfft_of_product(Y6, ph, N)))))
     return worst / scale
