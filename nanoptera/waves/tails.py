@@ -61,19 +61,53 @@ class TailFit:
         return self.amplitude * math.cos(0.5 * self.wavenumber * L + self.phase)
 
 
-def _projected(x, y, k):
+def _uniform(x) -> tuple[float, float] | None:
+    """``(x0, h)`` if ``x`` is the uniform grid x0 + j h to round-off (a window of the half grid),
+    else None."""
+    n = x.size
+    if n < 2:
+        return None
+    x0, h = float(x[0]), float(x[-1] - x[0]) / (n - 1)
+    if not h > 0 or np.max(np.abs(x - (x0 + h * np.arange(n)))) > 1e-13 * max(abs(x0), abs(float(x[-1]))):
+        return None
+    return x0, h
+
+
+#: the uniform-grid phases e^{i k (x0 + j h)} are products of blocks of this many
+PHASE_BLOCK = 256
+
+
+def _phases(x, k, grid):
+    """e^{i k x}: on a uniform grid (``grid`` = (x0, h) of :func:`_uniform`) as the products
+    e^{i k (x0 + B h q)} e^{i k h r} (j = B q + r, two short exponentials and one product per
+    point, as accurate as the exponential of k x itself: each factor's argument rounds as k x does),
+    else the exponential itself."""
+    if grid is None:
+        return np.exp(1j * (k * x))
+    x0, h = grid
+    n, B = x.size, PHASE_BLOCK
+    q = np.arange((n + B - 1) // B)
+    return np.multiply.outer(np.exp(1j * (k * (x0 + (B * h) * q))), np.exp(1j * (k * h) * np.arange(B))).ravel()[:n]
+
+
+def _projected(x, y, k, grid=None):
     """The linear least-squares fit of ``a cos(kx) + b sin(kx) + d`` to y at k (normal equations:
     the three columns are nearly orthogonal over a window of many periods): coefficients (a, b, d),
     residual r, the variable-projection gradient g = d(|r|^2/2)/dk = -r . (dA/dk coef) (exact:
-    r is orthogonal to the columns of A) and the Gauss-Newton curvature |P_perp dA/dk coef|^2."""
-    kx = k * x
-    co, si = np.cos(kx), np.sin(kx)
-    A = np.stack([co, si, np.ones_like(x)])
-    G = A @ A.T
-    coef = np.linalg.solve(G, A @ y)
-    r = y - coef @ A
-    d = x * (coef[1] * co - coef[0] * si)
-    Ad = A @ d
+    r is orthogonal to the columns of A) and the Gauss-Newton curvature |P_perp dA/dk coef|^2.
+    The columns are the real and imaginary parts of z = e^{ikx} (:func:`_phases`): the normal
+    matrix from sum z, sum z^2 and n, its right-hand side from y . z."""
+    z = _phases(x, k, grid)
+    n = x.size
+    sz, sz2 = complex(np.sum(z)), complex(np.dot(z, z))
+    cc, ss, cs = 0.5 * (n + sz2.real), 0.5 * (n - sz2.real), 0.5 * sz2.imag
+    G = np.array([[cc, cs, sz.real], [cs, ss, sz.imag], [sz.real, sz.imag, float(n)]])
+    yz = complex(np.dot(z, y))
+    coef = np.linalg.solve(G, np.array([yz.real, yz.imag, float(np.sum(y))]))
+    r = y - coef[2] - (z * complex(coef[0], -coef[1])).real           # a cos + b sin = Re((a - i b) z)
+    d = x * (z * complex(coef[1], coef[0])).real                       # b cos - a sin = Re((b + i a) z)
+    dz = complex(np.dot(z, d))
+    Ad = np.array([dz.real, dz.imag, float(np.sum(d))])
     return coef, r, -float(r @ d), float(d @ d - Ad @ np.linalg.solve(G, Ad))
 
 
@@ -88,7 +122,8 @@ def _sinusoid_wavenumber(x, y, k0: float, dk: float):
     superlinear, each kept inside the bounds and inside the last bracket of a sign change), and
     the linear fit there (the last step, below 1e-14 relative, changes it by round-off only)."""
     lo, hi = k0 - dk, k0 + dk
-    k, (coef, r, g, h) = k0, _projected(x, y, k0)
+    grid = _uniform(x)
+    k, (coef, r, g, h) = k0, _projected(x, y, k0, grid)
     prev = None
     for _ in range(SINUSOID_MAX_STEPS):
         if g == 0.0 or not (h > 0 and math.isfinite(g)):
@@ -104,7 +139,7 @@ def _sinusoid_wavenumber(x, y, k0: float, dk: float):
             break
         prev = (k, g)
         k = k_new
-        coef, r, g, h = _projected(x, y, k)
+        coef, r, g, h = _projected(x, y, k, grid)
     return k, coef, r
 
 

@@ -138,3 +138,17 @@ def test_real_space_residual_is_the_maximum_at_its_points():
         for backend in ("pyfftw", "scipy", "numpy"):
             got = interp.real_space_residual(w.u, s, w.nu, w.c, w.L, backend=backend)
             assert abs(got - ref) <= 1e-11
+
+
+def test_uniform_grid_phases_are_the_exponential(waves):
+    """On the half grid the sinusoid fit builds e^{ikx} from block products (tails._phases); they
+    equal exp(i k x) to the rounding of k x itself (|k x| eps), and the fits at k agree to 1e-12."""
+    for w in waves:
+        sel = w.xi_half >= far_field_start(w.L)
+        x, y = w.xi_half[sel], w.u[sel]
+        grid = tails_module._uniform(x)
+        assert grid is not None and tails_module._uniform(x * (1 + 1e-6 * np.sin(x))) is None
+        z = tails_module._phases(x, w.k0, grid)
+        assert np.max(np.abs(z - np.exp(1j * w.k0 * x))) < 8 * np.finfo(float).eps * w.k0 * x[-1]
+        fast, direct = tails_module._projected(x, y, w.k0, grid), tails_module._projected(x, y, w.k0)
+        assert np.allclose(fast[0], direct[0], rtol=1e-12, atol=0) and abs(fast[2] - direct[2]) <= 1e-12 * abs(direct[2])
