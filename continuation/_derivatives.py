@@ -13,10 +13,8 @@ import numpy as np
 #: Relative step ``hb`` of the central differences along the tangent ``t`` of exact ``jvp`` /
 #: ``dres_dp`` (second derivatives of ``F``, extremum kinds): linear in ``V``, so the step only
 #: trades truncation ``hb^2`` (a Jacobian error: the Newton rate) against roundoff
-#: ``eps_mach / hb`` (not linear in ``V``: GMRES stalls there). Measured on the cusp curves of
-#: the tests (``e^x - e^mu x``; ``(x - mu)^2``), GMRES iterations per curve point with eps =
-#: 1e-3 / 1e-4 / 1e-5 / 1e-6: 22 / 27 / 36 / 41; 19 / 20 / 24 / 30, Newton counts and errors
-#: the same; 1e-4 keeps the Jacobian within ~1e-8 (the exact-Jacobian test).
+#: ``eps_mach / hb`` (not linear in ``V``: GMRES stalls there); the measured choice is in
+#: docs/validation/continuation.md ("Steps of the two-parameter differences").
 F2_STEP = 1e-4
 #: Relative step of the fourth-order difference (E4) of ``fn`` along the tangent in the
 #: extremum condition: truncation ``h^4 |fn^(5)| / 30``, roundoff ``~1.5 eps_mach |fn| / h``;
@@ -24,10 +22,9 @@ F2_STEP = 1e-4
 G_STEP = 1e-3
 #: Relative step ``k`` along ``V`` of the Jacobian's ``g`` row (difference mode), the mixed
 #: difference ``[f(k, h) - f(k, -h) - f(0, h) + f(0, -h)] / (2 h k)`` with
-#: ``f(k, h) = fn(x + k y + h (t + k a))`` and ``h`` the step of (E4) (``f(0, +-h)`` once per
-#: point): 2 ``fn`` per Jacobian product. Its error is ``O(h^2)``, linear in ``V`` (it slows
-#: Newton only), plus ``O(k) + O(eps_mach / (h k))``, not linear in ``V``, so GMRES stalls at
-#: that level (~1e-6 relative); the located curve is the zero set of the residual and does not
+#: ``f(k, h) = fn(x + k y + h (t + k a))`` and ``h`` the step of (E4): error ``O(h^2)``, linear in
+#: ``V`` (it slows Newton only), plus ``O(k) + O(eps_mach / (h k))``, not linear in ``V``, where
+#: GMRES stalls (~1e-6 relative); the located curve, the zero set of the residual, does not
 #: depend on it.
 G_JAC_STEP = 1e-6
 #: Relative step of the central difference of (E4) in the free parameter (``dres_dp``): error
@@ -39,11 +36,8 @@ CS_STEP = 1e-20
 CS_PARAM_STEP = 1e-5
 #: The tangent unknowns are stored times this factor, so that in the driver's arclength (the
 #: problem's ``inner`` on ``U``) the turning of the tangent counts ``TANGENT_SCALE^2`` as much as
-#: the motion of ``(u, lam)``; the residual rows (E2), (E3) stay in the tangent's own units.
-#: Measured (points to cover the same curve, w = 0.01 / 0.1 / 1): cusp ``(x - mu)^2``, mu 1.2 to
-#: 3: 84 / 84 / 84; Bratu2 n = 21, mu 0 to 2: 70 / 70 / 83 (complex step), 67 / 64 / 85
-#: (difference); errors independent of w. Not scale-invariant: on the cusp rescaled by
-#: ``s = 0.1`` (``|u| ~ 0.1``) w = 1 takes 41 points against 27 for 0.1 and 0.01.
+#: the motion of ``(u, lam)``; the residual rows (E2), (E3) stay in the tangent's own units
+#: (measured: docs/validation/continuation.md).
 TANGENT_SCALE = 0.1
 #: How (E4) differentiates ``fn``: by the complex step where ``fn`` takes one, else by differences.
 DERIVATIVES = ("auto", "complex-step", "difference")

@@ -276,11 +276,9 @@ def fit_wave_train(xi: np.ndarray, R: np.ndarray, k: float, *, xi_far: float | N
 
     Why harmonics: a large tail is a *nonlinear* wave train (the Hertz force R_+^{3/2} of eq. (37)
     is not analytic at 0), and a single sinusoid fitted to it over a window that does not hold
-    a whole number of periods is biased by the harmonics: at c = 1, nu = 0.3 the sinusoid's
-    k_tail was 1.2e-4 (relative) above the period measured independently (spacing of the
-    far-field maxima, windowed FFT peak), and moved by 1.7e-4 with the window start
-    (xi_far = 6..12); with 8 harmonics 6e-6 and 5e-6 (docs/families.md, "Independent check").
-    This is the wavenumber that defines the tail-referenced boxes (docs/waves.md).
+    a whole number of periods is biased by the harmonics (measured against the period of the
+    far-field maxima and a windowed FFT peak: docs/validation/families.md). This is
+    the wavenumber that defines the tail-referenced boxes (docs/waves.md).
 
     Parameters
     ----------
