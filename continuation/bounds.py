@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from typing import Optional
 
-from .context import Point as _Pt
+from .context import Point
 from .newton import Arclength, newton
 
 __all__ = ["Bounds"]
@@ -18,7 +18,7 @@ __all__ = ["Bounds"]
 class Bounds:
     """Milestones, bounds and loop closure (a mixin of the driver's run)."""
 
-    def crossing_target(self, prev: _Pt, new: _Pt):
+    def crossing_target(self, prev: Point, new: Point):
         """The milestone or bound the step ``prev -> new`` reaches first -> ``(value, is_bound)``
         or None. A step that leaves ``[p_min, p_max]`` from a point on a bound returns that bound
         (``value == prev.lam``)."""
@@ -35,7 +35,7 @@ class Bounds:
             return None
         return best, best in bounds
 
-    def loop_closure(self, first: _Pt, prev: _Pt, new: _Pt, d_u, d_l) -> Optional[_Pt]:
+    def loop_closure(self, first: Point, prev: Point, new: Point, d_u, d_l) -> Optional[Point]:
         """The first point again, landed on the step ``prev -> new``, if that step closes a loop
         (see ``ContinuationOptions.detect_loops``); else None."""
         def g(q):
@@ -61,7 +61,7 @@ class Bounds:
             pt.n_krylov += new.n_krylov
         return pt
 
-    def land(self, prev: _Pt, new: _Pt, m: float, d_u, d_l):
+    def land(self, prev: Point, new: Point, m: float, d_u, d_l):
         """A point with the parameter exactly ``m`` between prev and new -> (pt, exact)."""
         w = (m - prev.lam) / (new.lam - prev.lam)
         guess = prev.u + w * (new.u - prev.u)

@@ -16,7 +16,7 @@ import numpy as np
 
 from . import spectrum as _spectrum
 from .branch import SpecialPoint
-from .context import Point as _Pt
+from .context import Point
 from .newton import bordered_jacobian
 
 __all__ = ["Detection", "sign_change", "NULL_SIGNIFICANT"]
@@ -60,7 +60,7 @@ class Detection:
         self.locate_work[1] += r.n_krylov + (pt.n_krylov - r.n_krylov if pt is not None else 0)
         return pt
 
-    def locate(self, prev: _Pt, new: _Pt, d_u, d_l, key: Callable[[_Pt], float]):
+    def locate(self, prev: Point, new: Point, d_u, d_l, key: Callable[[Point], float]):
         """Illinois secant/bisection for key(point) = 0 on the step from prev to new.
 
         The bracket ``[a, b]`` is in the step's arclength (parameter step for Natural); each
@@ -120,7 +120,7 @@ class Detection:
         return best, reached
 
     # -- special points --------------------------------------------------------------------
-    def detect(self, prev: _Pt, new: _Pt, d_u, d_l, index: int) -> list:
+    def detect(self, prev: Point, new: Point, d_u, d_l, index: int) -> list:
         """Special points on the step ``prev -> new`` (sign changes of the test functions),
         located and sorted by arclength; ``index`` is the branch index of ``new``."""
         tp, tn = prev.tests, new.tests
@@ -143,7 +143,7 @@ class Detection:
         found.sort(key=lambda sp: sp.s)
         return found
 
-    def detect_spectral(self, prev: _Pt, new: _Pt, d_u, d_l, index: int, found: list) -> list:
+    def detect_spectral(self, prev: Point, new: Point, d_u, d_l, index: int, found: list) -> list:
         """Hopf (torus, period-doubling, real) crossings of the spectrum on the step, located as
         zeros of the crossing mode's real part; a change of the unstable count that none of
         them (nor a fold or branch point in ``found``) explains is a ``stability_change``."""
@@ -175,7 +175,7 @@ class Detection:
             out.append(sp)
         return out
 
-    def detect_bp_backward(self, prev: _Pt, new: _Pt, d_u, d_l, index: int) -> list:
+    def detect_bp_backward(self, prev: Point, new: Point, d_u, d_l, index: int) -> list:
         """Branch point on the step ``prev -> new`` seen in the basis updated at ``new``.
 
         Call after :meth:`accept_bp_state` (``new``'s test value is in the new basis): the
@@ -194,7 +194,7 @@ class Detection:
         sp = self.special("bp", "bp", "bp_test", None, prev, new, d_u, d_l, index, g_prev=g_prev)
         return [] if sp is None else [sp]
 
-    def special(self, kind, name, col, ev, prev: _Pt, new: _Pt, d_u, d_l, index: int,
+    def special(self, kind, name, col, ev, prev: Point, new: Point, d_u, d_l, index: int,
                 g_prev: Optional[float] = None, key=None) -> Optional[SpecialPoint]:
         """Locate the sign change of test ``col`` (or of ``key(point)``) on the step and build
         its SpecialPoint (None for a branch-point test that went through a pole). ``g_prev``
@@ -231,7 +231,7 @@ class Detection:
             sp.data["stop"] = ev.stop
         return sp
 
-    def null_direction(self, pt: _Pt, tu, tl):
+    def null_direction(self, pt: Point, tu, tl):
         """Kernel direction of ``[J, F_p]`` at a branch point, theta-orthogonal to ``(tu, tl)``.
 
         Candidates: the kernel vector of the test system (dense: smallest right singular vector

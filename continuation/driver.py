@@ -41,7 +41,6 @@ from .steps import adapted_step, rejected_step
 
 __all__ = ["continuation", "BranchIterator"]
 
-_Pt = Point
 
 #: a tangent whose GMRES solve stopped above this relative residual is a failed tangent (its
 #: direction, and the turn, fold and orientation tests built on it, cannot be trusted)
@@ -129,7 +128,7 @@ class _Run(Context, Detection, Bounds):
         return tu, tl, kit
 
     # -- test functions --------------------------------------------------------------------
-    def eval_tests(self, pt: _Pt):
+    def eval_tests(self, pt: Point):
         """Test functions at ``pt`` into ``pt.tests`` (fold, branch point, stability, events)."""
         opt = self.opt
         p = self.p_at(pt.lam)
@@ -159,7 +158,7 @@ class _Run(Context, Detection, Bounds):
                 t[ev.column] = (fp - fm) / (2 * h)
         pt.tests = t
 
-    def spectrum_at(self, pt: _Pt, p):
+    def spectrum_at(self, pt: Point, p):
         """The strategy's spectrum at ``pt`` into ``pt.extra["spectrum"]`` -> its exponents
         (None where it is not available)."""
         n = pt.u.size
@@ -172,7 +171,7 @@ class _Run(Context, Detection, Bounds):
         pt.extra["spectrum"] = sp
         return None if sp is None else sp.exponents()
 
-    def init_bp(self, pt: _Pt):
+    def init_bp(self, pt: Point):
         """Choose the branch-point test (``bp_method``, ``dense_max``) and start it at ``pt``."""
         opt = self.opt
         if not opt.detect_branch_points:
@@ -188,7 +187,7 @@ class _Run(Context, Detection, Bounds):
                                   self.theta)
             pt.n_krylov += self.bp.start(A, self.nopt)
 
-    def accept_bp_state(self, pt: _Pt):
+    def accept_bp_state(self, pt: Point):
         """After ``pt`` is accepted: let the test update its state and re-evaluate ``pt``."""
         if self.bp is None:
             return
@@ -200,14 +199,14 @@ class _Run(Context, Detection, Bounds):
             pt.n_krylov += kit
 
     # -- corrector -------------------------------------------------------------------------
-    def make_point(self, prev: _Pt, r: NewtonResult, lam: float, d_u, d_l, h) -> Optional[_Pt]:
+    def make_point(self, prev: Point, r: NewtonResult, lam: float, d_u, d_l, h) -> Optional[Point]:
         """The point of the corrected ``(r.u, lam)`` reached by step ``h`` from ``prev``: tangent
         (oriented along the step direction), arclength, work counts, test functions."""
         tu, tl, kit = self.tangent(r.u, lam, *self.alg.orientation(prev, d_u, d_l))
         if tu is None:
             return None
         dist = self.norm_t(r.u - prev.u, lam - prev.lam)
-        pt = _Pt(r.u, lam, tu, tl, r.n_newton, r.n_krylov + kit, prev.s + math.copysign(dist, h), h)
+        pt = Point(r.u, lam, tu, tl, r.n_newton, r.n_krylov + kit, prev.s + math.copysign(dist, h), h)
         self.eval_tests(pt)
         return pt
 
@@ -295,7 +294,7 @@ class BranchIterator:
         tu, tl, kit = run.tangent(r0.u, lam0, row_u, row_l)
         if tu is None:
             return self._end(Status.START_FAILED, f"at the start: {run.tangent_failure}")
-        cur = _Pt(r0.u, lam0, tu, tl, r0.n_newton, r0.n_krylov + kit)
+        cur = Point(r0.u, lam0, tu, tl, r0.n_newton, r0.n_krylov + kit)
         run.init_bp(cur)
         self.branch.info["bp_method"] = run.bp_mode        # "dense", "bordered" or None (off)
         run.spec = _spectrum.choose(options.stability, run.pb, u0.size, options.dense_max)
