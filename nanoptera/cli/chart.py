@@ -34,17 +34,10 @@ def _kernels_compiled() -> bool:
     """Whether numba's cache holds the stability kernels for the current source."""
     from numba.core.registry import CPUDispatcher
 
+    from nanoptera._numba import compiled_or_cached
     from nanoptera.stability import _kernels
 
-    for kernel in vars(_kernels).values():
-        if not isinstance(kernel, CPUDispatcher) or kernel.signatures:
-            continue
-        try:
-            if not kernel._cache._cache_file._load_index():   # numba's cache index of the kernel
-                return False
-        except Exception:   # another numba: no way to tell, assume it is compiled
-            continue
-    return True
+    return compiled_or_cached([k for k in vars(_kernels).values() if isinstance(k, CPUDispatcher)])
 
 
 def compile_note(quiet: bool, *, stream=None) -> bool:
@@ -64,6 +57,7 @@ def _tolerance_help() -> str:
 
 
 def register(subparsers) -> None:
+    from .stability import add_box_options
     from .sweep import add_execution_options
 
     p = subparsers.add_parser("stability-chart", help="stability verdicts of traveling waves over a (nu, c) grid",
@@ -81,12 +75,7 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true",
                    help="print the axes and per-point arrays (nu outer, c inner) as JSON")
     w = p.add_argument_group("waves and spectra")
-    w.add_argument("--sites", type=int, default=None,
-                   help="ring of N sites for every point (default: chosen per point by its tail near --L-target)")
-    w.add_argument("--L-target", type=float, default=48.0, dest="L_target", help="box aimed at (default 48)")
-    w.add_argument("--dx", type=float, default=0.025, help="grid spacing of the waves (default 0.025)")
-    w.add_argument("--geometry", default="ring", help="spectrum reported as the growth: ring (default) or open")
-    w.add_argument("--method", default="rk8", help="integrator of the monodromy: rk8 (default) or rk4")
+    add_box_options(w)
     w.add_argument("--growth-tol", type=float, default=5e-3,
                    help="growth per time unit that counts as unstable (default 5e-3)")
     w.add_argument("--no-tail", action="store_true",

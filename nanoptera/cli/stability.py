@@ -25,6 +25,17 @@ def _tolerance_help() -> str:
     return textwrap.fill(STABILITY_HELP, 88)
 
 
+def add_box_options(p) -> None:
+    """The wave's box and grid, the spectrum reported and the monodromy's integrator
+    (``--sites``, ``--L-target``, ``--dx``, ``--geometry``, ``--method``)."""
+    p.add_argument("--sites", type=int, default=None,
+                   help="ring of N sites, the wave's box L = N (default: chosen by the tail near --L-target)")
+    p.add_argument("--L-target", type=float, default=48.0, dest="L_target", help="box aimed at (default 48)")
+    p.add_argument("--dx", type=float, default=0.025, help="grid spacing of the wave (default 0.025)")
+    p.add_argument("--geometry", default="ring", help="spectrum reported: ring (default) or open")
+    p.add_argument("--method", default="rk8", help="integrator: rk8 (default) or rk4")
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser("stability", help="Floquet stability of a traveling wave or of a stored branch",
                               description=_HELP + "\n\n" + _tolerance_help(),
@@ -33,12 +44,7 @@ def register(subparsers) -> None:
                    help="family file: analyse its stored points (instead of --nu/--c)")
     p.add_argument("--nu", type=float, default=None, help="mass ratio nu >= 0 (one wave)")
     p.add_argument("--c", type=float, default=None, help="wave speed c > 0 (one wave)")
-    p.add_argument("--sites", type=int, default=None,
-                   help="ring of N sites, the wave's box L = N (default: chosen by the tail near --L-target)")
-    p.add_argument("--L-target", type=float, default=48.0, dest="L_target", help="box aimed at (default 48)")
-    p.add_argument("--dx", type=float, default=0.025, help="grid spacing of the wave (default 0.025)")
-    p.add_argument("--geometry", default="ring", help="spectrum reported: ring (default) or open")
-    p.add_argument("--method", default="rk8", help="integrator: rk8 (default) or rk4")
+    add_box_options(p)
     p.add_argument("--steps-per-period", type=int, default=None, help="steps of a kink-free period")
     p.add_argument("--min-steps", type=int, default=None, help="steps per kink interval")
     p.add_argument("--solver", default="auto", help="auto (default: dense up to 400 sites, krylov above), dense, krylov or arnoldi")
