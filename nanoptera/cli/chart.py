@@ -31,13 +31,21 @@ COMPILE_NOTE = "compiling the Floquet kernels, once per machine, about 10 s"
 
 
 def _kernels_compiled() -> bool:
-    """Whether numba's cache holds the stability kernels for the current source."""
+    """Whether every stability kernel is compiled in this process or held by numba's on-disk
+    cache for the current source (a first chart then compiles nothing)."""
     from numba.core.registry import CPUDispatcher
 
-    from nanoptera._numba import compiled_or_cached
     from nanoptera.stability import _kernels
 
-    return compiled_or_cached([k for k in vars(_kernels).values() if isinstance(k, CPUDispatcher)])
+    for kernel in vars(_kernels).values():
+        if not isinstance(kernel, CPUDispatcher) or kernel.signatures:
+            continue
+        try:
+            if not kernel._cache._cache_file._load_index():   # numba's cache index of the kernel
+                return False
+        except Exception:   # another numba: no way to tell, assume it is compiled
+            continue
+    return True
 
 
 def compile_note(quiet: bool, *, stream=None) -> bool:
