@@ -5,8 +5,9 @@ At nu = 0 the Petviashvili-stabilized Pego-English iteration always converges
 (:func:`~nanoptera.waves.pego_english.pego_english`); its wave of speed c starts Newton at
 nu > 0, an O(nu) distance away. :func:`coarse_start` runs that Newton solve on a coarse grid
 first: interpolated to the requested grid, its solution is as far from the fine one as the coarse
-grid's discretization error (~1e-8 at nu = 0.05, c = 1, 23 points per tail wavelength), so the
-Newton solve on the fine grid takes two steps instead of four.
+grid's discretization error (~2e-8 at nu = 0.05, c = 1, 12 points per tail wavelength), so the
+Newton solve on the fine grid takes one step (GMRES to :data:`SEED_FINE_KRYLOV_RTOL`) instead of
+four.
 """
 from __future__ import annotations
 
@@ -21,7 +22,8 @@ from .pego_english import pego_english
 from .problem import WaveProblem
 
 __all__ = ["solitary_seed", "coarse_grid", "coarse_start", "CoarseStart", "SEED_DX", "SEED_TOL",
-           "SEED_COARSE_DX", "SEED_POINTS_PER_WAVELENGTH", "SEED_NEWTON_TOL", "SEED_MIN_LEVELS"]
+           "SEED_COARSE_DX", "SEED_POINTS_PER_WAVELENGTH", "SEED_NEWTON_TOL", "SEED_MIN_LEVELS",
+           "SEED_FINE_KRYLOV_RTOL"]
 
 #: the seed is iterated on the coarsest grid N / 2^k with spacing <= SEED_DX (the nu = 0 core is
 #: ~5 sites wide: 50 points) and interpolated spectrally
@@ -44,6 +46,11 @@ SEED_POINTS_PER_WAVELENGTH = 8
 SEED_NEWTON_TOL = 1e-9
 #: :func:`coarse_start` is used only for a coarse grid of at most N / 2^SEED_MIN_LEVELS points
 SEED_MIN_LEVELS = 2
+#: GMRES tolerance (upper bound of the forcing term) of the Newton solve on the requested grid from
+#: the coarse solution: that start is ~1e-8 away, so one step solved to 1e-5 reaches 1e-12 (measured
+#: at nu = 0.05, c = 1, N = 2^14, 2^16: 1 step / 6 GMRES; at 1e-2: 2 / 7; at nu = 0.2, c = 1 and
+#: nu = 0.1, c = 3, starts 1e-6 away: 2 / 21 and 2 / 18 (1e-2: 3 / 21 and 2 / 17))
+SEED_FINE_KRYLOV_RTOL = 1e-5
 
 
 def coarse_grid(N: int, L: float, k0: float = math.inf, dx: float = SEED_DX) -> tuple[int, int]:
@@ -101,6 +108,14 @@ class CoarseStart:
     u: np.ndarray | None
     n_points: int
     result: NewtonResult
+
+    @staticmethod
+    def fine_options(options: NewtonOptions) -> NewtonOptions:
+        """The Newton options of the solve on the requested grid from ``u``: GMRES to at most
+        :data:`SEED_FINE_KRYLOV_RTOL` (the start is close: one tighter step instead of two)."""
+        if options.krylov_rtol <= SEED_FINE_KRYLOV_RTOL:
+            return options
+        return dataclasses.replace(options, krylov_rtol=SEED_FINE_KRYLOV_RTOL)
 
 
 def coarse_start(N: int, L: float, nu: float, c: float, k0: float, options: NewtonOptions,

@@ -199,8 +199,8 @@ def _first_solve(ctx: SolveContext, prob: WaveProblem, p: dict, seed):
     (where the coarse solve fails or its start does not lead to a wave): ``(result, diagnosis, start)``."""
     box = ctx.box
 
-    def newton_from(u0):
-        res = ctx.newton(prob, u0, p)
+    def newton_from(u0, options=None):
+        res = ctx.newton(prob, u0, p, options)
         return res, diagnose(res.u, box.L, box.nu, box.c, box.k0)
 
     if seed is not None:
@@ -216,7 +216,7 @@ def _first_solve(ctx: SolveContext, prob: WaveProblem, p: dict, seed):
         ctx.log.append(f"seed: Newton at nu on the coarse grid N = {coarse.n_points} {coarse.result.status}; "
                        "the nu=0 wave on this grid instead")
     elif coarse is not None:
-        res, diag = newton_from(coarse.u)
+        res, diag = newton_from(coarse.u, coarse.fine_options(ctx.options))
         if res.converged and diag.kind in WAVE_KINDS:
             ctx.log.append(f"seed: nu=0 solitary wave (Pego-English), Newton at nu on the coarse grid N = "
                            f"{coarse.n_points} ({coarse.result.n_newton} steps), interpolated")

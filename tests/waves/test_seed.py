@@ -5,7 +5,7 @@ import math
 import numpy as np
 
 from nanoptera.waves import NewtonOptions, WaveProblem, newton_krylov, solve_wave, symbol
-from nanoptera.waves.seed import SEED_MIN_LEVELS, coarse_grid, coarse_start, solitary_seed
+from nanoptera.waves.seed import SEED_MIN_LEVELS, CoarseStart, coarse_grid, coarse_start, solitary_seed
 from nanoptera.waves.wave import STARTS
 
 NU, C = 0.05, 1.0
@@ -27,20 +27,21 @@ def test_coarse_grid_keeps_the_tail_resolved():
 def test_coarse_start_reaches_the_same_wave_in_fewer_fine_steps():
     """Newton from the interpolated coarse solution and Newton from the nu = 0 wave on the fine
     grid (the solve without a coarse stage) reach the same wave; the coarse start is within the
-    coarse grid's discretization error of it (measured 4e-9 relative), so the fine grid takes 2
-    Newton steps instead of 4 (work counts, so that a slower start shows)."""
+    coarse grid's discretization error of it (measured 2e-8 relative), so the fine grid takes 1
+    Newton step (GMRES to SEED_FINE_KRYLOV_RTOL) instead of 4 (work counts, so that a slower start
+    shows)."""
     N = 2 ** 13
     prob = WaveProblem(N, L=L)
     cs = coarse_start(N, L, NU, C, K0, NewtonOptions(tol=1e-12))
     assert cs.result.converged and cs.n_points * 2 ** SEED_MIN_LEVELS <= N
     ref = newton_krylov(prob, solitary_seed(N, L, C), P, NewtonOptions(tol=1e-12))
-    new = newton_krylov(prob, cs.u, P, NewtonOptions(tol=1e-12))
+    new = newton_krylov(prob, cs.u, P, CoarseStart.fine_options(NewtonOptions(tol=1e-12)))
     assert ref.converged and new.converged
     scale = float(np.max(ref.u))
     assert np.max(np.abs(new.u - ref.u)) / scale < 1e-3 * np.max(np.abs(solitary_seed(N, L, C) - ref.u)) / scale
     assert np.max(np.abs(new.u - ref.u)) / scale < 1e-10        # both solve G = 0 to 1e-12: 100 tol
     assert np.max(np.abs(cs.u - ref.u)) / scale < 1e-6
-    assert new.n_newton <= 2 < ref.n_newton
+    assert new.n_newton == 1 < ref.n_newton
     w = solve_wave(NU, C, L=L, n_points=N)
     assert w.converged and w.start == "seed" and "coarse grid" in w.path[0]
     assert np.max(np.abs(w.u - new.u)) / scale < 1e-12              # that very solve
