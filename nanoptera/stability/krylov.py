@@ -187,6 +187,9 @@ def leading_multipliers(mono: Monodromy, n_wanted: int, *, block: int, periods: 
         msg = (f"{n_conv} of the {n_wanted} leading Ritz pairs converged within {used} products "
                f"(residual <= {tol:g}; largest residual among the others {np.max(res[:n_wanted][~conv[:n_wanted]]):.1e})"
                f"{where}")
+        if mono.geometry == "ring" and done_periods < mono.sites.n_sites:
+            msg += (f"; a ring's leading set is its re-entry band, which needs more than a round trip "
+                    f"({mono.sites.n_sites} periods) per vector to show (done: {done_periods})")
     return RitzResult(values=theta, vectors=V, residuals=res,
                       converged=conv, essential_radius=ess, n_products=used, iterations=it, status=status,
                       message=msg)
