@@ -3,7 +3,9 @@
 Verdicts:
 
 * ``stable``: no ring multiplier grows faster than ``growth_tol`` per time unit outside the
-  neutral disk (:class:`.floquet.FloquetOptions`).
+  neutral disk (:class:`.floquet.FloquetOptions`). On a ring
+  whose leading multipliers Krylov did not converge (a long ring's re-entry band,
+  :mod:`.krylov`): neither a core mode of the open chain nor the tail alone grows.
 * ``tail_unstable``: the periodic tail alone is unstable (:func:`.tail.tail_spectrum` grows
   faster than ``growth_tol``), at least as fast as any core mode; a core mode is named in
   the message.
@@ -154,10 +156,12 @@ def stability(sites: WaveOnSites, wave=None, *, geometry: str = "ring",
     t0 = time.perf_counter()
     ring = floquet(sites, "ring", opts.floquet)
     op = floquet(sites, "open", opts.floquet)
+    resolved = ring.status == "ok"  # a long ring's re-entry band is beyond Krylov (.krylov)
     tail = None
-    if ring.growth_rate > opts.growth_tol and opts.tail and wave is not None and sites.tail_amplitude > 0:
+    if (ring.growth_rate > opts.growth_tol or not resolved) and opts.tail and wave is not None \
+            and sites.tail_amplitude > 0:
         tail = tail_spectrum(wave, opts.floquet)
-    verdict, why = _verdict(ring, op, tail, opts)
+    verdict, why = _verdict(ring, op, tail, opts, resolved)
     spec = ring if geometry == "ring" else op
     N = sites.n_sites
     law = N * math.log(max(ring.max_multiplier, 1e-300)) / math.log(REENTRY_CONSTANT * N)
@@ -169,9 +173,10 @@ def stability(sites: WaveOnSites, wave=None, *, geometry: str = "ring",
                            wall_s=time.perf_counter() - t0)
 
 
-def _verdict(ring: Spectrum, op: Spectrum, tail: TailSpectrum | None, opts: StabilityOptions) -> tuple[str, str]:
+def _verdict(ring: Spectrum, op: Spectrum, tail: TailSpectrum | None, opts: StabilityOptions,
+             resolved: bool = True) -> tuple[str, str]:
     tol = opts.growth_tol
-    if ring.growth_rate <= tol:
+    if resolved and ring.growth_rate <= tol:
         return "stable", f"ring growth {ring.growth_rate:.3e} <= {tol:g} per time unit"
     core = op.growth_rate > tol and op.leading_core_fraction >= opts.core_fraction
     g_tail = tail.growth_rate if tail is not None and tail.status == "ok" else -math.inf
@@ -184,6 +189,9 @@ def _verdict(ring: Spectrum, op: Spectrum, tail: TailSpectrum | None, opts: Stab
                                  f"leading mu = {ring.leading:.6f}){also}")
     if core:
         return "core_unstable", core_text
+    if not resolved:
+        return "stable", (f"open chain growth {op.growth_rate:.3e} (core modes and the tail alone stable); the "
+                          f"ring's leading multipliers did not converge ({ring.status}: {ring.message})")
     loose = (f"; the open chain's growth {op.growth_rate:.3e} is not on the core "
              f"({op.leading_core_fraction:.0%}), an effect of its ends") if op.growth_rate > tol else ""
     return "reentry", (f"ring-only growth {ring.growth_rate:.3e} (leading mu = {ring.leading:.6f}) that neither "

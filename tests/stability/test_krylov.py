@@ -66,3 +66,15 @@ def test_krylov_options():
     with pytest.raises(ValueError, match="periods"):
         FloquetOptions(periods=0)
     assert FloquetOptions().krylov_weight("open") == 0.2 and FloquetOptions().krylov_weight("ring") == 0.0
+
+
+def test_verdict_when_the_ring_band_is_not_resolved(hertz64):
+    # a ring's re-entry band does not converge by Krylov: the verdict comes from the open chain
+    # (the Hertz wave: only the neutral pair outside the essential disk) and says why
+    from nanoptera.stability import StabilityOptions, stability
+
+    opts = StabilityOptions(floquet=FloquetOptions(solver="krylov", max_products=3300))
+    r = stability(hertz64, None, options=opts)
+    assert r.ring.status == "not_converged" and r.open.status == "ok"
+    assert r.verdict == "stable" and r.status == "ok"
+    assert "did not converge" in r.message and not r.ring.converged.any()
