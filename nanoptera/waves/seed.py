@@ -23,7 +23,7 @@ from .problem import WaveProblem
 
 __all__ = ["solitary_seed", "coarse_grid", "coarse_start", "CoarseStart", "SEED_DX", "SEED_TOL",
            "SEED_COARSE_DX", "SEED_POINTS_PER_WAVELENGTH", "SEED_NEWTON_TOL", "SEED_MIN_LEVELS",
-           "SEED_FINE_KRYLOV_RTOL"]
+           "SEED_COARSE_TOL", "SEED_FINE_KRYLOV_RTOL"]
 
 #: the seed is iterated on the coarsest grid N / 2^k with spacing <= SEED_DX (the nu = 0 core is
 #: ~5 sites wide: 50 points) and interpolated spectrally
@@ -44,6 +44,11 @@ SEED_POINTS_PER_WAVELENGTH = 8
 #: (measured at nu = 0.05, c = 1, N = 2^14, 2^16 from N = 1024-4096: the start 2e-8 ... 1e-9 away
 #: at 1e-9 and at 1e-12 alike; 1e-6 leaves 3 more GMRES iterations on the fine grid)
 SEED_NEWTON_TOL = 1e-9
+#: Pego-English tolerance of the nu = 0 wave that starts the coarse Newton solve: it is an O(nu)
+#: distance from the solution anyway (measured, N = 512, 1024, L ~ 80: 10 iterations instead of 20
+#: for 1e-4, and the same Newton steps or one fewer at (nu, c) = (0.05, 1), (0.2, 1), (0.1, 3),
+#: (0.01, 0.5), (0.3, 1))
+SEED_COARSE_TOL = 1e-2
 #: :func:`coarse_start` is used only for a coarse grid of at most N / 2^SEED_MIN_LEVELS points
 SEED_MIN_LEVELS = 2
 #: GMRES tolerance (upper bound of the forcing term) of the Newton solve on the requested grid from
@@ -71,11 +76,11 @@ def coarse_grid(N: int, L: float, k0: float = math.inf, dx: float = SEED_DX) -> 
     return n_c, levels
 
 
-def _hertz_wave(prob: WaveProblem, c: float) -> np.ndarray:
-    """The nu = 0 solitary wave of speed c on the grid of ``prob``, Pego-English to :data:`SEED_TOL`."""
+def _hertz_wave(prob: WaveProblem, c: float, tol: float = SEED_TOL) -> np.ndarray:
+    """The nu = 0 solitary wave of speed c on the grid of ``prob``, Pego-English to ``tol``."""
     p = {"nu": 0.0, "c": c}
     x = prob.grid(p)
-    return pego_english(prob, 1.5 * c ** 4 * np.exp(-x * x / 4.0), p, tol=SEED_TOL, max_iter=2000).u
+    return pego_english(prob, 1.5 * c ** 4 * np.exp(-x * x / 4.0), p, tol=tol, max_iter=2000).u
 
 
 def solitary_seed(N: int, L: float, c: float, backend="pyfftw") -> np.ndarray:
@@ -121,7 +126,7 @@ class CoarseStart:
 def coarse_start(N: int, L: float, nu: float, c: float, k0: float, options: NewtonOptions,
                  backend="pyfftw") -> CoarseStart | None:
     """Newton at (nu, c) on the coarse grid of :func:`coarse_grid` (spacing at most
-    :data:`SEED_COARSE_DX`) from the nu = 0 wave there, to
+    :data:`SEED_COARSE_DX`) from the nu = 0 wave there (Pego-English to :data:`SEED_COARSE_TOL`), to
     :data:`SEED_NEWTON_TOL` (or ``options.tol`` if larger), interpolated spectrally to N points.
 
     None where the coarse grid is less than :data:`SEED_MIN_LEVELS` halvings below N; ``u`` None
@@ -139,5 +144,5 @@ def coarse_start(N: int, L: float, nu: float, c: float, k0: float, options: Newt
         return None
     prob = WaveProblem(n_c, L=L, backend=backend)
     opts = dataclasses.replace(options, tol=max(options.tol, SEED_NEWTON_TOL))
-    res = newton_krylov(prob, _hertz_wave(prob, c), {"nu": nu, "c": c}, opts)
+    res = newton_krylov(prob, _hertz_wave(prob, c, SEED_COARSE_TOL), {"nu": nu, "c": c}, opts)
     return CoarseStart(interp.refine(res.u, backend, levels) if res.converged else None, n_c, res)
