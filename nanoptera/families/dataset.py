@@ -100,7 +100,7 @@ def open_dataset(path, name: str | None = None):
     Parameters
     ----------
     path : str or path-like
-        A family file (HDF5, schema ``nanoptera.families/1``).
+        A family file (HDF5, schema ``nanoptera.families/2`` or the first, ``/1``).
     name : str, optional
         The branch (a group under ``/branches``); default the only (or the first, in sorted
         order, of several) stored branch.

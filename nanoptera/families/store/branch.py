@@ -33,7 +33,8 @@ class StoredBranch:
     special : dict of str -> ndarray
         ``kind`` (k,) str, ``point`` (k,) int, and one float column per record column.
     attrs : dict
-        Metadata (see the module docstring).
+        Metadata: the branch attributes of the file (param, fixed, lattice, grid, tolerances,
+        options, command, created, complete, ...; docs/families.md).
     status : TraceStatus
         Why the branch ended (a string; ``"interrupted"`` for a run that never closed the
         branch). Files with the integer statuses of older versions are read too.
