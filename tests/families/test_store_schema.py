@@ -124,6 +124,23 @@ def test_a_row_counts_only_once_its_index_is_written(tmp_path):
     np.testing.assert_array_equal(b.solutions["u"][:, 0], [0.0, 1.0, 2.0, 3.0])
 
 
+def test_a_solution_whose_record_was_never_committed_is_written_again(tmp_path):
+    """A writer that stopped between a point's solution row and its record row: the next
+    writer of that branch replaces the orphan solution instead of keeping two for one point."""
+    path = tmp_path / "f.h5"
+    w = BranchWriter(path, "b", param="nu")
+    for i in range(2):
+        w.append({"nu": float(i)}, u=np.full(4, float(i)))
+    w._append_row("solutions", {"point": 2, "u": np.full(4, -1.0)})  # its record never follows
+    w.abandon()
+    assert read_branch(path, "b").solutions["point"].tolist() == [0, 1]
+    with BranchWriter(path, "b", param="nu", resume=True) as w:
+        w.append({"nu": 2.0}, u=np.full(4, 2.0))
+    b = read_branch(path, "b")
+    assert b.solutions["point"].tolist() == [0, 1, 2]
+    np.testing.assert_array_equal(b.solutions["u"][:, 0], [0.0, 1.0, 2.0])
+
+
 def test_first_schema_file_reads_as_written(tmp_path):
     path = DATA / "legacy_v1.h5"
     with h5py.File(path, "r") as f:

@@ -157,6 +157,13 @@ class BranchWriter:
             group = self._g[kind]
             self._ds[kind] = {k: d for k, d in group.items() if d.maxshape[0] is None}
             self._rows[kind] = committed_rows(group)
+        # a solution or special point committed after the last committed record (a writer that
+        # raised between the two) is not part of the branch, as readers see it: written again
+        n = self._rows["records"]
+        for kind in ("solutions", "special"):
+            after = np.flatnonzero(self._ds[kind]["point"][:self._rows[kind]] >= n)
+            if len(after):
+                self._rows[kind] = int(after[0])
         if not self._f.swmr_mode:
             self._f.swmr_mode = True
 
