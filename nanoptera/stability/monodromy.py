@@ -25,6 +25,11 @@ from .sites import WaveOnSites
 __all__ = ["Monodromy", "GEOMETRIES"]
 
 GEOMETRIES = ("ring", "open")
+#: half-width (contacts) of the window on which a unit perturbation is carried over one period;
+#: measured spread (nu = 0.2, c = 1): 1e-9 of its peak 6 contacts away, 1e-24 at 9
+WINDOW = 12
+#: a windowed column whose window edges carry more than this (relative) is carried in full
+EDGE_TOL = 1e-15
 
 
 class Monodromy:
@@ -79,13 +84,54 @@ class Monodromy:
         Y = Y.reshape(self.dim, -1)
         U = np.array(Y[:self.rows].T, order="C")  # copies, one row per column: the kernel works in place
         V = np.array(Y[self.rows:].T, order="C")
-        S = self._B.shape[0]
-        _kernels.propagate(U, V, self.table, self.schedule.sigma, self.schedule.h, self._A, self._B, self.n,
-                           self.has_d, self._inv_nu, self.geometry == "ring", np.empty((S, self.rows)),
-                           np.empty((S, self.rows)), np.empty(self.rows), np.empty(self.rows))
+        self._kernel(U, V, np.empty(0, np.int64), 0)
         out = np.concatenate([U.T, V.T])
         self.n_products += Y.shape[1]
         return out[:, 0] if one else out
+
+    def _kernel(self, U, V, start, width):
+        S = self._B.shape[0]
+        r = U.shape[1]
+        _kernels.propagate(U, V, self.table, self.schedule.sigma, self.schedule.h, self._A, self._B, self.n,
+                           self.has_d, self._inv_nu, self.geometry == "ring", start, np.empty((S, r)),
+                           np.empty((S, r)), np.empty(r), np.empty(r), np.empty(width))
+
+    def propagate_units(self) -> np.ndarray:
+        """Phi(T) (all dim unit columns), each carried on the window of 2 WINDOW + 1 contacts around
+        its own: over one period a perturbation spreads by a few contacts, so the rest of the chain
+        is zero to round-off. A column whose window edges are reached (above EDGE_TOL of its peak)
+        is carried on the whole chain instead."""
+        n, w = self.n, 2 * WINDOW + 1
+        if w >= n:
+            return self.propagate(np.eye(self.dim))
+        half = self.rows // n  # position blocks: r (and d)
+        cols = np.arange(self.dim)
+        site, block = cols % n, cols // n
+        ring = self.geometry == "ring"
+        start = (site - WINDOW) % n if ring else np.clip(site - WINDOW, 0, n - w)
+        pos = (site - start) % n
+        U = np.zeros((self.dim, half * w))
+        V = np.zeros((self.dim, half * w))
+        b = block % half
+        U[cols[block < half], (b * w + pos)[block < half]] = 1.0
+        V[cols[block >= half], (b * w + pos)[block >= half]] = 1.0
+        self._kernel(U, V, start.astype(np.int64), w)
+        self.n_products += self.dim
+        idx = (start[:, None] + np.arange(w)[None, :]) % n
+        out = np.zeros((self.dim, self.dim))
+        peak = np.maximum(np.abs(U).max(axis=1), np.abs(V).max(axis=1))
+        edge = np.zeros(self.dim)
+        for k in range(half):
+            blk = slice(k * w, (k + 1) * w)
+            out[k * n + idx, cols[:, None]] = U[:, blk]
+            out[self.rows + k * n + idx, cols[:, None]] = V[:, blk]
+            for m, inner in ((0, ring | (start > 0)), (w - 1, ring | (start < n - w))):  # chain ends are exact
+                e = np.maximum(np.abs(U[:, k * w + m]), np.abs(V[:, k * w + m]))
+                edge = np.maximum(edge, np.where(inner, e, 0.0))
+        bad = np.nonzero(edge > EDGE_TOL * peak)[0]
+        if bad.size:
+            out[:, bad] = self.propagate(np.eye(self.dim)[:, bad])
+        return out
 
     def shift_back(self, Y: np.ndarray) -> np.ndarray:
         """Shift^-1 (ring) or P Shift^-1 (open) on the rows of each of the 4 (or 2) blocks."""
@@ -105,8 +151,8 @@ class Monodromy:
         return self.shift_back(self.propagate(Y))
 
     def dense(self) -> np.ndarray:
-        """The dim x dim monodromy matrix (dim columns propagated)."""
-        return self.apply(np.eye(self.dim))
+        """The dim x dim monodromy matrix (dim columns propagated, :meth:`propagate_units`)."""
+        return self.shift_back(self.propagate_units())
 
     def operator(self):
         """M as a ``scipy.sparse.linalg.LinearOperator`` (for Arnoldi)."""

@@ -110,3 +110,18 @@ def test_bad_options():
         FloquetOptions(neutral_radius=2.0)
     with pytest.raises(ValueError, match="geometry must be one of"):
         floquet(None, "torus")
+
+
+@pytest.mark.parametrize("geometry", ["ring", "open"])
+def test_windowed_dense_equals_full_columns(small_tail, geometry, monkeypatch):
+    # dense() carries each unit column on a window of 2 WINDOW + 1 contacts; against carrying
+    # every column on the whole chain (ring: windows wrapping round; open: windows at the ends)
+    from nanoptera.stability import monodromy
+
+    w, s = small_tail
+    monkeypatch.setattr(monodromy, "WINDOW", 8)  # 17 of 24 contacts: windows wrap and clip
+    m = Monodromy(s, geometry)
+    full = m.shift_back(m.propagate(np.eye(m.dim)))
+    assert np.max(np.abs(m.dense() - full)) < 1e-13 * np.max(np.abs(full))
+    monkeypatch.setattr(monodromy, "WINDOW", 2)  # too narrow: the edge check carries them in full
+    assert np.max(np.abs(m.dense() - full)) < 1e-13 * np.max(np.abs(full))
