@@ -269,31 +269,18 @@ def fmt_vals(vals):
     return ", ".join(f"{v:.10g}" for v in vals) or "–"
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--out", type=Path, default=OUT)
-    args = ap.parse_args(argv)
-    adir, why = auto_dir()
-    if adir is None:
-        print(f"AUTO-07p skipped: {why}")
-    load = os.getloadavg()
-    cases = []          # (demo, kinds, truth, ours runner, auto spec)
-    for B in (14.0, 17.0):
-        cases.append((f"ab (B = {B:g})", truth_ab(B), lambda B=B: ours_ab(B), ("ab", 200, {"B": B})))
-    cases.append(("exp (Bratu), BP test off", {"fold": [BRATU_FOLD]}, lambda: ours_exp(False),
-                  ("exp", 60, {})))
-    cases.append(("exp (Bratu), BP test on", {"fold": [BRATU_FOLD]}, lambda: ours_exp(True), None))
-    cases.append(("enz (mu = 0)", truth_enz(), ours_enz, ("enz", 120, {})))
+def measure(cases, adir, repeat: int) -> list:
+    """One row per (demo, kind of special point): the closed form, ours, AUTO-07p's (if
+    ``adir``) and their errors; the last row of each demo carries its steps and times."""
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for demo, truth, ours, spec in cases:
-            br, cpu, wall = timed(ours, args.repeat)
+            br, cpu, wall = timed(ours, repeat)
             got = {k: [sp.params[br.param] for sp in br.special(k)] for k in ("fold", "bp", "hopf")}
             auto = None
             if adir is not None and spec is not None:
                 try:
-                    auto = auto_case(adir, spec[0], Path(tmp), args.repeat, spec[1], **spec[2])
+                    auto = auto_case(adir, spec[0], Path(tmp), repeat, spec[1], **spec[2])
                 except (subprocess.CalledProcessError, OSError, ValueError) as e:
                     auto = {"error": f"{type(e).__name__}: {e}"}
             for kind in ("fold", "bp", "hopf"):
@@ -310,6 +297,11 @@ def main(argv=None):
             print(demo, f"ours {len(br) - 1} steps {cpu:.3f} ms/step CPU {wall:.3f} wall;",
                   "AUTO", auto if auto is None or "error" in auto else
                   f"{auto['steps']} steps {auto['ms']:.3f} ms/step", flush=True)
+    return rows
+
+
+def report(rows, adir, why, load, repeat: int) -> list:
+    """The lines of docs/benchmarks/auto.md."""
     lines = ["# `continuation` and AUTO-07p side by side", "",
              "`python benchmarks/bench_auto.py` — see its docstring for the setups. Relative errors",
              "against the closed forms (`ab`, `enz`) and against the continuum fold λ* (`exp`:",
@@ -319,7 +311,7 @@ def main(argv=None):
              f" {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (1/5/15 min) at the start.",
              "AUTO's time per step is the CPU time of its process minus that of a one-step run",
              "(start-up and file output), over the steps; ours is CPU time and wall time per step;",
-             f"the fastest of {args.repeat} interleaved runs each (the machine is shared: wall",
+             f"the fastest of {repeat} interleaved runs each (the machine is shared: wall",
              "times carry the other jobs' load, CPU times much less).", ""]
     if adir is None:
         lines += [f"**AUTO-07p not run: {why}.**", ""]
@@ -346,6 +338,27 @@ def main(argv=None):
               "are `Branch.folds`, `branch_points` and `special('hopf')` (the spectral monitor, dense",
               "eigenvalues). `exp` runs different discretizations (AUTO: collocation, 322 unknowns;",
               "ours: finite differences, 400 unknowns, banded preconditioner, GMRES).", ""]
+    return lines
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--out", type=Path, default=OUT)
+    args = ap.parse_args(argv)
+    adir, why = auto_dir()
+    if adir is None:
+        print(f"AUTO-07p skipped: {why}")
+    load = os.getloadavg()
+    cases = []          # (demo, kinds, truth, ours runner, auto spec)
+    for B in (14.0, 17.0):
+        cases.append((f"ab (B = {B:g})", truth_ab(B), lambda B=B: ours_ab(B), ("ab", 200, {"B": B})))
+    cases.append(("exp (Bratu), BP test off", {"fold": [BRATU_FOLD]}, lambda: ours_exp(False),
+                  ("exp", 60, {})))
+    cases.append(("exp (Bratu), BP test on", {"fold": [BRATU_FOLD]}, lambda: ours_exp(True), None))
+    cases.append(("enz (mu = 0)", truth_enz(), ours_enz, ("enz", 120, {})))
+    rows = measure(cases, adir, args.repeat)
+    lines = report(rows, adir, why, load, args.repeat)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines))
     print(f"wrote {args.out}")
