@@ -47,6 +47,7 @@ import numpy as np
 from _report import write_sections
 
 from nanoptera.waves import (
+    NewtonOptions,
     WaveProblem,
     canonical_tail,
     newton_krylov,
@@ -56,6 +57,7 @@ from nanoptera.waves import (
     symbol,
 )
 from nanoptera.waves.fft import get_backend
+from nanoptera.waves.seed import coarse_start
 from nanoptera.waves.seed import solitary_seed as _solitary_seed
 from nanoptera.waves.solve import RS_TOL
 
@@ -114,7 +116,7 @@ def _load() -> str:
 
 
 def bench_end_to_end(sizes, lines, rounds=7):
-    """solve_wave against its own Newton solve and against :func:`peer_script`, interleaved."""
+    """solve_wave against its own Newton solves and against :func:`peer_script`, interleaved."""
     k0 = symbol.k0(NU, C)
     L = 2 * np.pi * 87.5 / k0
     p = {"nu": NU, "c": C}
@@ -122,18 +124,23 @@ def bench_end_to_end(sizes, lines, rounds=7):
               f"One thread each (OMP/OPENBLAS/NUMBA_NUM_THREADS = {os.environ.get('OMP_NUM_THREADS', 'unset')}), "
               f"interleaved, medians of {rounds}; {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
               f"{_load()} at the start. `solve_wave`: the whole call as a user "
-              "makes it (seed, Newton, classification, continuum amplitude, real-space residual, tail fit); "
-              "`Newton`: `newton_krylov` from a ready seed on a ready problem; `script`: "
-              "`peer_script` (numpy FFTs, Petviashvili to 1e-4, `scipy.optimize.newton_krylov` to f_tol 1e-12). "
-              "Amplitudes: the wave's, the script's max R (both at xi = 0 by symmetry).", "",
+              "makes it (coarse-grid seed, Newton, classification, continuum amplitude, real-space residual, "
+              "tail fit); `Newton`: `newton_krylov` from the nu = 0 seed on the requested grid (ready, on a "
+              "ready problem: the solve without a coarse stage); `fine Newton`: the solve on the requested "
+              "grid as `solve_wave` runs it, from a ready coarse-grid start; `script`: `peer_script` (numpy "
+              "FFTs, Petviashvili to 1e-4, `scipy.optimize.newton_krylov` to f_tol 1e-12). Amplitudes: the "
+              "wave's, the script's max R (both at xi = 0 by symmetry).", "",
               "`best`: the same ratios of the fastest of the rounds (closer to an idle machine).", "",
-              "| N | solve_wave | Newton | solve_wave / Newton | script | script / solve_wave | best: solve_wave / "
-              "Newton, script / solve_wave | amplitude difference | load after |", "|---|---|---|---|---|---|---|---|---|"]
+              "| N | solve_wave | Newton | solve_wave / Newton | fine Newton | script | script / solve_wave | "
+              "best: solve_wave / Newton, script / solve_wave | amplitude difference | load after |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
     for N in sizes:
         prob = WaveProblem(N, L=L)
         seed = _solitary_seed(N, L, C, "pyfftw")
+        start = coarse_start(N, L, NU, C, k0, NewtonOptions())
         runs = {"solve": lambda: solve_wave(NU, C, L=L, n_points=N, tol=1e-12),
                 "newton": lambda: newton_krylov(prob, seed, p),
+                "fine": lambda: newton_krylov(prob, start.u, p, start.fine_options(NewtonOptions())),
                 "script": lambda: peer_script(N, L, NU, C)}
         out = {k: f() for k, f in runs.items()}    # plans, wisdom, imports
         times = {k: [] for k in runs}
@@ -148,7 +155,8 @@ def bench_end_to_end(sizes, lines, rounds=7):
         assert w.converged, w.message
         d_amp = abs(w.amplitude - float(np.max(out["script"]))) / w.amplitude
         lines.append(f"| {N} | {med['solve'] * 1e3:.1f} ms | {med['newton'] * 1e3:.1f} ms | "
-                     f"{med['solve'] / med['newton']:.2f} | {med['script'] * 1e3:.0f} ms | "
+                     f"{med['solve'] / med['newton']:.2f} | {med['fine'] * 1e3:.1f} ms | "
+                     f"{med['script'] * 1e3:.0f} ms | "
                      f"{med['script'] / med['solve']:.1f}x | {best['solve'] / best['newton']:.2f}, "
                      f"{best['script'] / best['solve']:.1f}x | {d_amp:.1e} | {_load()} |")
         print(lines[-1], flush=True)

@@ -160,8 +160,15 @@ def _shift_phases(n: int, L: float, offsets: tuple) -> tuple:
     return tuple(out)
 
 
+def _hertz_in_place(x: np.ndarray) -> np.ndarray:
+    """``x`` overwritten with the Hertz force x_+^{3/2} (= x_+ sqrt(x_+), :func:`hertz_force`)."""
+    np.maximum(x, 0.0, out=x)
+    x *= np.sqrt(x)
+    return x
+
+
 def real_space_residual(R: np.ndarray, S: np.ndarray, nu: float, c: float, L: float,
-                        offsets=(0.5, 0.2360679775), backend="pyfftw") -> float:
+                        offsets=(0.5, 0.2360679775), backend="pyfftw", coefficients_R=None) -> float:
     """Residual of eq. (35)/eq. (36) at points off the grid, relative to max F(R) = max R_+^{3/2}.
 
     Parameters
@@ -173,6 +180,8 @@ def real_space_residual(R: np.ndarray, S: np.ndarray, nu: float, c: float, L: fl
     offsets : tuple of float
         Shifts of the evaluation grid in units of dx (0.5 and an irrational 0.236: off-grid).
     backend : str or FFTBackend
+    coefficients_R : ndarray, optional
+        :func:`coefficients` of ``R`` if already computed.
 
     Returns
     -------
@@ -206,7 +215,7 @@ def real_space_residual(R: np.ndarray, S: np.ndarray, nu: float, c: float, L: fl
     if scale == 0:
         scale = 1.0
     k, *phases = _shift_phases(n, float(L), tuple(float(o) for o in offsets))
-    YR = coefficients(R, backend)
+    YR = coefficients(R, backend) if coefficients_R is None else coefficients_R
     YS = coefficients(S, backend)
     # the linear parts of eq. (35) and eq. (36) as cosine series: c^2 R'' + R - S and nu c^2 S'' + S - R
     k2 = k * k
@@ -215,15 +224,15 @@ def real_space_residual(R: np.ndarray, S: np.ndarray, nu: float, c: float, L: fl
     worst5 = 0.0
     for off, (ph, ph_up, ph_down) in zip(offsets, phases):
         # the full grid l dx + d, l = 0..N-1: both sides +-d of the half grid
-        f0 = hertz_force(fft.irfft_of_product(YR, ph, N))
+        f0 = _hertz_in_place(fft.irfft_of_product(YR, ph, N))
         e5 = fft.irfft_of_product(Y5, ph, N)
         e5 += 2 * f0
-        f_up = hertz_force(fft.irfft_of_product(YR, ph_up, N))                  # R(x + 1)
+        f_up = _hertz_in_place(fft.irfft_of_product(YR, ph_up, N))              # R(x + 1)
         e5 -= f_up
         if off == 0.5:   # 2 d = dx: R(l dx + d - 1) = R((N - 1 - l) dx + d + 1) (even, periodic)
             e5 -= f_up[::-1]
         else:
-            e5 -= hertz_force(fft.irfft_of_product(YR, ph_down, N))             # R(x - 1)
+            e5 -= _hertz_in_place(fft.irfft_of_product(YR, ph_down, N))         # R(x - 1)
         worst5 = max(worst5, float(np.max(np.abs(e5))))
     # eq. (36) is linear: its residual is the interpolant of Y6 (the spectral residual of S, ~roundoff),
     # bounded everywhere by sum_j w_j |Y6_j| / N; evaluated at the points only where that bound matters

@@ -326,8 +326,9 @@ def make_wave(box: Box, u, status, resid, newton_res, path, rs_tol, backend, wal
         path = list(path) + ["core found at xi = L/2: shifted by L/2 (the same periodic wave)"]
     S_h = WaveProblem(box.N, L=L, backend=backend).S_of(u, {"nu": nu, "c": c})
     if np.all(np.isfinite(u)):
-        _, amp = interp.continuum_max(interp.coefficients(u, backend), L, u)
-        rs = interp.real_space_residual(u, S_h, nu, c, L, backend=backend)
+        Y = interp.coefficients(u, backend)
+        _, amp = interp.continuum_max(Y, L, u)
+        rs = interp.real_space_residual(u, S_h, nu, c, L, backend=backend, coefficients_R=Y)
         kind = classify(amp, tf.amplitude, c, float(np.max(np.abs(u))), tf.quality)
     else:
         amp, rs = math.nan, math.nan
