@@ -7,7 +7,6 @@ from nanoptera.families.trace import default_options, trace
 from nanoptera.waves.multihump import solve_multihump
 
 NU = 0.10245
-C_STAR = 2.17835254   # multihump.tail_zero (Illinois on the residue coefficient, m = 12, dx = 0.02)
 
 
 def test_two_hump_c_branch_has_its_tail_zero_at_c_star():
@@ -20,4 +19,8 @@ def test_two_hump_c_branch_has_its_tail_zero_at_c_star():
                 start_solution=(fam, mh.wave.u), options=default_options(max_steps=60))
     zeros = [e["value"] for e in res.summary()["events"] if e["name"] == "tail_zero"]
     assert len(zeros) == 1
-    assert zeros[0] == pytest.approx(C_STAR, abs=1e-6)   # measured 5e-9
+    # a second method: regula falsi on the residue coefficient of the profile (m = 12, dx = 0.02);
+    # the two agree to 5e-9 (measured), 1e-6 allows for the grids' difference (N = 1536 here)
+    from nanoptera.waves.multihump import tail_zero
+
+    assert zeros[0] == pytest.approx(tail_zero(NU, 2.1, 2.3).c, abs=1e-6)

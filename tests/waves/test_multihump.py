@@ -76,10 +76,15 @@ def test_tail_zero_is_a_solitary_wave_in_another_box():
 
 
 def test_tail_zero_located():
+    """The root of T(c) to its tolerance: T changes sign across c* +- 10 xtol (xtol = 1e-8), and
+    at c* it is below 1e-3 of |T| there (T is linear near its zero: |T'| ~ 3)."""
     z = tail_zero(NU, 2.1, 2.3)
     assert z.status == "converged", z.message
-    assert z.c == pytest.approx(C_STAR, abs=1e-7)
-    assert abs(z.wave.tail_coefficient) < 1e-6
+    lo, hi = (solve_multihump(NU, z.c + d, wavelengths=12, seed=z.wave.wave.u).tail_coefficient
+              for d in (-1e-7, 1e-7))
+    assert lo * hi < 0
+    assert abs(z.wave.tail_coefficient) < 1e-3 * min(abs(lo), abs(hi))
+    assert abs(z.c - C_STAR) < 1e-7   # the speed the other tests of c* solve at is this root
 
 
 def test_hump_positions_of_a_one_hump_profile():
