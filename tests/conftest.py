@@ -2,7 +2,8 @@
 
 ``hertz_unit_wave``: the unit-speed strain solitary wave of the plain Hertz chain by an
 independent Petviashvili iteration written here (numpy FFT only), a test oracle for the
-lattice, the wave solver and the reduced models.
+lattice, the wave solver and the reduced models. ``small_family``: a family file of a short
+c = 1 branch on a small grid, written by ``nanoptera trace`` (for the commands that read one).
 """
 import os
 
@@ -66,3 +67,14 @@ def _damage(path, how: str) -> None:
 def damage():
     """The function that damages a store file in one of the ways the fault tests use."""
     return _damage
+
+
+@pytest.fixture(scope="session")
+def small_family(tmp_path_factory):
+    """A family file: two steps of the c = 1 branch from nu = 0.05 (N = 384, L ~ 30), every point stored."""
+    from nanoptera.cli import main
+
+    p = tmp_path_factory.mktemp("family") / "f.h5"
+    assert main(["trace", "--param", "nu", "--start", "0.05", "--stop", "0.3", "--c", "1", "--max-steps", "2",
+                 "--out", str(p), "--quiet", "--n-points", "384", "--L-target", "30"]) == 0
+    return p

@@ -73,17 +73,9 @@ def test_simulate_progress_is_told_the_time_reached_and_changes_nothing():
         simulate(chain, 1.0, progress=3)
 
 
-SMALL = ["--n-points", "384", "--L-target", "30"]
-
-
-@pytest.fixture(scope="module")
-def family_file(tmp_path_factory):
-    from nanoptera.cli import main
-
-    p = tmp_path_factory.mktemp("fam") / "f.h5"
-    assert main(["trace", "--param", "nu", "--start", "0.05", "--stop", "0.3", "--c", "1", "--max-steps", "1",
-                 "--out", str(p), "--quiet", *SMALL]) == 0
-    return p
+@pytest.fixture
+def family_file(small_family):
+    return small_family
 
 
 def _long_commands(family_file):

@@ -19,12 +19,9 @@ NO_TOLERANCE = {
 }
 
 
-@pytest.fixture(scope="module")
-def family(tmp_path_factory):
-    p = tmp_path_factory.mktemp("fam") / "f.h5"
-    assert main(["trace", "--param", "nu", "--start", "0.05", "--stop", "0.3", "--c", "1", "--max-steps", "2",
-                 "--out", str(p), "--quiet", *SMALL]) == 0
-    return p
+@pytest.fixture
+def family(small_family):
+    return small_family
 
 
 def _argv(command, family):

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 __all__ = ["trace_tolerance", "antiresonance_tolerance", "release_tolerance", "stability_tolerance",
-           "map_tolerance", "chart_tolerance", "wave_help", "trace_help", "STABILITY_HELP", "RELEASE_HELP", "RELEASE_RUN"]
+           "map_tolerance", "chart_tolerance", "wave_help", "stability_help", "trace_help", "STABILITY_HELP", "RELEASE_HELP", "RELEASE_RUN"]
 
 
 def _newton_errors(residuals) -> dict:
@@ -118,3 +118,10 @@ STABILITY_HELP = ("Tolerances: a multiplier counts as growing when its growth pe
                   "--growth-tol; the run's own integration error is measured on the translation mode "
                   "(a multiplier exactly 1) and stated in --json as 'tolerance' (multiplier_error, "
                   "growth_error = c x multiplier_error).")
+
+
+def stability_help() -> str:
+    """The tolerance paragraph of ``stability --help`` and ``stability-chart --help``."""
+    import textwrap
+
+    return textwrap.fill(STABILITY_HELP, 88)

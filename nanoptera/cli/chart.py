@@ -56,20 +56,13 @@ def compile_note(quiet: bool, *, stream=None) -> bool:
     return True
 
 
-def _tolerance_help() -> str:
-    import textwrap
-
-    from ._tolerance import STABILITY_HELP
-
-    return textwrap.fill(STABILITY_HELP, 88)
-
-
 def register(subparsers) -> None:
+    from ._tolerance import stability_help
     from .stability import add_box_options
     from .sweep import add_execution_options
 
     p = subparsers.add_parser("stability-chart", help="stability verdicts of traveling waves over a (nu, c) grid",
-                              description=_HELP + "\n\n" + _tolerance_help(),
+                              description=_HELP + "\n\n" + stability_help(),
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--nu", required=True, help="mass ratios nu >= 0, e.g. 0.02:0.3:10")
     p.add_argument("--c", required=True, help="wave speeds c > 0, e.g. 0.8:1.6:8")

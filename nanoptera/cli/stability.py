@@ -17,14 +17,6 @@ tail_unstable. With FILE (a family file of `nanoptera trace`): every stored poin
 to the group /stability/<branch> of that file. See docs/stability.md."""
 
 
-def _tolerance_help() -> str:
-    import textwrap
-
-    from ._tolerance import STABILITY_HELP
-
-    return textwrap.fill(STABILITY_HELP, 88)
-
-
 def add_box_options(p) -> None:
     """The wave's box and grid, the spectrum reported and the monodromy's integrator
     (``--sites``, ``--L-target``, ``--dx``, ``--geometry``, ``--method``)."""
@@ -37,8 +29,10 @@ def add_box_options(p) -> None:
 
 
 def register(subparsers) -> None:
+    from ._tolerance import stability_help
+
     p = subparsers.add_parser("stability", help="Floquet stability of a traveling wave or of a stored branch",
-                              description=_HELP + "\n\n" + _tolerance_help(),
+                              description=_HELP + "\n\n" + stability_help(),
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("file", nargs="?", default=None, metavar="FILE.h5",
                    help="family file: analyse its stored points (instead of --nu/--c)")
