@@ -168,22 +168,41 @@ def test_an_error_names_the_shown_option(capsys):
 #: JSON key -> why it is not an attribute of the result (a view of one, or of a nested one)
 JSON_EXCEPTIONS = {
     "Wave": {
-        "tail_wavenumber": "k_tail, named as the families' record column of the same quantity",
         "tail_sinusoid_wavenumber": "tail.wavenumber (the nested TailFit)",
         "tail_fit_quality": "tail.quality (the nested TailFit)",
     },
+    "TraceResult": {
+        "param": "branch.param", "fixed": "the fixed parameters of branch.params",
+        "points": "len(branch)", "folds": "the parameter at each of branch.folds",
+        "events": "branch.special_points other than folds, as dicts",
+        "range": "the smallest and largest parameter of branch.records",
+    },
+    "AntiresonanceResult": {"points": "len(trace.branch), as in trace's JSON"},
+    "SweepResult": {"eps": "grid.eps", "nu": "grid.nu",
+                    "point_status": "point_statuses(): the strings of the int8 codes in point_status"},
     "SimulationResult": {
         "v_last_max": "records['v_last_max']", "t_last_max": "records['t_last_max']",
         "primary_amplitude": "records['primary_amplitude']", "primary_time": "records['primary_time']",
         "momentum_drift": "momentum_final - momentum_initial",
-        "tolerance": "the tolerance used and the error it buys (nanoptera.lattice.accuracy)",
         "chain": "chain, as a dict of its fields and v0",
     },
 }
 
 
+#: keys every command's JSON may add to its result's attributes
+JSON_EVERY = {"tolerance": "the tolerances used and the errors they buy (docs/tolerances.md)"}
+
+
 def _attributes(obj) -> set[str]:
-    return {a for a in dir(obj) if not a.startswith("_")}
+    return {a for a in dir(obj) if not a.startswith("_")} | set(JSON_EVERY)
+
+
+def _json(capsys, argv):
+    import json
+
+    capsys.readouterr()
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)
 
 
 def test_wave_json_keys_are_its_attributes():
@@ -204,3 +223,29 @@ def test_simulate_json_keys_are_the_result_attributes(capsys):
     res = simulate(Chain(n_beads=8, n_plain=4), 0.1)
     extra = set(out) - _attributes(res) - set(JSON_EXCEPTIONS["SimulationResult"])
     assert not extra, f"simulate --json keys that are no attribute of SimulationResult: {sorted(extra)}"
+
+
+SMALL = ["--n-points", "384", "--L-target", "30"]
+
+
+def test_trace_and_antiresonance_json_keys_are_their_attributes(capsys):
+    from nanoptera.families.antiresonance import locate_antiresonance
+    from nanoptera.families.trace import BoxOptions, default_options, trace
+
+    box = BoxOptions(n_points=384, L_target=30.0)
+    t = trace("nu", 0.05, 0.3, c=1.0, box=box, options=default_options(max_steps=2))
+    out = _json(capsys, ["trace", "--param", "nu", "--start", "0.05", "--stop", "0.3", "--c", "1",
+                         "--max-steps", "2", "--json", "--quiet", *SMALL])
+    assert not set(out) - _attributes(t) - set(JSON_EXCEPTIONS["TraceResult"])
+    a = locate_antiresonance(1, 1.0, box=box)
+    out = _json(capsys, ["antiresonance", "--json", *SMALL])
+    assert not set(out) - _attributes(a) - set(JSON_EXCEPTIONS["AntiresonanceResult"])
+
+
+def test_sweep_json_keys_are_the_result_attributes(capsys):
+    from nanoptera.sweeps import Grid, RunSettings, run_sweep
+
+    argv = ["--eps", "0.1", "--nu", "0.5", "--scheduler", "serial", "--n-beads", "20", "--n-plain", "5"]
+    out = _json(capsys, ["sweep", *argv, "--json", "--quiet"])
+    r = run_sweep(Grid([0.1], [0.5]), "v_last_max", RunSettings(n_beads=20, n_plain=5), scheduler="serial")
+    assert not set(out) - _attributes(r) - set(JSON_EXCEPTIONS["SweepResult"])
