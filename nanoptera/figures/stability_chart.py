@@ -63,7 +63,8 @@ def plot_stability_chart(chart, out, *, overwrite: bool = False, title: str | No
     Both panels carry the anti-resonance curves c_n(nu) = sqrt(1 + 1/nu)/(2 pi n) (dashed,
     labelled n), where the canonical wave has no tail. The growth panel is c log|mu| of the
     largest multiplier outside the neutral disk, on a log scale from ``growth_tol``/10
-    (points below it, stable ones included, take the lowest colour).
+    (points below it, stable ones included, take the lowest colour); a green dot marks a
+    ``reentry`` point, whose growth is the ring's alone.
     """
     out = check_out_path("out", out, exist_ok=overwrite, suffix=".png")
     from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm
@@ -72,7 +73,7 @@ def plot_stability_chart(chart, out, *, overwrite: bool = False, title: str | No
     from ._pyplot import pyplot, save
 
     plt = pyplot()
-    fig, (ax_v, ax_g) = plt.subplots(1, 2, figsize=(11.5, 4.8), constrained_layout=True)
+    fig, (ax_v, ax_g) = plt.subplots(1, 2, figsize=(11.5, 5.2), layout="constrained")
     X, Y = cell_edges(chart.nu), cell_edges(chart.c)
     names = ["failed", *VERDICT_CODES]
     code = np.where(chart.failed, -1, chart.verdict_code).astype(float)
@@ -81,8 +82,8 @@ def plot_stability_chart(chart, out, *, overwrite: bool = False, title: str | No
     ax_v.pcolormesh(X, Y, np.ma.masked_invalid(code).T, cmap=cmap,
                     norm=BoundaryNorm(np.arange(-1.5, len(VERDICT_CODES)), cmap.N), edgecolors="w", linewidth=0.3)
     counts = chart.counts()
-    ax_v.legend(handles=[Patch(color=VERDICT_COLOURS[n], label=f"{n} ({counts[n]})") for n in names],
-                fontsize=7.5, loc="upper right", framealpha=0.85)
+    fig.legend(handles=[Patch(color=VERDICT_COLOURS[n], label=f"{n} ({counts[n]})") for n in names],
+               fontsize=8, loc="outside lower center", ncols=len(names), frameon=False)
     _overlay(ax_v, chart)
     ax_v.set_title("verdict", fontsize=10)
 
@@ -95,6 +96,11 @@ def plot_stability_chart(chart, out, *, overwrite: bool = False, title: str | No
     cb.set_label(rf"growth per time unit $c\,\log|\mu|$ ({chart.settings.geometry})", fontsize=9)
     cb.ax.tick_params(labelsize=8)
     cb.ax.axhline(tol, color="c", lw=1.5)
+    kept = np.argwhere(chart.verdict == "reentry")
+    if kept.size:   # ring-only growth: the chain keeps these waves
+        ax_g.plot(chart.nu[kept[:, 0]], chart.c[kept[:, 1]], "o", ms=2.5, color="#a6dba0", mec="none",
+                  label="reentry (ring-only growth)")
+        ax_g.legend(fontsize=7.5, loc="lower right", framealpha=0.85)
     _overlay(ax_g, chart)
     ax_g.set_title(f"growth rate (cyan on the bar: the threshold {tol:g})", fontsize=10)
     for ax in (ax_v, ax_g):
