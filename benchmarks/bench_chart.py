@@ -7,10 +7,12 @@ development machine is shared):
    chain and, where the ring grows, the periodic tail alone), in-process, one thread;
 2. a 10 x 8 chart (nu 0.02..0.3, c 0.8..1.6, the defaults) through the embedded
    LocalCluster: wall time, cost per point on its worker (wall and CPU), and what the
-   cluster's start and the kernels' warm-up add.
+   cluster's start and the kernels' warm-up add;
+3. with ``--store FILE``: the cost of a chart computed before, read from its file (per-point
+   wall and CPU seconds, and the span of the times at which its points were stored).
 
 Usage: OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 NUMBA_NUM_THREADS=1 \
-       python benchmarks/bench_chart.py [--no-chart] [--out docs/benchmarks/chart.md]
+       python benchmarks/bench_chart.py [--no-chart] [--store FILE.h5] [--out docs/benchmarks/chart.md]
 """
 from __future__ import annotations
 
@@ -88,9 +90,30 @@ def chart_table() -> list[str]:
             f"{int(chart.n_sites[chart.n_sites > 0].min())}-{int(chart.n_sites.max())} | {counts} |", ""]
 
 
+def stored_table(path) -> list[str]:
+    """The cost of a chart read from its file."""
+    from nanoptera.sweeps import StabilityChart, load
+
+    d = load(path)
+    chart = StabilityChart.from_store(path)
+    w, cpu = d.wall_s[d.done], d.cpu_s[d.done]
+    span = float(np.nanmax(d.computed_at) - np.nanmin(d.computed_at))
+    counts = ", ".join(f"{k} {v}" for k, v in chart.counts().items() if v)
+    return [f"## A stored chart ({d.grid.size} points, {chart.nu.size} x {chart.c.size})", "",
+            f"`{Path(path).name}`: nu {chart.nu[0]:g}..{chart.nu[-1]:g}, c {chart.c[0]:g}..{chart.c[-1]:g}, "
+            f"settings {chart.settings.as_attrs()}; {d.sessions} session(s).", "",
+            "| points | per point on its worker: wall median (min-max) | CPU median (sum) | "
+            "first to last point stored (s) | N | outcome |",
+            "|---|---|---|---|---|---|",
+            f"| {d.grid.size} | {statistics.median(w):.2f} ({w.min():.2f}-{w.max():.2f}) | "
+            f"{statistics.median(cpu):.2f} ({cpu.sum():.0f}) | {span:.0f} | "
+            f"{int(chart.n_sites[chart.n_sites > 0].min())}-{int(chart.n_sites.max())} | {counts} |", ""]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--no-chart", action="store_true", help="only the per-point table")
+    ap.add_argument("--no-chart", action="store_true", help="no 10 x 8 chart")
+    ap.add_argument("--store", default=None, help="also report the cost of this stored chart")
     ap.add_argument("--out", default=str(Path(__file__).resolve().parents[1] / "docs/benchmarks/chart.md"))
     args = ap.parse_args()
     head = ["# Benchmarks: the stability chart", "",
@@ -99,6 +122,8 @@ def main() -> None:
     lines = head + per_point_table()
     if not args.no_chart:
         lines += chart_table()
+    if args.store:
+        lines += stored_table(args.store)
     write_sections(Path(args.out), lines)
     print("\n".join(lines))
 

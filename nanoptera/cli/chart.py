@@ -81,6 +81,9 @@ def register(subparsers) -> None:
                    help="growth per time unit that counts as unstable (default 5e-3)")
     w.add_argument("--no-tail", action="store_true",
                    help="skip the periodic tail's own spectrum (faster; no tail_unstable verdict)")
+    w.add_argument("--check-L-target", type=float, default=None, dest="check_L_target",
+                   help="solve and analyse each wave again in a box near this many sites and store that "
+                        "verdict too (whether it holds in another N; about twice the cost)")
     add_execution_options(p)
     p.set_defaults(func=run)
 
@@ -89,7 +92,8 @@ def _settings(args):
     from nanoptera.sweeps import ChartSettings
 
     return ChartSettings(sites=args.sites, L_target=args.L_target, dx=args.dx, geometry=args.geometry,
-                         method=args.method, growth_tol=args.growth_tol, tail=not args.no_tail)
+                         method=args.method, growth_tol=args.growth_tol, tail=not args.no_tail,
+                         check_L_target=args.check_L_target)
 
 
 def run(args) -> int:

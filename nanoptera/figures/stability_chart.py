@@ -64,7 +64,8 @@ def plot_stability_chart(chart, out, *, overwrite: bool = False, title: str | No
     labelled n), where the canonical wave has no tail. The growth panel is c log|mu| of the
     largest multiplier outside the neutral disk, on a log scale from ``growth_tol``/10
     (points below it, stable ones included, take the lowest colour); a green dot marks a
-    ``reentry`` point, whose growth is the ring's alone.
+    ``reentry`` point, whose growth is the ring's alone. With a check box
+    (``ChartSettings.check_L_target``) a cross marks each point whose verdict differs there.
     """
     out = check_out_path("out", out, exist_ok=overwrite, suffix=".png")
     from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm
@@ -84,6 +85,11 @@ def plot_stability_chart(chart, out, *, overwrite: bool = False, title: str | No
     counts = chart.counts()
     fig.legend(handles=[Patch(color=VERDICT_COLOURS[n], label=f"{n} ({counts[n]})") for n in names],
                fontsize=8, loc="outside lower center", ncols=len(names), frameon=False)
+    moved = np.argwhere(chart.box_dependent)
+    if moved.size:   # the verdict differs in the check box
+        ax_v.plot(chart.nu[moved[:, 0]], chart.c[moved[:, 1]], "x", ms=5, mew=1.2, color="k",
+                  label=f"another verdict at N near {chart.settings.check_L_target:g} ({len(moved)})")
+        ax_v.legend(fontsize=7.5, loc="lower right", framealpha=0.85)
     _overlay(ax_v, chart)
     ax_v.set_title("verdict", fontsize=10)
 

@@ -86,6 +86,9 @@ class StabilityChart:
         The point's :class:`~nanoptera.sweeps.status.PointStatus` value and why.
     done : ndarray of bool
     settings : ChartSettings
+    check_verdict, check_growth, check_n_sites : ndarray
+        The verdict, growth and N in the check box (``settings.check_L_target``; ``""``,
+        NaN, 0 where not checked).
     """
 
     nu: np.ndarray
@@ -101,6 +104,9 @@ class StabilityChart:
     message: np.ndarray
     done: np.ndarray
     settings: ChartSettings
+    check_verdict: np.ndarray = None
+    check_growth: np.ndarray = None
+    check_n_sites: np.ndarray = None
 
     @classmethod
     def from_arrays(cls, grid: Grid, values, status_codes, fields: dict, done, settings) -> "StabilityChart":
@@ -116,7 +122,10 @@ class StabilityChart:
                    ring_growth=np.asarray(fields["ring_growth"], dtype=float),
                    open_growth=np.asarray(fields["open_growth"], dtype=float),
                    n_sites=np.asarray(fields["n_sites"], dtype=int), status=PointStatus.names(status_codes),
-                   message=_text(fields["message"]), done=done, settings=settings)
+                   message=_text(fields["message"]), done=done, settings=settings,
+                   check_verdict=np.where(done, _text(fields["check_verdict"]), "").astype(object),
+                   check_growth=np.asarray(fields["check_growth"], dtype=float),
+                   check_n_sites=np.asarray(fields["check_n_sites"], dtype=int))
 
     @classmethod
     def from_sweep(cls, res) -> "StabilityChart":
@@ -149,11 +158,19 @@ class StabilityChart:
         return self.done & PointStatus.failed(
             np.vectorize(lambda s: PointStatus(s).code, otypes=[int])(self.status))
 
+    @property
+    def box_dependent(self) -> np.ndarray:
+        """Points whose verdict differs in the check box (False where not checked)."""
+        checked = (self.check_verdict != "") & (self.verdict != "")
+        return checked & (self.check_verdict != self.verdict)
+
     def counts(self) -> dict:
-        """Points per verdict, plus ``failed`` and ``not_done``."""
+        """Points per verdict, plus ``failed``, ``not_done`` and (with a check box) ``box_dependent``."""
         out = {name: int((self.verdict == name).sum()) for name in VERDICT_CODES}
         out["failed"] = int(self.failed.sum())
         out["not_done"] = int((~self.done).sum())
+        if (self.check_verdict != "").any():
+            out["box_dependent"] = int(self.box_dependent.sum())
         return out
 
     def antiresonances(self, n_max: int = 6) -> list[dict]:
@@ -180,19 +197,24 @@ class StabilityChart:
                 "max_multiplier": self.max_multiplier, "tail_over_core": self.tail_over_core,
                 "ring_growth": self.ring_growth, "open_growth": self.open_growth, "n_sites": self.n_sites,
                 "point_status": self.status.tolist(), "message": self.message.tolist(),
+                "check_verdict": self.check_verdict.tolist(), "check_growth": self.check_growth,
+                "check_n_sites": self.check_n_sites,
                 "counts": self.counts(), "settings": self.settings.as_attrs(),
                 "antiresonances": [{"n": a["n"], "c_at_nu_max": float(a["c"][-1])} for a in self.antiresonances()]}
 
     def report(self) -> str:
-        """The chart as text: counts, then one letter per point (nu down, c across)."""
+        """The chart as text: counts, then one letter per point (nu down, c across; ``*`` after a
+        letter: the verdict differs in the check box)."""
         letter = {"stable": "S", "reentry": "r", "core_unstable": "C", "tail_unstable": "T", "": "."}
         counts = self.counts()
         lines = [f"stability chart over {self.nu.size} x {self.c.size} (nu, c) points: "
                  + ", ".join(f"{k} {v}" for k, v in counts.items()),
-                 "  S stable, r reentry, C core_unstable, T tail_unstable, x failed, . not done",
+                 "  S stable, r reentry, C core_unstable, T tail_unstable, x failed, . not done"
+                 + (", * another verdict in the check box" if "box_dependent" in counts else ""),
                  "  nu \\ c  " + " ".join(f"{c:5.3g}" for c in self.c)]
         for i, nu in enumerate(self.nu):
-            cells = ("x" if self.failed[i, j] else letter.get(self.verdict[i, j], "?") for j in range(self.c.size))
+            cells = (("x" if self.failed[i, j] else letter.get(self.verdict[i, j], "?"))
+                     + ("*" if self.box_dependent[i, j] else "") for j in range(self.c.size))
             lines.append(f"  {nu:7.4g}  " + " ".join(f"{x:>5s}" for x in cells))
         return "\n".join(lines)
 

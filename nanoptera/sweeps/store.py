@@ -216,7 +216,9 @@ class SweepStore:
             axes = _axis_names(a)
             self._names = {k: k for k in (*FIELDS, *(x.name for x in self.spec.fields))}
             self._names[VALUE] = value_dataset(self.observable, self.format_version)
-            missing = [self._names[k] for k in self._names if self._names[k] not in file and k not in _OPTIONAL]
+            # the observable's own fields are optional: a field added later reads as its fill value
+            required = set(FIELDS) - set(_OPTIONAL)
+            missing = [self._names[k] for k in self._names if self._names[k] not in file and k in required]
             missing = [k for k in axes if k not in file] + missing
             if missing:
                 raise damaged(self.path, f"the sweep file lacks {', '.join(missing)}")
@@ -405,7 +407,7 @@ class SweepStore:
                   for k, (dtype, fill) in FIELDS.items()}
         arrays["done"] = arrays["done"].astype(bool)
         attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
-        extra = {x.name: _read(f, x.name) for x in self.spec.fields}
+        extra = {x.name: _read(f, x.name) if x.name in f else x.empty(self.grid.shape) for x in self.spec.fields}
         return SweepData(path=self.path, grid=self.grid, observable=self.observable,
                          settings=self.settings, sessions=int(f.attrs["sessions"]), attrs=attrs,
                          fields=extra, **arrays)

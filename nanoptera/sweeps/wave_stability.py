@@ -39,6 +39,9 @@ FIELDS = (
     Field("open_growth", "f8", math.nan, "growth per time unit on the open chain (outside the neutral disk)"),
     Field("n_sites", "i4", 0, "N, the sites of the ring (the wave's box)"),
     Field("message", f"S{MESSAGE_WIDTH}", b"", "why the verdict (or why the point failed)"),
+    Field("check_verdict", "S16", b"", "the verdict in the check box (check_L_target; empty: not checked)"),
+    Field("check_growth", "f8", math.nan, "growth per time unit in the check box"),
+    Field("check_n_sites", "i4", 0, "N of the check box (0: not checked)"),
 )
 
 
@@ -64,6 +67,10 @@ class ChartSettings:
     tail : bool
         Compute the periodic tail's own spectrum where the ring grows (needed for
         ``tail_unstable``).
+    check_L_target : float or None
+        Solve and analyse each wave again in a box near this many sites (N chosen by its
+        tail), stored as ``check_verdict``, ``check_growth``, ``check_n_sites``: whether the
+        verdict holds in another N (the cost of a point about doubles). Default None: no check.
     """
 
     sites: int | None = None
@@ -73,6 +80,7 @@ class ChartSettings:
     method: str = "rk8"
     growth_tol: float = 5e-3
     tail: bool = True
+    check_L_target: float | None = None
 
     def __post_init__(self):
         if self.sites is not None:
@@ -84,6 +92,8 @@ class ChartSettings:
         check_real("growth_tol", self.growth_tol, 0.0, 1.0)
         if not isinstance(self.tail, bool):
             raise ValueError(f"tail must be True or False; got {self.tail!r}")
+        if self.check_L_target is not None:
+            check_real("check_L_target", self.check_L_target, 8.0, 2000.0)
 
     def options(self):
         """The :class:`nanoptera.stability.StabilityOptions` these settings describe."""
@@ -93,17 +103,19 @@ class ChartSettings:
                                 tail=self.tail)
 
     def as_attrs(self) -> dict:
-        """Plain values for HDF5 attributes / JSON (``sites`` None -> 0)."""
+        """Plain values for HDF5 attributes / JSON (``sites``, ``check_L_target`` None -> 0)."""
         return {"sites": int(self.sites or 0), "L_target": float(self.L_target), "dx": float(self.dx),
                 "geometry": str(self.geometry), "method": str(self.method),
-                "growth_tol": float(self.growth_tol), "tail": int(self.tail)}
+                "growth_tol": float(self.growth_tol), "tail": int(self.tail),
+                "check_L_target": float(self.check_L_target or 0.0)}
 
     @classmethod
     def from_attrs(cls, attrs) -> "ChartSettings":
         sites = int(attrs["sites"])
         return cls(sites=sites or None, L_target=float(attrs["L_target"]), dx=float(attrs["dx"]),
                    geometry=str(attrs["geometry"]), method=str(attrs["method"]),
-                   growth_tol=float(attrs["growth_tol"]), tail=bool(int(attrs["tail"])))
+                   growth_tol=float(attrs["growth_tol"]), tail=bool(int(attrs["tail"])),
+                   check_L_target=float(attrs.get("check_L_target", 0.0)) or None)
 
 
 def point_of(result) -> PointResult:
@@ -117,9 +129,20 @@ def point_of(result) -> PointResult:
 
 
 def _wave_stability(nu: float, c: float, s: ChartSettings) -> PointResult:
+    point = _analyse(nu, c, s.sites, s.L_target, s)
+    if s.check_L_target is None or point.status != PointStatus.COMPUTED:
+        return point
+    check = _analyse(nu, c, None, s.check_L_target, s)
+    fields = dict(point.fields, check_n_sites=check.fields.get("n_sites", 0), check_growth=check.value,
+                  check_verdict=check.fields.get("verdict", ""))
+    return dataclasses.replace(point, fields=fields, wall_s=point.wall_s + check.wall_s)
+
+
+def _analyse(nu: float, c: float, n_sites, L_target: float, s: ChartSettings) -> PointResult:
+    """The point of the wave of (nu, c) in a box of ``n_sites`` (None: chosen near ``L_target``)."""
     from nanoptera.stability import failed, stability, wave_on_sites
 
-    wave, sites = wave_on_sites(nu, c, s.sites, L_target=s.L_target, dx=s.dx)
+    wave, sites = wave_on_sites(nu, c, n_sites, L_target=L_target, dx=s.dx)
     if sites is None:
         return point_of(failed(wave, s.geometry))
     try:

@@ -171,8 +171,23 @@ def test_cli_json_and_plot(tmp_path, capsys):
     assert rc == 2 and "sites" in capsys.readouterr().err
 
 
+def test_the_check_box_is_the_single_wave_stability_in_that_box():
+    """check_L_target: each point again in a box chosen near it, stored beside the chart's own."""
+    from nanoptera.stability import stability_of
+
+    s = dataclasses.replace(NO_TAIL, check_L_target=20.0)
+    chart, _ = stability_chart([0.05], C, settings=s, scheduler="serial")
+    for j, c in enumerate(C):
+        r = stability_of(0.05, c, None, L_target=20.0, dx=s.dx, options=s.options())
+        assert chart.check_n_sites[0, j] == r.n_sites != chart.n_sites[0, j]
+        assert chart.check_verdict[0, j] == r.verdict and chart.check_growth[0, j] == r.growth_rate
+    np.testing.assert_array_equal(chart.box_dependent, chart.verdict != chart.check_verdict)
+    assert chart.counts()["box_dependent"] == int(chart.box_dependent.sum())
+
+
 def test_chart_settings_round_trip_through_attributes():
-    for s in (ChartSettings(), CHEAP, ChartSettings(geometry="open", method="rk4", tail=False, growth_tol=0.01)):
+    for s in (ChartSettings(), CHEAP, ChartSettings(geometry="open", method="rk4", tail=False, growth_tol=0.01),
+              ChartSettings(check_L_target=64.0)):
         assert ChartSettings.from_attrs(s.as_attrs()) == s
     with pytest.raises(ValueError, match="dx"):
         ChartSettings(dx=0.0)
