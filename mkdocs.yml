@@ -60,6 +60,7 @@ nav:
       - Sweeps: benchmarks/sweeps.md
       - Start-up and compilation: benchmarks/startup.md
       - Stability: benchmarks/stability.md
+      - Stability chart: benchmarks/chart.md
   - For developers:
       - Contributing: CONTRIBUTING.md
       - Architecture: ARCHITECTURE.md
