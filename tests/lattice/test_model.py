@@ -125,3 +125,24 @@ def test_adaptive_survives_what_breaks_fixed_steps():
     r = simulate(c, 5.0, initial=InitialState.impulse(c, 100.0), record=[])
     assert r.status == "reached_t_end" and abs(r.momentum_final - 100.0) < 1e-9
     assert r.energy_relative_drift < 1e-9
+
+
+def test_a_run_without_samples_compiles_no_sampling_code():
+    """The drivers are compiled once per observer set: a run that records peaks only passes
+    samples=None and never compiles the sampling kernel; one with samples records them (the same
+    peaks either way)."""
+    import subprocess
+    import sys
+
+    code = ("from nanoptera.lattice import Chain, simulate, PrimaryPeaks\n"
+            "from nanoptera.lattice import _observe\n"
+            "r = simulate(Chain(n_beads=12, n_plain=12), 8.0, record=[PrimaryPeaks()])\n"
+            "print(r.success, len(_observe._take_samples.signatures))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["True", "0"]
+    chain = Chain(n_beads=12, n_plain=12)
+    plain = simulate(chain, 8.0, record=[PrimaryPeaks()])
+    sampled = simulate(chain, 8.0, record=[PrimaryPeaks(), BeadVelocities([11], every=1.0)])
+    assert sampled.records["velocity"].shape == (9, 1)
+    assert np.array_equal(plain.records["primary_amplitude"], sampled.records["primary_amplitude"],
+                          equal_nan=True)
