@@ -165,31 +165,38 @@ def leading_multipliers(mono: Monodromy, n_wanted: int, *, block: int, periods: 
             used += block
             done_periods += 1
         Q, _ = np.linalg.qr(Z)
-    # entries of the weighted vectors below round-off carry no information: zero them before
-    # the weight is taken off (it would lift them by up to e^{a N})
+    status, msg = _outcome(mono, "ok" if done else ("stalled" if stalled else "not_converged"), theta, res, conv,
+                           n_wanted, tol, ess, used, done_periods)
+    return RitzResult(values=theta, vectors=_unweighted(X, w), residuals=res, converged=conv, essential_radius=ess,
+                      n_products=used, iterations=it, status=status, message=msg)
+
+
+def _unweighted(X, w):
+    """Unit vectors v = W^-1 x. Entries of the weighted vectors below round-off carry no
+    information: they are zeroed before the weight is taken off (it would lift them by up to
+    e^{a N})."""
     X = np.where(np.abs(X) > 1e-13 * np.max(np.abs(X), axis=0), X, 0.0)
     V = X / w[:, None]
-    V = V / np.linalg.norm(V, axis=0)
+    return V / np.linalg.norm(V, axis=0)
+
+
+def _outcome(mono, status, theta, res, conv, n_wanted, tol, ess, used, done_periods):
+    """The status's message."""
     n_conv = int(np.sum(conv[:n_wanted]))
     where = (f"; {int(np.sum(np.abs(theta[:n_wanted]) <= ess))} of the {n_wanted} leading Ritz values lie in the "
              f"essential disk |mu| <= {ess:.4f} (the far field's weighted transport), not point spectrum"
              if math.isfinite(ess) else "")
-    if done:
-        status = "ok"
-        msg = f"{n_conv} of the {n_wanted} leading Ritz pairs converged (residual <= {tol:g}){where}"
-    elif stalled:
-        status = "stalled"
-        msg = (f"{n_conv} of the {n_wanted} leading Ritz pairs converged (residual <= {tol:g}) within {used} "
-               f"products; the residuals of the others stopped falling (largest {history[-1]:.1e}): they lie in a "
-               f"continuous part of the spectrum (the far field's, in the weighted norm), not point spectrum")
-    else:
-        status = "not_converged"
-        msg = (f"{n_conv} of the {n_wanted} leading Ritz pairs converged within {used} products "
-               f"(residual <= {tol:g}; largest residual among the others {np.max(res[:n_wanted][~conv[:n_wanted]]):.1e})"
-               f"{where}")
-        if mono.geometry == "ring" and done_periods < mono.sites.n_sites:
-            msg += (f"; a ring's leading set is its re-entry band, which needs more than a round trip "
-                    f"({mono.sites.n_sites} periods) per vector to show (done: {done_periods})")
-    return RitzResult(values=theta, vectors=V, residuals=res,
-                      converged=conv, essential_radius=ess, n_products=used, iterations=it, status=status,
-                      message=msg)
+    others = res[:n_wanted][~conv[:n_wanted]]
+    worst = f"{np.max(others):.1e}" if others.size else "-"
+    if status == "ok":
+        return status, f"{n_conv} of the {n_wanted} leading Ritz pairs converged (residual <= {tol:g}){where}"
+    if status == "stalled":
+        return status, (f"{n_conv} of the {n_wanted} leading Ritz pairs converged (residual <= {tol:g}) within {used} "
+                        f"products; the residuals of the others stopped falling (largest {worst}): they lie in a "
+                        f"continuous part of the spectrum (the far field's, in the weighted norm), not point spectrum")
+    msg = (f"{n_conv} of the {n_wanted} leading Ritz pairs converged within {used} products "
+           f"(residual <= {tol:g}; largest residual among the others {worst}){where}")
+    if mono.geometry == "ring" and done_periods < mono.sites.n_sites:
+        msg += (f"; a ring's leading set is its re-entry band, which needs more than a round trip "
+                f"({mono.sites.n_sites} periods) per vector to show (done: {done_periods})")
+    return status, msg
