@@ -152,7 +152,7 @@ def leading_multipliers(mono: Monodromy, n_wanted: int, *, block: int, periods: 
         done = bool(np.all(conv[wanted])) and done_periods >= min_periods
         open_res = res[wanted & ~conv]
         history.append(float(np.max(open_res)) if open_res.size else 0.0)
-        # the unconverged leading Ritz values no longer improve (a factor 2 in STALL iterations):
+        # the unconverged leading Ritz values do not improve (a factor 2 in STALL iterations):
         # they belong to a continuous part of the spectrum that the weight has not removed
         stalled = (not done and done_periods >= min_periods and len(history) > STALL
                    and history[-1] > 0.5 * history[-1 - STALL] and np.any(conv[:n_wanted]))
