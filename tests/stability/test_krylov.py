@@ -78,3 +78,15 @@ def test_verdict_when_the_ring_band_is_not_resolved(hertz64):
     assert r.ring.status == "not_converged" and r.open.status == "ok"
     assert r.verdict == "stable" and r.status == "ok"
     assert "did not converge" in r.message and not r.ring.converged.any()
+
+
+def test_tail_continuum_stalls_after_the_core_pair_converged():
+    # nu = 0.2101 in a box of 72: the tail's weighted continuum (Ritz values ~0.65) does not
+    # converge; the growing core pair does, and equals the dense eigenvalue of the same operator
+    w, s = wave_on_sites(0.2101, 1.0, 72)
+    kry = floquet(s, "open", FloquetOptions(solver="krylov"))
+    dense = floquet(s, "open", FloquetOptions(solver="dense"))
+    assert kry.status == "stalled" and "stopped falling" in kry.message
+    assert kry.converged[:2].all() and not kry.converged[2:].any()
+    assert abs(kry.leading - dense.leading) < 1e-10 and abs(kry.leading) > 1.004
+    assert np.isnan(kry.essential_radius)  # a tail, not a vacuum: the disk is not known
