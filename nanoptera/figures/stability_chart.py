@@ -83,13 +83,11 @@ def plot_stability_chart(chart, out, *, overwrite: bool = False, title: str | No
     ax_v.pcolormesh(X, Y, np.ma.masked_invalid(code).T, cmap=cmap,
                     norm=BoundaryNorm(np.arange(-1.5, len(VERDICT_CODES)), cmap.N), edgecolors="w", linewidth=0.3)
     counts = chart.counts()
-    fig.legend(handles=[Patch(color=VERDICT_COLOURS[n], label=f"{n} ({counts[n]})") for n in names],
-               fontsize=8, loc="outside lower center", ncols=len(names), frameon=False)
+    handles = [Patch(color=VERDICT_COLOURS[n], label=f"{n} ({counts[n]})") for n in names]
     moved = np.argwhere(chart.box_dependent)
     if moved.size:   # the verdict differs in the check box
-        ax_v.plot(chart.nu[moved[:, 0]], chart.c[moved[:, 1]], "x", ms=5, mew=1.2, color="k",
-                  label=f"another verdict at N near {chart.settings.check_L_target:g} ({len(moved)})")
-        ax_v.legend(fontsize=7.5, loc="lower right", framealpha=0.85)
+        handles += ax_v.plot(chart.nu[moved[:, 0]], chart.c[moved[:, 1]], "x", ms=5, mew=1.2, color="k",
+                             label=f"another verdict at N near {chart.settings.check_L_target:g} ({len(moved)})")
     _overlay(ax_v, chart)
     ax_v.set_title("verdict", fontsize=10)
 
@@ -104,11 +102,13 @@ def plot_stability_chart(chart, out, *, overwrite: bool = False, title: str | No
     cb.ax.axhline(tol, color="c", lw=1.5)
     kept = np.argwhere(chart.verdict == "reentry")
     if kept.size:   # ring-only growth: the chain keeps these waves
-        ax_g.plot(chart.nu[kept[:, 0]], chart.c[kept[:, 1]], "o", ms=2.5, color="#a6dba0", mec="none",
-                  label="reentry (ring-only growth)")
-        ax_g.legend(fontsize=7.5, loc="lower right", framealpha=0.85)
+        handles += ax_g.plot(chart.nu[kept[:, 0]], chart.c[kept[:, 1]], "o", ms=2.5, color="#a6dba0",
+                             mec="none", label="dot: reentry, ring-only growth")
     _overlay(ax_g, chart)
     ax_g.set_title(f"growth rate (cyan on the bar: the threshold {tol:g})", fontsize=10)
+    fig.legend(handles=handles, fontsize=8, loc="outside lower center",
+               ncols=len(handles) if len(handles) <= 6 else (len(handles) + 1) // 2,
+               frameon=False)
     for ax in (ax_v, ax_g):
         ax.set_xlim(X[0], X[-1])
         ax.set_ylim(Y[0], Y[-1])
