@@ -191,3 +191,67 @@ def test_chart_settings_round_trip_through_attributes():
         assert ChartSettings.from_attrs(s.as_attrs()) == s
     with pytest.raises(ValueError, match="dx"):
         ChartSettings(dx=0.0)
+
+
+def _fields_of(chart):
+    return {k: getattr(chart, k) for k in ("verdict", "growth_rate", "max_multiplier", "tail_over_core",
+                                           "ring_growth", "open_growth", "n_sites", "status", "message")}
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(240)
+def test_a_chart_on_two_dask_workers_equals_the_serial_one(small_chart, dask_two_workers):
+    """The observable, its settings and its text fields travel to remote workers and back unchanged."""
+    _, serial, _ = small_chart
+    chart, res = stability_chart(NU, C, settings=CHEAP, scheduler=dask_two_workers, chunk_size=1)
+    assert res.where == dask_two_workers and res.n_workers == 2 and res.n_computed == 4
+    for name, a in _fields_of(chart).items():
+        b = _fields_of(serial)[name]
+        assert a.tolist() == b.tolist() or (a.dtype.kind == "f" and np.array_equal(a, b, equal_nan=True)), name
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(300)
+def test_a_killed_chart_resumes_without_recomputing(tmp_path, killable):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import h5py
+
+    out = tmp_path / "killed.h5"
+    argv = [sys.executable, "-m", "nanoptera", "stability-chart", "--nu", "0.02:0.3:3", "--c", "0.8:1.5:3",
+            "--sites", "24", "--dx", "0.05", "--no-tail", "--store", str(out), "--n-workers", "2",
+            "--chunk-size", "1", "--quiet"]
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+
+    def done():
+        try:
+            with h5py.File(out, "r", locking=False) as f:
+                return int(f["done"][()].sum())
+        except (OSError, KeyError):
+            return 0
+
+    p = killable(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 180
+    while done() < 2 and time.monotonic() < deadline and p.poll() is None:
+        time.sleep(0.02)
+    os.killpg(p.pid, signal.SIGKILL)
+    p.wait(timeout=30)
+    before = load(out)
+    k = int(before.done.sum())
+    assert 2 <= k < 9, f"kill landed after {k} of 9 points; cannot test resume"
+    r = subprocess.run(argv + ["--resume", "--json"], env=env, capture_output=True, text=True, timeout=240)
+    assert r.returncode == 0, r.stderr
+    rep = json.loads(r.stdout.strip().splitlines()[-1])
+    interrupted = (before.attempts > 0) & ~before.done     # a write the kill cut short
+    assert rep["n_skipped"] == k and rep["n_computed"] == 9 - k
+    after = load(out)
+    assert after.done.all() and (after.attempts == 1 + interrupted).all()
+    ref, _ = stability_chart(np.linspace(0.02, 0.3, 3), np.linspace(0.8, 1.5, 3), settings=NO_TAIL,
+                             scheduler="serial")
+    for name, a in _fields_of(StabilityChart.from_store(out)).items():
+        b = _fields_of(ref)[name]
+        assert a.tolist() == b.tolist() or (a.dtype.kind == "f" and np.array_equal(a, b, equal_nan=True)), name
