@@ -23,7 +23,8 @@ On the ring nothing leaves: the far field brings perturbations back round (re-en
 long ring's leading multipliers are the re-entry band, ~N multipliers spread round a circle
 of radius close to N log|mu| = log(0.58 N) for the Hertz wave, which no Krylov method
 separates in fewer than ~N products; there the result reports the Ritz values and residuals it
-has, with status ``not_converged``.
+has, with status ``not_converged`` (after a single iteration when the budget allows fewer
+periods per vector than a round trip).
 """
 from __future__ import annotations
 
@@ -135,6 +136,10 @@ def leading_multipliers(mono: Monodromy, n_wanted: int, *, block: int, periods: 
     def apply(X):
         return w[:, None] * mono.apply(X / w[:, None])
 
+    if mono.geometry == "ring" and max_products // block < mono.sites.n_sites:
+        # nothing comes back round within the budget: the ring would show no more than the open
+        # chain does (better, in its weighted norm); one iteration, reported as not converged
+        max_products = min(max_products, periods * block)
     rng = np.random.default_rng(seed)
     Q, _ = np.linalg.qr(rng.standard_normal((mono.dim, block)))
     min_periods = math.ceil(math.log(AMPLIFICATION) / math.log1p(margin)) if math.isfinite(ess) else 0
