@@ -40,6 +40,51 @@ def _overlay(ax, chart) -> None:
                     fontsize=9, color="w", fontweight="bold", path_effects=outline)
 
 
+def _verdict_panel(ax, chart, X, Y) -> list:
+    """The verdicts as coloured cells (crosses: another verdict in the check box); legend handles."""
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.patches import Patch
+
+    names = ["failed", *VERDICT_CODES]
+    code = np.where(chart.failed, -1, chart.verdict_code).astype(float)
+    code[~chart.done | ((code == -1) & ~chart.failed)] = np.nan
+    cmap = ListedColormap([VERDICT_COLOURS[n] for n in names])
+    ax.pcolormesh(X, Y, np.ma.masked_invalid(code).T, cmap=cmap,
+                  norm=BoundaryNorm(np.arange(-1.5, len(VERDICT_CODES)), cmap.N), edgecolors="w", linewidth=0.3)
+    counts = chart.counts()
+    handles = [Patch(color=VERDICT_COLOURS[n], label=f"{n} ({counts[n]})") for n in names]
+    moved = np.argwhere(chart.box_dependent)
+    if moved.size:   # the verdict differs in the check box
+        handles += ax.plot(chart.nu[moved[:, 0]], chart.c[moved[:, 1]], "x", ms=5, mew=1.2, color="k",
+                           label=f"another verdict at N near {chart.settings.check_L_target:g} ({len(moved)})")
+    _overlay(ax, chart)
+    ax.set_title("verdict", fontsize=10)
+    return handles
+
+
+def _growth_panel(fig, ax, chart, X, Y) -> list:
+    """The growth rate on a log scale (dots: reentry points); legend handles."""
+    from matplotlib.colors import LogNorm
+
+    tol = chart.settings.growth_tol or 1e-3
+    g = np.where(chart.done & np.isfinite(chart.growth_rate), chart.growth_rate, np.nan)
+    top = max(float(np.nanmax(g)) if np.isfinite(g).any() else tol, 2 * tol)
+    mesh = ax.pcolormesh(X, Y, np.ma.masked_invalid(np.clip(g, tol / 10, None)).T, cmap="magma_r",
+                         norm=LogNorm(tol / 10, top), edgecolors="w", linewidth=0.3)
+    cb = fig.colorbar(mesh, ax=ax)
+    cb.set_label(rf"growth per time unit $c\,\log|\mu|$ ({chart.settings.geometry})", fontsize=9)
+    cb.ax.tick_params(labelsize=8)
+    cb.ax.axhline(tol, color="c", lw=1.5)
+    handles = []
+    kept = np.argwhere(chart.verdict == "reentry")
+    if kept.size:   # ring-only growth: the chain keeps these waves
+        handles += ax.plot(chart.nu[kept[:, 0]], chart.c[kept[:, 1]], "o", ms=2.5, color="#a6dba0",
+                           mec="none", label="dot: reentry, ring-only growth")
+    _overlay(ax, chart)
+    ax.set_title(f"growth rate (cyan on the bar: the threshold {tol:g})", fontsize=10)
+    return handles
+
+
 def plot_stability_chart(chart, out, *, overwrite: bool = False, title: str | None = None) -> Path:
     """Draw a :class:`~nanoptera.sweeps.chart.StabilityChart`: verdicts (left) and growth (right).
 
@@ -68,44 +113,12 @@ def plot_stability_chart(chart, out, *, overwrite: bool = False, title: str | No
     (``ChartSettings.check_L_target``) a cross marks each point whose verdict differs there.
     """
     out = check_out_path("out", out, exist_ok=overwrite, suffix=".png")
-    from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm
-    from matplotlib.patches import Patch
-
     from ._pyplot import pyplot, save
 
     plt = pyplot()
     fig, (ax_v, ax_g) = plt.subplots(1, 2, figsize=(11.5, 5.2), layout="constrained")
     X, Y = cell_edges(chart.nu), cell_edges(chart.c)
-    names = ["failed", *VERDICT_CODES]
-    code = np.where(chart.failed, -1, chart.verdict_code).astype(float)
-    code[~chart.done | ((code == -1) & ~chart.failed)] = np.nan
-    cmap = ListedColormap([VERDICT_COLOURS[n] for n in names])
-    ax_v.pcolormesh(X, Y, np.ma.masked_invalid(code).T, cmap=cmap,
-                    norm=BoundaryNorm(np.arange(-1.5, len(VERDICT_CODES)), cmap.N), edgecolors="w", linewidth=0.3)
-    counts = chart.counts()
-    handles = [Patch(color=VERDICT_COLOURS[n], label=f"{n} ({counts[n]})") for n in names]
-    moved = np.argwhere(chart.box_dependent)
-    if moved.size:   # the verdict differs in the check box
-        handles += ax_v.plot(chart.nu[moved[:, 0]], chart.c[moved[:, 1]], "x", ms=5, mew=1.2, color="k",
-                             label=f"another verdict at N near {chart.settings.check_L_target:g} ({len(moved)})")
-    _overlay(ax_v, chart)
-    ax_v.set_title("verdict", fontsize=10)
-
-    tol = chart.settings.growth_tol or 1e-3
-    g = np.where(chart.done & np.isfinite(chart.growth_rate), chart.growth_rate, np.nan)
-    top = max(float(np.nanmax(g)) if np.isfinite(g).any() else tol, 2 * tol)
-    mesh = ax_g.pcolormesh(X, Y, np.ma.masked_invalid(np.clip(g, tol / 10, None)).T, cmap="magma_r",
-                           norm=LogNorm(tol / 10, top), edgecolors="w", linewidth=0.3)
-    cb = fig.colorbar(mesh, ax=ax_g)
-    cb.set_label(rf"growth per time unit $c\,\log|\mu|$ ({chart.settings.geometry})", fontsize=9)
-    cb.ax.tick_params(labelsize=8)
-    cb.ax.axhline(tol, color="c", lw=1.5)
-    kept = np.argwhere(chart.verdict == "reentry")
-    if kept.size:   # ring-only growth: the chain keeps these waves
-        handles += ax_g.plot(chart.nu[kept[:, 0]], chart.c[kept[:, 1]], "o", ms=2.5, color="#a6dba0",
-                             mec="none", label="dot: reentry, ring-only growth")
-    _overlay(ax_g, chart)
-    ax_g.set_title(f"growth rate (cyan on the bar: the threshold {tol:g})", fontsize=10)
+    handles = _verdict_panel(ax_v, chart, X, Y) + _growth_panel(fig, ax_g, chart, X, Y)
     fig.legend(handles=handles, fontsize=8, loc="outside lower center",
                ncols=len(handles) if len(handles) <= 6 else (len(handles) + 1) // 2,
                frameon=False)

@@ -4,7 +4,7 @@ A sweep evaluates one :class:`~nanoptera.sweeps.observables.Observable` at every
 point of a :class:`~nanoptera.sweeps.grid.Grid`. Pending points are cut into
 chunks of consecutive flat indices; each chunk is one Dask task that runs its
 points one after the other in a worker process and returns only the numbers
-(value, status, n_rhs, wall time). As each chunk comes back it is written to the
+(value, status, n_rhs, wall and CPU time, the observable's own fields). As each chunk comes back it is written to the
 store and flushed, so a killed sweep keeps every chunk that had returned.
 
 Where the work runs (``scheduler``):
@@ -381,16 +381,23 @@ def run_sweep(grid: Grid, observable="v_last_max", settings=None, *,
     finally:
         if st is not None:
             st.close()
+    return _outcome(grid, obs, settings, pts, absorb, cluster, store, interrupted=interrupted,
+                    n_skipped=int(n_skipped), csize=int(csize), n_chunks=len(chunks),
+                    wall_s=time.perf_counter() - t_start)
+
+
+def _outcome(grid, obs, settings, pts: PointArrays, absorb: _Absorber, cluster: _Cluster, store, *,
+             interrupted: bool, n_skipped: int, csize: int, n_chunks: int, wall_s: float) -> SweepResult:
+    """The :class:`SweepResult` of a finished (or interrupted) sweep."""
     n_failed, n_undefined = pts.counts()
     code, msg = outcome(interrupted, n_failed, n_undefined, int(pts.done.sum()), grid.size, absorb.n_computed,
-                        int(n_skipped), obs.name)
+                        n_skipped, obs.name)
     return SweepResult(grid=grid, observable=obs.name, settings=settings, values=pts.values,
                        point_status=pts.status, n_rhs=pts.n_rhs, run_wall_s=pts.run_wall, run_cpu_s=pts.run_cpu,
-                       done=pts.done, n_computed=absorb.n_computed, n_skipped=int(n_skipped), n_failed=n_failed,
-                       wall_s=time.perf_counter() - t_start, warmup_s=absorb.warmup,
-                       chunk_size=int(csize), n_chunks=len(chunks), n_workers=int(cluster.workers),
-                       where=cluster.where, status=code, message=msg, n_undefined=n_undefined,
-                       store=None if store is None else str(store), fields=pts.fields)
+                       done=pts.done, n_computed=absorb.n_computed, n_skipped=n_skipped, n_failed=n_failed,
+                       wall_s=wall_s, warmup_s=absorb.warmup, chunk_size=csize, n_chunks=n_chunks,
+                       n_workers=int(cluster.workers), where=cluster.where, status=code, message=msg,
+                       n_undefined=n_undefined, store=None if store is None else str(store), fields=pts.fields)
 
 
 def _kept(pts: PointArrays, grid: Grid, store) -> str:
