@@ -66,6 +66,13 @@ def per_point_table() -> list[str]:
     return lines
 
 
+def _cells(chart, w) -> tuple[str, str, str]:
+    """The per-point wall cell, the N range and the outcome of a chart (table cells)."""
+    counts = ", ".join(f"{k} {v}" for k, v in chart.counts().items() if v)
+    n = chart.n_sites[chart.n_sites > 0]
+    return f"{statistics.median(w):.2f} ({w.min():.2f}-{w.max():.2f})", f"{int(n.min())}-{int(n.max())}", counts
+
+
 def chart_table() -> list[str]:
     from nanoptera.sweeps import stability_chart
 
@@ -78,16 +85,15 @@ def chart_table() -> list[str]:
     w = res.run_wall_s[res.done]
     cpu = res.run_cpu_s[res.done]
     busy = float(np.nansum(w)) / max(res.n_workers, 1)
-    counts = ", ".join(f"{k} {v}" for k, v in chart.counts().items() if v)
+    per_point, sites, counts = _cells(chart, w)
     return [f"## A 10 x 8 chart (nu 0.02..0.3, c 0.8..1.6, defaults: N near 48, dx 0.025, rk8)", "",
             f"`stability_chart(np.linspace(0.02, 0.3, 10), np.linspace(0.8, 1.6, 8), store=...)`, "
             f"{res.where}; load average {before} at the start, {loadavg()} at the end.", "",
             "| points | wall (s) | per point on its worker: wall median (min-max) | CPU median | "
             "workers busy (s) | start, warm-up, overhead (s) | N | outcome |",
             "|---|---|---|---|---|---|---|---|",
-            f"| {res.grid.size} | {wall:.1f} | {statistics.median(w):.2f} ({w.min():.2f}-{w.max():.2f}) | "
-            f"{statistics.median(cpu):.2f} | {busy:.1f} | {wall - busy:.1f} | "
-            f"{int(chart.n_sites[chart.n_sites > 0].min())}-{int(chart.n_sites.max())} | {counts} |", ""]
+            f"| {res.grid.size} | {wall:.1f} | {per_point} | {statistics.median(cpu):.2f} | {busy:.1f} | "
+            f"{wall - busy:.1f} | {sites} | {counts} |", ""]
 
 
 def stored_table(path) -> list[str]:
@@ -98,16 +104,15 @@ def stored_table(path) -> list[str]:
     chart = StabilityChart.from_store(path)
     w, cpu = d.wall_s[d.done], d.cpu_s[d.done]
     span = float(np.nanmax(d.computed_at) - np.nanmin(d.computed_at))
-    counts = ", ".join(f"{k} {v}" for k, v in chart.counts().items() if v)
+    per_point, sites, counts = _cells(chart, w)
     return [f"## A stored chart ({d.grid.size} points, {chart.nu.size} x {chart.c.size})", "",
             f"`{Path(path).name}`: nu {chart.nu[0]:g}..{chart.nu[-1]:g}, c {chart.c[0]:g}..{chart.c[-1]:g}, "
             f"settings {chart.settings.as_attrs()}; {d.sessions} session(s).", "",
             "| points | per point on its worker: wall median (min-max) | CPU median (sum) | "
             "first to last point stored (s) | N | outcome |",
             "|---|---|---|---|---|---|",
-            f"| {d.grid.size} | {statistics.median(w):.2f} ({w.min():.2f}-{w.max():.2f}) | "
-            f"{statistics.median(cpu):.2f} ({cpu.sum():.0f}) | {span:.0f} | "
-            f"{int(chart.n_sites[chart.n_sites > 0].min())}-{int(chart.n_sites.max())} | {counts} |", ""]
+            f"| {d.grid.size} | {per_point} | {statistics.median(cpu):.2f} ({cpu.sum():.0f}) | {span:.0f} | "
+            f"{sites} | {counts} |", ""]
 
 
 def main() -> None:
