@@ -82,10 +82,8 @@ def krylov(lines):
               f"(re-entry law exp(log(0.58 N)/N) = {law:.7f}); {int(np.sum(mu > mu[0] - 1e-3))} multipliers within "
               f"1e-3 of it, {int(np.sum(mu > 1 + 1e-3))} outside 1 + 1e-3: the leading set is the re-entry band", ""]
     _ritz_rows(lines, ring)
-    short = floquet(s, "ring", FloquetOptions(solver="krylov", max_products=3200))
-    lines += [f"Ring, `solver=\"krylov\"` with the open chain's budget (3200 column-periods, {short.wall_s:.1f} s): "
-              f"status `{short.status}`, max abs(Ritz value) {short.max_multiplier:.4f}: within fewer periods than "
-              f"a round trip (N) no product has re-entered, and the band does not show", ""]
+    short = floquet(s, "ring", FloquetOptions(solver="krylov"))
+    lines += [f"Ring, `solver=\"krylov\"` ({short.wall_s:.1f} s): status `{short.status}`: {short.message}", ""]
     lines += ["### Krylov against the dense spectrum of the same monodromy (open chain)", "",
               "| wave | N | dense (s) | krylov (s) | column-periods | status | converged Ritz values | their distance "
               "to the dense spectrum | largest other dense abs(mu) |", "|---|---|---|---|---|---|---|---|---|"]
