@@ -47,6 +47,15 @@ def _accel(u, out, a, o, n, has_d, inv_nu, periodic, scale):
 
 
 @_jit
+def _add_stage(u, v, c, ku, kv):
+    """u += c ku, v += c kv (nothing for c = 0: the tableau's zeros)."""
+    if c != 0.0:
+        for i in range(u.shape[0]):
+            u[i] += c * ku[i]
+            v[i] += c * kv[i]
+
+
+@_jit
 def _column_step(u, v, h, first, S, table, sigma, A, B, n, has_d, inv_nu, periodic, j0, KU, KV, Us, Vs, aloc):
     """One RK step of one column (u, v) in place; its stage q uses ``table[first + q]``. With
     ``j0 >= 0`` the column lives on the window of contacts (j0 + m) mod n, m < len(aloc)."""
@@ -66,26 +75,14 @@ def _column_step(u, v, h, first, S, table, sigma, A, B, n, has_d, inv_nu, period
             Us[i] = u[i]
             Vs[i] = v[i]
         for l in range(q):
-            c = h * A[q, l]
-            if c != 0.0:
-                ku = KU[l]
-                kv = KV[l]
-                for i in range(rows):
-                    Us[i] += c * ku[i]
-                    Vs[i] += c * kv[i]
+            _add_stage(Us, Vs, h * A[q, l], KU[l], KV[l])
         g = sigma[first + q]
         kq = KU[q]
         for i in range(rows):
             kq[i] = g * Vs[i]
         _accel(Us, KV[q], a, o, nn, has_d, inv_nu, per, g)
     for q in range(S):
-        c = h * B[q]
-        if c != 0.0:
-            ku = KU[q]
-            kv = KV[q]
-            for i in range(rows):
-                u[i] += c * ku[i]
-                v[i] += c * kv[i]
+        _add_stage(u, v, h * B[q], KU[q], KV[q])
 
 
 @_jit
