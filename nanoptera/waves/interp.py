@@ -115,8 +115,10 @@ def _value_and_slopes(Y: np.ndarray, L: float, x: float) -> tuple[float, float, 
     w = np.full(n, 2.0)
     w[0] = w[-1] = 1.0
     coef = w * Y / (2 * (n - 1))
-    co, si = np.cos(k * x), np.sin(k * x)
     ck = coef * k
+    if x == 0.0:   # the centre of an even profile: cos = 1, sin = 0 at every mode
+        return float(np.sum(coef)), 0.0, float(-np.sum(ck * k))
+    co, si = np.cos(k * x), np.sin(k * x)
     return float(co @ coef), float(-(si @ ck)), float(-(co @ (ck * k)))
 
 
