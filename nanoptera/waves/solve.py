@@ -105,10 +105,9 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
         Box length instead of wavelengths (default: ~80 for nu > 0, 40 for nu = 0).
     dx : float, optional
         Grid spacing (default :data:`~nanoptera.waves.box.DEFAULT_DX`, at least 24 points
-        per tail wavelength); ``n_points`` sets N directly. With neither (and Newton), waves
-        whose tail exceeds :data:`~nanoptera.waves.refine.REFINE_TAIL_RATIO` of the core are re-solved on finer grids
-        until the amplitude changes by <= :data:`~nanoptera.waves.refine.AMPLITUDE_GRID_RTOL` (see
-        :func:`~nanoptera.waves.refine.refine_default_grid`), so the default amplitude is grid converged to 1e-8.
+        per tail wavelength); ``n_points`` sets N directly. With neither (and Newton), large
+        tails are re-solved on finer grids until the amplitude settles to 1e-8
+        (:func:`~nanoptera.waves.refine.refine_default_grid`).
     tol : float in (0, 1)
         Relative residual target of the spectral system.
     rs_tol : float in (0, 1)
@@ -124,28 +123,20 @@ def solve_wave(nu: float, c: float, *, wavelengths: int | None = None, box_phase
     warn : bool
         Emit :class:`~nanoptera.waves.box.NearResonanceWarning` for a near-resonant box.
     phase_reference : {"k0", "tail"}
-        What ``wavelengths + box_phase`` count. ``"k0"`` (default): wavelengths 2 pi/k0 of the
-        pole of eq. (37), L = 2 pi (m + phi)/k0. ``"tail"``: wavelengths 2 pi/k_tail of the
-        measured tail (:attr:`Wave.tail_wavenumber`, the far-field wave train with harmonics of
-        :func:`~nanoptera.waves.tailbox.tail_wavenumber`, as in
-        :class:`nanoptera.families.TailBoxProblem`; it exceeds k0 by a finite-amplitude shift),
-        L = 2 pi (m + phi)/k_tail solved self-consistently (the k0 box first, then
-        L <- 2 pi (m + phi)/k_tail(L) with Newton warm starts until L changes by less than
-        :data:`~nanoptera.waves.tailbox.TAIL_BOX_RTOL`). The tail then has the same phase relative to the core in
-        every box, so the tail amplitude at fixed phi is box independent (m vs 1.5 m:
-        6e-7 instead of 1.2e-2 at nu = 0.1, phi = 0.3; docs/waves.md). Needs
-        ``method="newton"`` and the box given by ``wavelengths``/``box_phase`` (not ``L``);
-        ignored for nu = 0 and for waves without a tail.
+        What ``wavelengths + box_phase`` count: wavelengths 2 pi/k0 of the pole of eq. (37)
+        (default), or of the measured tail, 2 pi/k_tail (:attr:`Wave.tail_wavenumber`), with L
+        solved self-consistently (:mod:`~nanoptera.waves.tailbox`): the tail then has the same
+        phase relative to the core in every box, so the tail amplitude at fixed phi is box
+        independent (docs/waves.md). Needs ``method="newton"`` and ``wavelengths``/``box_phase``
+        (not ``L``); ignored for nu = 0 and for waves without a tail.
     cores : int >= 1
-        Humps of the wave: ``cores >= 2`` seeds that many Hertz cores ``separation`` sites
-        apart (:func:`~nanoptera.waves.multihump.solve_multihump`, k0 box, Newton only);
-        ``Wave.humps`` holds where they settle.
+        ``cores >= 2`` seeds that many Hertz cores ``separation`` sites apart (k0 box, Newton;
+        :func:`~nanoptera.waves.multihump.solve_multihump`); ``Wave.humps``: where they settle.
     separation : float > 0
         Distance of the seeded cores (the solution chooses its own).
     tail : {"both", "behind"}
-        ``"behind"`` also gives the causal form of the wave, tail behind only
-        (``Wave.one_sided``: wake amplitude and frequency, decay per site by energy balance;
-        :mod:`nanoptera.waves.onesided`); the even wave itself is unchanged.
+        ``"behind"`` also gives the causal form, tail behind only (``Wave.one_sided``: wake
+        amplitude, frequency, decay by energy balance; :mod:`nanoptera.waves.onesided`).
 
     Returns
     -------
