@@ -2,9 +2,9 @@
 
 Matrix-free: a block of ``block`` perturbations is carried through ``periods`` periods per
 iteration (one kernel call per period for the whole block), re-orthonormalised after each
-period, and a Rayleigh-Ritz step with one more period gives the Ritz pairs (mu, v) and
-their residuals ||M v - mu v|| / ||v|| (orthogonal iteration on M^p with Rayleigh-Ritz on M;
-Stewart's SRRIT). A Ritz value converges at the rate (|mu_{b+1}| / |mu|)^p per iteration,
+period, and a Rayleigh-Ritz step on the first period of each iteration gives the Ritz pairs
+(mu, v) and their residuals ||M v - mu v|| / ||v|| (orthogonal iteration on M^p with
+Rayleigh-Ritz on M; Stewart's SRRIT). A Ritz value converges at the rate (|mu_{b+1}| / |mu|)^p per iteration,
 b = ``block``: p periods per iteration separate |mu| = 1.04 from 1.001 where one does not.
 
 **What "leading" means.** On the open chain the far field carries perturbations backward
@@ -22,7 +22,7 @@ translation/speed pair and any core mode. The residuals are measured in the weig
 On the ring nothing leaves: the far field brings perturbations back round (re-entry), and a
 long ring's leading multipliers are the re-entry band, ~N multipliers spread round a circle
 of radius close to N log|mu| = log(0.58 N) for the Hertz wave, which no Krylov method
-separates in fewer than ~N products; there the result reports the Ritz values and residuals it
+separates in fewer than ~N periods per vector; there the result reports the Ritz values and residuals it
 has, with status ``not_converged`` (after a single iteration when the budget allows fewer
 periods per vector than a round trip).
 """
@@ -55,7 +55,7 @@ class RitzResult:
     residuals : ndarray
         ||M_a x - mu x|| / ||x|| in the weighted norm (x = W v).
     converged : ndarray of bool
-        residual <= tol.
+        residual <= tol |mu|.
     essential_radius : float
         e^{-a} when the far field is a vacuum (exactly F' = 0 there), else nan.
     n_products, iterations : int
