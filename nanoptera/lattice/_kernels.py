@@ -93,7 +93,7 @@ def _unpack(q, w, y, N, M):
 
 @_jit
 def _initial_step(y, f0, ytmp, tmp, fw, span, rtol, atol, N, M, ridx, eps, inv_nu, p, hertz):
-    """Hairer's initial step for order 7 (scipy's ``select_initial_step``; one rhs call)."""
+    """Hairer's initial step for order 7 (scipy's ``select_initial_step``; one force evaluation)."""
     n = y.shape[0]
     scale_d0 = _rms_scaled(y, y, rtol, atol)
     scale_d1 = _rms_scaled(f0, y, rtol, atol)
@@ -104,7 +104,15 @@ def _initial_step(y, f0, ytmp, tmp, fw, span, rtol, atol, N, M, ridx, eps, inv_n
     h0 = min(h0, span)
     for i in range(n):
         ytmp[i] = y[i] + h0 * f0[i]
-    rhs(ytmp, tmp, fw, N, M, ridx, eps, inv_nu, p, hertz)
+    # the derivative at ytmp, by the accelerations of its packed displacements (the driver's
+    # only force kernel, :func:`accel`: the flat one, rhs, is not compiled for DOP853)
+    m = N + M
+    pos = np.empty(m)
+    vel = np.empty(m)
+    acc = np.empty(m)
+    _pack(ytmp, pos, vel, N, M)
+    accel(pos, acc, fw, N, M, ridx, eps, inv_nu, p, hertz)
+    _unpack(vel, acc, tmp, N, M)
     for i in range(n):
         ytmp[i] = tmp[i] - f0[i]
     d2 = _rms_scaled(ytmp, y, rtol, atol) / h0
@@ -166,10 +174,10 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
     status = RUNNING
     iobs, fobs = obs[0], obs[1]
     _obs_start(y, t0, N, M, rpos, ridx, eps, nu, p, obs, samples)
-    rhs(y, f_old, fw, N, M, ridx, eps, inv_nu, p, hertz)
-    n_rhs += 1
     _pack(y, z[:m], z[m:], N, M)
-    _pack(f_old, q, Acc[0], N, M)
+    accel(z[:m], Acc[0], fw, N, M, ridx, eps, inv_nu, p, hertz)
+    n_rhs += 1
+    _unpack(z[m:], Acc[0], f_old, N, M)                 # the flat derivative at t0
     # ---- initial step (scipy's select_initial_step, order 7)
     if fixed_h > 0.0:
         n_fixed = int(math.ceil((t_end - t0) / fixed_h - 1e-12))
