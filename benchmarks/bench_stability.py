@@ -24,6 +24,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _report import write_sections
 
 
 def _load() -> str:
@@ -123,5 +124,5 @@ if __name__ == "__main__":
              f"at the start {_load()})", ""]
     for name in a.sections:
         globals()[name](lines)
-    Path(a.out).write_text("\n".join(lines) + "\n")
+    write_sections(Path(a.out), lines)   # the sections run replace theirs; the others are kept
     print("\n".join(lines))

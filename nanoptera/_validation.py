@@ -30,14 +30,21 @@ def _fmt_interval(lo: float, hi: float, lo_open: bool, hi_open: bool) -> str:
     return f"{left}{lo:g}, {hi:g}{right}"
 
 
+def _shown(value: Any) -> str:
+    """``value`` as an error message quotes it: numpy scalars as the plain number they hold."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    return repr(value)
+
+
 def check_finite(name: str, value: Any) -> float:
     """Return ``value`` as a float, raising if it is not a finite real number."""
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite real number; got {value!r}") from None
+        raise ValueError(f"{name} must be a finite real number; got {_shown(value)}") from None
     if not math.isfinite(x):
-        raise ValueError(f"{name} must be a finite real number; got {value!r}")
+        raise ValueError(f"{name} must be a finite real number; got {_shown(value)}")
     return x
 
 
@@ -56,11 +63,11 @@ def check_real(name: str, value: Any, lo: float = -math.inf, hi: float = math.in
     except (TypeError, ValueError):
         x = math.nan
     if not math.isfinite(x):   # the wording of continuation's checks, with the allowed range
-        raise ValueError(f"{name} must be a finite real number in {interval}; got {value!r}")
+        raise ValueError(f"{name} must be a finite real number in {interval}; got {_shown(value)}")
     bad_lo = x <= lo if lo_open else x < lo
     bad_hi = x >= hi if hi_open else x > hi
     if bad_lo or bad_hi:
-        raise ValueError(f"{name} must be in {interval}; got {value!r}")
+        raise ValueError(f"{name} must be in {interval}; got {_shown(value)}")
     return x
 
 
@@ -70,14 +77,14 @@ def check_int(name: str, value: Any, lo: int | None = None, hi: int | None = Non
         if isinstance(value, (float, np.floating)) and float(value).is_integer():
             value = int(value)
         else:
-            raise ValueError(f"{name} must be an integer; got {value!r}")
+            raise ValueError(f"{name} must be an integer; got {_shown(value)}")
     v = int(value)
     if (lo is not None and v < lo) or (hi is not None and v > hi):
         lo_s = "-inf" if lo is None else str(lo)
         hi_s = "inf" if hi is None else str(hi)
         left = "(" if lo is None else "["
         right = ")" if hi is None else "]"
-        raise ValueError(f"{name} must be an integer in {left}{lo_s}, {hi_s}{right}; got {value!r}")
+        raise ValueError(f"{name} must be an integer in {left}{lo_s}, {hi_s}{right}; got {_shown(value)}")
     return v
 
 
@@ -100,7 +107,7 @@ def check_choice(name: str, value: Any, choices) -> Any:
     """Return ``value`` if it is one of ``choices`` (listed in their order; a set sorted)."""
     if value not in choices:
         listed = list(choices) if isinstance(choices, (list, tuple)) else sorted(map(str, choices))
-        raise ValueError(f"{name} must be one of {listed}; got {value!r}")
+        raise ValueError(f"{name} must be one of {listed}; got {_shown(value)}")
     return value
 
 

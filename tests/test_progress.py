@@ -14,10 +14,10 @@ from nanoptera.cli.families import ADVISED_REFINE, _verdict
 def test_compile_note_once_when_the_kernels_are_not_cached(monkeypatch, capsys):
     import nanoptera.lattice.simulation as sim
 
-    monkeypatch.setattr(sim, "kernels_compiled", lambda: False)
+    monkeypatch.setattr(sim, "kernels_compiled", lambda *a, **k: False)
     assert _common.compile_note(False) and capsys.readouterr().err.strip() == _common.COMPILE_NOTE
     assert not _common.compile_note(True) and capsys.readouterr().err == ""     # --quiet
-    monkeypatch.setattr(sim, "kernels_compiled", lambda: True)
+    monkeypatch.setattr(sim, "kernels_compiled", lambda *a, **k: True)
     assert not _common.compile_note(False) and capsys.readouterr().err == ""
 
 
@@ -28,6 +28,23 @@ def test_kernels_compiled_sees_an_empty_cache(tmp_path):
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_the_compile_note_is_said_once_per_cache(tmp_path):
+    """In an empty numba cache the note is said before the first run of a method's driver and
+    not after it; the other driver is still uncompiled."""
+    code = ("import sys\n"
+            "from nanoptera.cli import _common\n"
+            "from nanoptera.lattice import Chain, simulate\n"
+            "first = _common.compile_note(False, stream=sys.stderr)\n"
+            "simulate(Chain(n_beads=8, n_plain=8), 2.0)\n"
+            "again = _common.compile_note(False, stream=sys.stderr)\n"
+            "other = _common.compile_note(False, method='verlet', stream=sys.stderr)\n"
+            "print(first, again, other)\n")
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["True", "False", "True"]
+    assert out.stderr.count(_common.COMPILE_NOTE) == 2
 
 
 def _row(**checks):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from continuation import _checks
@@ -44,3 +45,10 @@ def test_not_a_finite_number_names_the_range(value):
 def test_an_infinite_bound_is_an_open_end():
     assert "[2, inf)" in _message(v.check_int, "n_beads", 1, 2)
     assert "[0, inf)" in _message(v.check_real, "t", -1.0, 0.0, math.inf)
+
+
+@pytest.mark.parametrize("value", [np.float64(-1.0), np.int64(-1)])
+def test_a_numpy_scalar_is_quoted_as_its_number(value):
+    msg = _message(v.check_real, "c", value, 0.0, 10.0, lo_open=True)
+    assert msg == "c must be in (0, 10]; got -1.0" or msg == "c must be in (0, 10]; got -1"
+    assert msg == _message(_checks.real, "c", value, 0.0, 10.0, lo_open=True)

@@ -35,7 +35,7 @@ def check_store_name(name: str, path) -> None:
 
 
 #: said once on stderr before a command first compiles the lattice kernels on a machine
-COMPILE_NOTE = "compiling the lattice kernels, once per machine, about 20 s"
+COMPILE_NOTE = "compiling the lattice kernels, once per machine, about 10 s"
 
 
 def __getattr__(name: str):
@@ -203,14 +203,15 @@ def progress_bar(quiet: bool, total: float, desc: str, *, unit: str = "it", forc
                 delay=0.0 if force else 2.0, smoothing=0.05, bar_format=bar_format)
 
 
-def compile_note(quiet: bool, *, stream=None) -> bool:
-    """Say :data:`COMPILE_NOTE` on stderr if the lattice kernels are not compiled on this
-    machine yet (numba's cache holds none for this source); returns whether it was said."""
+def compile_note(quiet: bool, *, method: str = "dop853", samples: bool = False, stream=None) -> bool:
+    """Say :data:`COMPILE_NOTE` on stderr if the lattice kernel that ``method`` runs (with or
+    without ``samples``) is not compiled on this machine yet (numba's cache holds none for this source); returns whether
+    it was said."""
     if quiet:
         return False
     from nanoptera.lattice.simulation import kernels_compiled
 
-    if kernels_compiled():
+    if kernels_compiled(samples, method=method):
         return False
     print(COMPILE_NOTE, file=stream or sys.stderr, flush=True)
     return True

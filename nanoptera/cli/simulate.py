@@ -81,7 +81,7 @@ def run(args) -> int:
         record.append(sampler(None, every=every))
     check_step_budget(chain, args.t_end, InitialState.impulse(chain, v0), method=args.method, rtol=args.rtol,
                       atol=args.atol, dt=args.dt)
-    compile_note(args.quiet)
+    compile_note(args.quiet, method=args.method, samples=bool(args.plot))
     bar, progress = time_bar(args, args.t_end, "simulate")
     try:
         res = simulate(chain, args.t_end, initial=InitialState.impulse(chain, v0), record=record,

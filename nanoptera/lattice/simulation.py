@@ -93,11 +93,19 @@ class SimulationResult:
                 f"records=[{keys}])")
 
 
-def kernels_compiled(samples: bool = False) -> bool:
+def kernels_compiled(samples: bool = False, method: str | None = None) -> bool:
     """Whether the integrators' numba kernels for runs with (``samples``) or without samples
     (strain or velocity samples, energy checkpoints, snapshots) are compiled in this process or
-    cached on this machine for the current source (a first :func:`simulate` then compiles nothing)."""
-    for kernel in (_k.dop853_run, _k.symplectic_run):
+    cached on this machine for the current source (a first :func:`simulate` then compiles nothing).
+
+    ``method`` (one of :data:`METHODS`) asks about the one driver that method runs (DOP853's or
+    the symplectic one); None asks about both."""
+    if method is None:
+        kernels = (_k.dop853_run, _k.symplectic_run)
+    else:
+        check_choice("method", method, tuple(METHODS))
+        kernels = (_k.dop853_run,) if METHODS[method] is DOP853 else (_k.symplectic_run,)
+    for kernel in kernels:
         at = list(inspect.signature(kernel.py_func).parameters).index("samples")
         if any(isinstance(sig[at], types.NoneType) != samples for sig in kernel.signatures):
             continue
