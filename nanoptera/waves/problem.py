@@ -30,6 +30,7 @@ Examples
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -41,6 +42,18 @@ from .fft import get_backend
 from .symbol import P, hertz_force
 
 __all__ = ["WaveProblem", "BoxLengthProblem", "hertz_force"]
+
+
+@functools.lru_cache(maxsize=8)
+def _box_modes(n: int, L: float) -> tuple[np.ndarray, np.ndarray]:
+    """The box modes k_j = 2 pi j/L, j = 0..n-1, and h(k_j) (:func:`~nanoptera.waves.symbol.h`),
+    read-only: the geometry of a box, shared by the multipliers of every (nu, c) in it (the nu = 0
+    seed and the wave, M_R and M_S, a box solved again)."""
+    k = 2 * math.pi * np.arange(n, dtype=float) / L
+    hk = symbol.h(k)
+    k.flags.writeable = False
+    hk.flags.writeable = False
+    return k, hk
 
 
 class WaveProblem:
@@ -111,6 +124,10 @@ class WaveProblem:
     def wavenumbers(self, p) -> np.ndarray:
         return 2 * math.pi * self._j / self.L(p)
 
+    def _modes(self, p) -> tuple[np.ndarray, np.ndarray]:
+        """k_j and h(k_j) of the box at ``p`` (cached per box)."""
+        return _box_modes(self.n, float(self.L(p)))
+
     def box(self, p) -> Box:
         nu, c = self._params(p)
         return Box(nu=nu, c=c, L=self.L(p), N=self.N)
@@ -122,7 +139,8 @@ class WaveProblem:
         L = self.L(p)
         key = (nu, c, L)
         if key != self._cache_key:
-            self._cache_val = symbol.multiplier(self.wavenumbers(p), nu, c) / self.N
+            k, hk = self._modes(p)
+            self._cache_val = symbol.multiplier(k, nu, c, hk) / self.N
             self._cache_key = key
         return self._cache_val
 
@@ -137,7 +155,8 @@ class WaveProblem:
     def S_of(self, u, p) -> np.ndarray:
         """S from eq. (38) without division: S_hat = M_S F_hat, M_S = h/(c^2 (1 + nu - nu c^2 k^2))."""
         nu, c = self._params(p)
-        return self.apply(symbol.multiplier_S(self.wavenumbers(p), nu, c) / self.N, hertz_force(u))
+        k, hk = self._modes(p)
+        return self.apply(symbol.multiplier_S(k, nu, c, hk) / self.N, hertz_force(u))
 
     # -- Problem protocol -------------------------------------------------------
     def residual(self, u, p):

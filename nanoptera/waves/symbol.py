@@ -80,22 +80,22 @@ def _over_pole(num, den, hk):
     return np.where((np.abs(den) < 1e-12) & (hk < 1e-24), 0.0, out)
 
 
-def multiplier_S(k, nu: float, c: float):
-    """M_S(k) = h(k) / (c^2 (1 + nu - nu c^2 k^2)): S_hat = M_S F_hat."""
+def multiplier_S(k, nu: float, c: float, hk=None):
+    """M_S(k) = h(k) / (c^2 (1 + nu - nu c^2 k^2)): S_hat = M_S F_hat (``hk``: h(k) if known)."""
     k = np.asarray(k, dtype=float)
-    hk = h(k)
+    hk = h(k) if hk is None else hk
     return _over_pole(hk, c * c * (1.0 + nu - nu * c * c * k * k), hk)
 
 
-def multiplier(k, nu: float, c: float):
-    """M_R(k) of eq. (37): R_hat = M_R F_hat.
+def multiplier(k, nu: float, c: float, hk=None):
+    """M_R(k) of eq. (37): R_hat = M_R F_hat (``hk``: h(k) if known).
 
     At anti-resonance a box mode exactly at k0 = 2 pi n gets the limit 0 (h has a double
     zero there, the pole is simple).
     """
     k = np.asarray(k, dtype=float)
     a = nu * c * c * k * k
-    hk = h(k)
+    hk = h(k) if hk is None else hk
     return _over_pole((1.0 - a) * hk, c * c * (1.0 + nu - a), hk)
 
 
