@@ -213,7 +213,7 @@ def real_space_residual(R: np.ndarray, S: np.ndarray, nu: float, c: float, L: fl
     fft = get_backend(backend)
     n = R.shape[0]
     N = 2 * (n - 1)
-    scale = float(np.max(hertz_force(R)))
+    scale = float(hertz_force(R).max())
     if scale == 0:
         scale = 1.0
     k, *phases = _shift_phases(n, float(L), tuple(float(o) for o in offsets))
@@ -235,7 +235,7 @@ def real_space_residual(R: np.ndarray, S: np.ndarray, nu: float, c: float, L: fl
             e5 -= f_up[::-1]
         else:
             e5 -= _hertz_in_place(fft.irfft_of_product(YR, ph_down, N))         # R(x - 1)
-        worst5 = max(worst5, float(np.max(np.abs(e5))))
+        worst5 = max(worst5, float(np.abs(e5).max()))
     # eq. (36) is linear: its residual is the interpolant of Y6 (the spectral residual of S, ~roundoff),
     # bounded everywhere by sum_j w_j |Y6_j| / N; evaluated at the points only where that bound matters
     w6 = 2 * np.abs(Y6)
@@ -244,5 +244,5 @@ def real_space_residual(R: np.ndarray, S: np.ndarray, nu: float, c: float, L: fl
     worst = worst5
     if float(np.sum(w6)) / N > worst5:
         for ph, _, _ in phases:
-            worst = max(worst, float(np.max(np.abs(fft.irfft_of_product(Y6, ph, N)))))
+            worst = max(worst, float(np.abs(fft.irfft_of_product(Y6, ph, N)).max()))
     return worst / scale

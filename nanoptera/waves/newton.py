@@ -114,7 +114,7 @@ class NewtonOptions:
 
     def solver(self, u0) -> NewtonKrylov:
         """The strategy: forcing, line search, relative sup norm, collapse check against ``u0``."""
-        u0max = float(np.max(np.abs(u0))) if np.size(u0) else 0.0
+        u0max = float(np.abs(u0).max()) if np.size(u0) else 0.0
         return NewtonKrylov(forcing=self.forcing, line_search=self.line_search,
                             min_step=self.min_step, norm=relative_sup_norm,
                             reject=_collapse_check(u0max, self.collapse_ratio),
@@ -147,8 +147,8 @@ def gmres(A, b, *, M=None, rtol=1e-6, restart=80, maxiter=400, x0=None):
 
 def relative_sup_norm(r, u) -> float:
     """``||r||_inf / ||u||_inf`` (``||r||_inf`` when u = 0): the convergence norm of eq. (37)."""
-    un = float(np.max(np.abs(u))) if u.size else 0.0
-    rn = float(np.max(np.abs(r))) if r.size else 0.0
+    un = float(np.abs(u).max()) if u.size else 0.0
+    rn = float(np.abs(r).max()) if r.size else 0.0
     return rn / un if un > 0 else rn
 
 
@@ -157,7 +157,7 @@ def _collapse_check(u0max: float, ratio: float):
     floor = ratio * u0max
 
     def collapsed(u, p):
-        umax = float(np.max(np.abs(u)))
+        umax = float(np.abs(u).max())
         if umax <= floor:
             return (f"||u||_inf = {umax:.3g} <= collapse_ratio x ||u0||_inf = {floor:.3g} "
                     "(collapsed to the zero solution)")

@@ -87,15 +87,15 @@ def pego_english(problem, u0, p, *, tol: float = 1e-10, max_iter: int = 5000, ga
     check_real("gamma", gamma, 0.0, 10.0)
     t0 = time.perf_counter()
     u = np.array(u0, dtype=float, copy=True)
-    u0max = float(np.max(np.abs(u)))
+    u0max = float(np.abs(u).max())
     norms = []
     status = "max_iter"
     s = math.nan
     it = 0
     for it in range(1, max_iter + 1):
         Mu = problem.apply_multiplier(u, p)
-        umax = float(np.max(np.abs(u)))
-        norms.append(float(np.max(np.abs(u - Mu))) / umax if umax > 0 else math.inf)
+        umax = float(np.abs(u).max())
+        norms.append(float(np.abs(u - Mu).max()) / umax if umax > 0 else math.inf)
         if not np.isfinite(norms[-1]):
             status = "non_finite" if umax > 0 else "collapsed"
             break

@@ -195,7 +195,7 @@ def fit_tail(xi: np.ndarray, R: np.ndarray, k0: float, *, xi_far: float | None =
     sel = xi >= xi_far
     x, y = xi[sel], R[sel]
     if not math.isfinite(k0) or x.size < (4 if fixed else 8):
-        amp = float(np.max(np.abs(y))) if y.size else math.nan
+        amp = float(np.abs(y).max()) if y.size else math.nan
         return TailFit(amp, 0.0, math.nan, 0.0, amp, math.nan, xi_far, k0)
     if fixed:
         k = float(k0)

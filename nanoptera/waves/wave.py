@@ -141,7 +141,7 @@ def diagnose(u: np.ndarray, L: float, nu: float, c: float, k0: float) -> Diagnos
         tf = TailFit(math.nan, math.nan, math.nan, math.nan, math.nan, math.nan, far_field_start(L), k0)
         return Diagnosis(u, shifted, tf, "zero")
     tf = fit_tail(half_grid(u, L), u, k0)
-    return Diagnosis(u, shifted, tf, classify(float(u[0]), tf.amplitude, c, float(np.max(np.abs(u))), tf.quality))
+    return Diagnosis(u, shifted, tf, classify(float(u[0]), tf.amplitude, c, float(np.abs(u).max()), tf.quality))
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -329,7 +329,7 @@ def make_wave(box: Box, u, status, resid, newton_res, path, rs_tol, backend, wal
         Y = interp.coefficients(u, backend)
         _, amp = interp.continuum_max(Y, L, u)
         rs = interp.real_space_residual(u, S_h, nu, c, L, backend=backend, coefficients_R=Y)
-        kind = classify(amp, tf.amplitude, c, float(np.max(np.abs(u))), tf.quality)
+        kind = classify(amp, tf.amplitude, c, float(np.abs(u).max()), tf.quality)
     else:
         amp, rs = math.nan, math.nan
     m = box.wavelengths if wavelengths is None else wavelengths
