@@ -23,7 +23,7 @@ from .problem import WaveProblem
 
 __all__ = ["solitary_seed", "coarse_grid", "coarse_start", "CoarseStart", "SEED_DX", "SEED_TOL",
            "SEED_COARSE_DX", "SEED_POINTS_PER_WAVELENGTH", "SEED_NEWTON_TOL", "SEED_MIN_LEVELS",
-           "SEED_COARSE_TOL", "SEED_FINE_KRYLOV_RTOL"]
+           "SEED_COARSE_TOL", "SEED_FINE_KRYLOV_RTOL", "SEED_HERTZ_PEAK", "SEED_HERTZ_WIDTH"]
 
 #: the seed is iterated on the coarsest grid N / 2^k with spacing <= SEED_DX (the nu = 0 core is
 #: ~5 sites wide: 50 points) and interpolated spectrally
@@ -49,6 +49,12 @@ SEED_NEWTON_TOL = 1e-9
 #: for 1e-4, and the same Newton steps or one fewer at (nu, c) = (0.05, 1), (0.2, 1), (0.1, 3),
 #: (0.01, 0.5), (0.3, 1))
 SEED_COARSE_TOL = 1e-2
+#: the start of that iteration: c^4 SEED_HERTZ_PEAK sech^4(xi/SEED_HERTZ_WIDTH), within 0.04 of the
+#: nu = 0 wave (which is c^4 times the wave of c = 1 and has its peak 1.48736 at xi = 0): 2 iterations
+#: to SEED_COARSE_TOL instead of 10 from the Gaussian start of :func:`solitary_seed` (measured at
+#: L = 40, 80, 120, dx = 0.12-0.16), ending as close to the wave (0.015 against 0.031)
+SEED_HERTZ_PEAK = 1.4874
+SEED_HERTZ_WIDTH = 1.4
 #: :func:`coarse_start` is used only for a coarse grid of at most N / 2^SEED_MIN_LEVELS points
 SEED_MIN_LEVELS = 2
 #: GMRES tolerance (upper bound of the forcing term) of the Newton solve on the requested grid from
@@ -76,11 +82,17 @@ def coarse_grid(N: int, L: float, k0: float = math.inf, dx: float = SEED_DX) -> 
     return n_c, levels
 
 
-def _hertz_wave(prob: WaveProblem, c: float, tol: float = SEED_TOL) -> np.ndarray:
-    """The nu = 0 solitary wave of speed c on the grid of ``prob``, Pego-English to ``tol``."""
+def _hertz_wave(prob: WaveProblem, c: float, tol: float = SEED_TOL, start: str = "gauss") -> np.ndarray:
+    """The nu = 0 solitary wave of speed c on the grid of ``prob``, Pego-English to ``tol`` from
+    1.5 c^4 exp(-xi^2/4) (``start="gauss"``) or from the closer sech^4 profile (``"sech4"``,
+    :data:`SEED_HERTZ_WIDTH`)."""
     p = {"nu": 0.0, "c": c}
     x = prob.grid(p)
-    return pego_english(prob, 1.5 * c ** 4 * np.exp(-x * x / 4.0), p, tol=tol, max_iter=2000).u
+    if start == "sech4":
+        u0 = (SEED_HERTZ_PEAK * c ** 4) / np.cosh(x / SEED_HERTZ_WIDTH) ** 4
+    else:
+        u0 = 1.5 * c ** 4 * np.exp(-x * x / 4.0)
+    return pego_english(prob, u0, p, tol=tol, max_iter=2000).u
 
 
 def solitary_seed(N: int, L: float, c: float, backend="pyfftw") -> np.ndarray:
@@ -126,7 +138,8 @@ class CoarseStart:
 def coarse_start(N: int, L: float, nu: float, c: float, k0: float, options: NewtonOptions,
                  backend="pyfftw") -> CoarseStart | None:
     """Newton at (nu, c) on the coarse grid of :func:`coarse_grid` (spacing at most
-    :data:`SEED_COARSE_DX`) from the nu = 0 wave there (Pego-English to :data:`SEED_COARSE_TOL`), to
+    :data:`SEED_COARSE_DX`) from the nu = 0 wave there (Pego-English to :data:`SEED_COARSE_TOL` from a
+    sech^4 profile), to
     :data:`SEED_NEWTON_TOL` (or ``options.tol`` if larger), interpolated spectrally to N points.
 
     None where the coarse grid is less than :data:`SEED_MIN_LEVELS` halvings below N; ``u`` None
@@ -144,5 +157,5 @@ def coarse_start(N: int, L: float, nu: float, c: float, k0: float, options: Newt
         return None
     prob = WaveProblem(n_c, L=L, backend=backend)
     opts = dataclasses.replace(options, tol=max(options.tol, SEED_NEWTON_TOL))
-    res = newton_krylov(prob, _hertz_wave(prob, c, SEED_COARSE_TOL), {"nu": nu, "c": c}, opts)
+    res = newton_krylov(prob, _hertz_wave(prob, c, SEED_COARSE_TOL, "sech4"), {"nu": nu, "c": c}, opts)
     return CoarseStart(interp.refine(res.u, backend, levels) if res.converged else None, n_c, res)

@@ -5,7 +5,9 @@ import math
 import numpy as np
 
 from nanoptera.waves import NewtonOptions, WaveProblem, newton_krylov, solve_wave, symbol
-from nanoptera.waves.seed import SEED_MIN_LEVELS, CoarseStart, coarse_grid, coarse_start, solitary_seed
+from nanoptera.waves.pego_english import pego_english
+from nanoptera.waves.seed import (SEED_COARSE_TOL, SEED_HERTZ_PEAK, SEED_HERTZ_WIDTH, SEED_MIN_LEVELS, CoarseStart,
+                                  _hertz_wave, coarse_grid, coarse_start, solitary_seed)
 from nanoptera.waves.wave import STARTS
 
 NU, C = 0.05, 1.0
@@ -22,6 +24,20 @@ def test_coarse_grid_keeps_the_tail_resolved():
     assert coarse_grid(4096, 120.0, 20.0, 0.2) == (4096, 0)
     assert coarse_grid(4096, 120.0) == (2048, 1)
     assert coarse_start(1024, 80.0, 0.0, 1.0, math.inf, NewtonOptions()) is None   # dx = 0.078: 1 < SEED_MIN_LEVELS
+
+
+def test_sech4_start_is_close_to_the_hertz_wave():
+    """The sech^4 start of the coarse nu = 0 iteration against the nu = 0 wave iterated to 1e-12 from
+    the Gaussian start: within 0.05 c^4 (measured 0.04; the Gaussian start is 0.69 c^4 away), at
+    c = 1 and c = 2 (the wave of speed c is c^4 times that of c = 1), and the iteration to
+    SEED_COARSE_TOL from it ends within 0.03 c^4 of the wave (measured 0.015)."""
+    for c, n in ((1.0, 1024), (2.0, 512)):
+        prob, p = WaveProblem(n, L=120.0), {"nu": 0.0, "c": c}
+        x = prob.grid(p)
+        wave = pego_english(prob, 1.5 * c ** 4 * np.exp(-x * x / 4), p, tol=1e-12).u
+        start = SEED_HERTZ_PEAK * c ** 4 / np.cosh(x / SEED_HERTZ_WIDTH) ** 4
+        assert np.max(np.abs(start - wave)) < 0.05 * c ** 4
+        assert np.max(np.abs(_hertz_wave(prob, c, SEED_COARSE_TOL, "sech4") - wave)) < 0.03 * c ** 4
 
 
 def test_coarse_start_reaches_the_same_wave_in_fewer_fine_steps():
