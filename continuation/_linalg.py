@@ -206,8 +206,8 @@ def _gmres_cycle(A: Operator, r, beta: float, m: int, target: float):
     Hessenberg matrix and rotated right-hand side (``|g[k_done]|`` the residual estimate), the
     steps done, whether the estimate reached ``target``, and False if a value was not finite."""
     H = np.zeros((m + 1, m))
-    cs = np.zeros(m)
-    sn = np.zeros(m)
+    cs = [0.0] * m       # the rotations, as Python floats (:func:`_givens`)
+    sn = [0.0] * m
     g = np.zeros(m + 1)
     g[0] = beta
     V = [r / beta]       # Krylov basis, grown one vector per iteration (no m x n block)
@@ -241,18 +241,21 @@ def _gmres_cycle(A: Operator, r, beta: float, m: int, target: float):
 
 def _givens(H, cs, sn, g, k: int) -> None:
     """Column ``k`` of ``H``: the earlier rotations applied, then the new one (into ``cs[k]``,
-    ``sn[k]``) that zeroes ``H[k + 1, k]``, also applied to ``g``."""
+    ``sn[k]``) that zeroes ``H[k + 1, k]``, also applied to ``g``. (The column is rotated as
+    Python floats, the same double-precision operations without an array access per entry.)"""
+    col = H[:k + 2, k].tolist()
     for j in range(k):
-        t = cs[j] * H[j, k] + sn[j] * H[j + 1, k]
-        H[j + 1, k] = -sn[j] * H[j, k] + cs[j] * H[j + 1, k]
-        H[j, k] = t
-    den = math.hypot(H[k, k], H[k + 1, k])
+        c, s, a, b = cs[j], sn[j], col[j], col[j + 1]
+        col[j] = c * a + s * b
+        col[j + 1] = -s * a + c * b
+    a, b = col[k], col[k + 1]
+    den = math.hypot(a, b)
     if den == 0.0:
         cs[k], sn[k] = 1.0, 0.0
     else:
-        cs[k], sn[k] = H[k, k] / den, H[k + 1, k] / den
-    H[k, k] = den
-    H[k + 1, k] = 0.0
+        cs[k], sn[k] = a / den, b / den
+    col[k], col[k + 1] = den, 0.0
+    H[:k + 2, k] = col
     g[k + 1] = -sn[k] * g[k]
     g[k] = cs[k] * g[k]
 
