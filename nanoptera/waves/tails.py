@@ -90,25 +90,40 @@ def _phases(x, k, grid):
     return np.multiply.outer(np.exp(1j * (k * (x0 + (B * h) * q))), np.exp(1j * (k * h) * np.arange(B))).ravel()[:n]
 
 
-def _projected(x, y, k, grid=None):
+def _inverse3(G) -> tuple:
+    """The inverse of the symmetric 3 x 3 matrix ``G`` (rows of floats) by its adjugate, as rows
+    of floats (the normal matrix of :func:`_projected` is well conditioned: nearly orthogonal
+    columns)."""
+    (a, b, c), (_, d, e), (_, _, f) = G
+    A, B, C = d * f - e * e, c * e - b * f, b * e - c * d
+    D, E, F = a * f - c * c, b * c - a * e, a * d - b * b
+    det = a * A + b * B + c * C
+    return (A / det, B / det, C / det), (B / det, D / det, E / det), (C / det, E / det, F / det)
+
+
+def _apply3(Gi, v) -> tuple:
+    return tuple(r0 * v[0] + r1 * v[1] + r2 * v[2] for r0, r1, r2 in Gi)
+
+
+def _projected(x, y, k, grid=None, sum_y=None):
     """The linear least-squares fit of ``a cos(kx) + b sin(kx) + d`` to y at k (normal equations:
     the three columns are nearly orthogonal over a window of many periods): coefficients (a, b, d),
     residual r, the variable-projection gradient g = d(|r|^2/2)/dk = -r . (dA/dk coef) (exact:
     r is orthogonal to the columns of A) and the Gauss-Newton curvature |P_perp dA/dk coef|^2.
     The columns are the real and imaginary parts of z = e^{ikx} (:func:`_phases`): the normal
-    matrix from sum z, sum z^2 and n, its right-hand side from y . z."""
+    matrix from sum z, sum z^2 and n, its right-hand side from y . z (``sum_y``: sum y if known)."""
     z = _phases(x, k, grid)
+    zr, zi = z.real, z.imag
     n = x.size
     sz, sz2 = complex(np.sum(z)), complex(np.dot(z, z))
     cc, ss, cs = 0.5 * (n + sz2.real), 0.5 * (n - sz2.real), 0.5 * sz2.imag
-    G = np.array([[cc, cs, sz.real], [cs, ss, sz.imag], [sz.real, sz.imag, float(n)]])
-    yz = complex(np.dot(z, y))
-    coef = np.linalg.solve(G, np.array([yz.real, yz.imag, float(np.sum(y))]))
+    Gi = _inverse3(((cc, cs, sz.real), (cs, ss, sz.imag), (sz.real, sz.imag, float(n))))
+    coef = _apply3(Gi, (float(zr @ y), float(zi @ y), float(y.sum()) if sum_y is None else sum_y))
     r = y - coef[2] - (z * complex(coef[0], -coef[1])).real           # a cos + b sin = Re((a - i b) z)
     d = x * (z * complex(coef[1], coef[0])).real                       # b cos - a sin = Re((b + i a) z)
-    dz = complex(np.dot(z, d))
-    Ad = np.array([dz.real, dz.imag, float(np.sum(d))])
-    return coef, r, -float(r @ d), float(d @ d - Ad @ np.linalg.solve(G, Ad))
+    Ad = (float(zr @ d), float(zi @ d), float(d.sum()))
+    GiAd = _apply3(Gi, Ad)
+    return coef, r, -float(r @ d), float(d @ d) - (Ad[0] * GiAd[0] + Ad[1] * GiAd[1] + Ad[2] * GiAd[2])
 
 
 #: fit_tail: Newton-secant steps on the gradient at most, and the relative step that ends them
@@ -122,8 +137,8 @@ def _sinusoid_wavenumber(x, y, k0: float, dk: float):
     superlinear, each kept inside the bounds and inside the last bracket of a sign change), and
     the linear fit there (the last step, below 1e-14 relative, changes it by round-off only)."""
     lo, hi = k0 - dk, k0 + dk
-    grid = _uniform(x)
-    k, (coef, r, g, h) = k0, _projected(x, y, k0, grid)
+    grid, sum_y = _uniform(x), float(y.sum())
+    k, (coef, r, g, h) = k0, _projected(x, y, k0, grid, sum_y)
     prev = None
     for _ in range(SINUSOID_MAX_STEPS):
         if g == 0.0 or not (h > 0 and math.isfinite(g)):
@@ -139,7 +154,7 @@ def _sinusoid_wavenumber(x, y, k0: float, dk: float):
             break
         prev = (k, g)
         k = k_new
-        coef, r, g, h = _projected(x, y, k, grid)
+        coef, r, g, h = _projected(x, y, k, grid, sum_y)
     return k, coef, r
 
 
