@@ -75,9 +75,12 @@ def dh(k):
 
 def _over_pole(num, den, hk):
     """num/den with the removable singularity at anti-resonance (0 where h(k) ~ 0 ~ den)."""
+    near = np.abs(den) < 1e-12
+    if not near.any():   # no mode near the pole: the plain quotient
+        return num / den
     with np.errstate(divide="ignore", invalid="ignore"):
         out = num / den
-    return np.where((np.abs(den) < 1e-12) & (hk < 1e-24), 0.0, out)
+    return np.where(near & (hk < 1e-24), 0.0, out)
 
 
 def multiplier_S(k, nu: float, c: float, hk=None):
