@@ -139,8 +139,8 @@ def coarse_start(N: int, L: float, nu: float, c: float, k0: float, options: Newt
                  backend="pyfftw") -> CoarseStart | None:
     """Newton at (nu, c) on the coarse grid of :func:`coarse_grid` (spacing at most
     :data:`SEED_COARSE_DX`) from the nu = 0 wave there (Pego-English to :data:`SEED_COARSE_TOL` from a
-    sech^4 profile), to
-    :data:`SEED_NEWTON_TOL` (or ``options.tol`` if larger), interpolated spectrally to N points.
+    sech^4 profile), to :data:`SEED_NEWTON_TOL` (or ``options.tol`` if larger), interpolated
+    spectrally to N points.
 
     None where the coarse grid is less than :data:`SEED_MIN_LEVELS` halvings below N; ``u`` None
     where the coarse Newton solve does not converge (the caller then starts from the nu = 0 wave

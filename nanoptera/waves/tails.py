@@ -102,6 +102,7 @@ def _inverse3(G) -> tuple:
 
 
 def _apply3(Gi, v) -> tuple:
+    """The product of the rows ``Gi`` of :func:`_inverse3` with the 3-vector ``v`` (floats)."""
     return tuple(r0 * v[0] + r1 * v[1] + r2 * v[2] for r0, r1, r2 in Gi)
 
 
