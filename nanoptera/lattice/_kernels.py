@@ -50,16 +50,6 @@ FAIL_MAX_STEPS = -3
 
 # --------------------------------------------------------------------------- DOP853
 @_jit
-def _rms_scaled(a, y, rtol, atol):
-    """RMS of ``a / (atol + rtol |y|)`` (Hairer's initial-step heuristic, as scipy's)."""
-    s = 0.0
-    for i in range(a.shape[0]):
-        w = a[i] / (atol + abs(y[i]) * rtol)
-        s += w * w
-    return math.sqrt(s / a.shape[0])
-
-
-@_jit
 def _all_finite(a):
     for i in range(a.shape[0]):
         if not math.isfinite(a[i]):
@@ -91,46 +81,15 @@ def _unpack(q, w, y, N, M):
     _copy(w[N:N + M], y[2 * N + M:2 * N + 2 * M], M)
 
 
-@_jit
-def _initial_step(y, f0, ytmp, tmp, fw, span, rtol, atol, N, M, ridx, eps, inv_nu, p, hertz):
-    """Hairer's initial step for order 7 (scipy's ``select_initial_step``; one force evaluation)."""
-    n = y.shape[0]
-    scale_d0 = _rms_scaled(y, y, rtol, atol)
-    scale_d1 = _rms_scaled(f0, y, rtol, atol)
-    if scale_d0 < 1e-5 or scale_d1 < 1e-5:
-        h0 = 1e-6
-    else:
-        h0 = 0.01 * scale_d0 / scale_d1
-    h0 = min(h0, span)
-    for i in range(n):
-        ytmp[i] = y[i] + h0 * f0[i]
-    # the derivative at ytmp, by the accelerations of its packed displacements (the driver's
-    # only force kernel, :func:`accel`: the flat one, rhs, is not compiled for DOP853)
-    m = N + M
-    pos = np.empty(m)
-    vel = np.empty(m)
-    acc = np.empty(m)
-    _pack(ytmp, pos, vel, N, M)
-    accel(pos, acc, fw, N, M, ridx, eps, inv_nu, p, hertz)
-    _unpack(vel, acc, tmp, N, M)
-    for i in range(n):
-        ytmp[i] = tmp[i] - f0[i]
-    d2 = _rms_scaled(ytmp, y, rtol, atol) / h0
-    if scale_d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(scale_d1, d2)) ** (1.0 / 8.0)
-    return min(100.0 * h0, h1, span)
-
-
 @_jit_driver
 def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
                N, M, ridx, rpos, eps, nu, p, hertz, obs, samples, stats,
                beta=0.0, safety=0.9, min_factor=0.2, max_factor=10.0):
     """Integrate with DOP853 (Hairer's step control as scipy's) from t0 to t_end in place.
 
-    ``fixed_h > 0`` takes fixed steps of (about) that size without error control
-    (used for convergence-order tests).  ``obs`` and ``samples`` are the observers' arrays
+    ``h_init > 0`` is the first step (:func:`~nanoptera.lattice.simulation.initial_step`: Hairer's
+    heuristic, computed outside so that the driver does not compile it); ``fixed_h > 0`` takes
+    fixed steps of (about) that size without error control (used for convergence-order tests).  ``obs`` and ``samples`` are the observers' arrays
     (:mod:`._observe`; ``samples`` None: no samples).  ``stats`` (float64[5]) receives
     [t_final, n_steps, n_rejected, n_rhs, status].
 
@@ -161,7 +120,6 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
     y_old = np.empty(n)
     f_old = np.empty(n)
     f_new = np.empty(n)
-    ytmp = np.empty(n)
     tmp = np.empty(n)
     fw = np.empty(max(N - 1, 1))
     F = np.zeros((7, n))
@@ -178,17 +136,12 @@ def dop853_run(y, t0, t_end, rtol, atol, h_init, fixed_h, max_steps,
     accel(z[:m], Acc[0], fw, N, M, ridx, eps, inv_nu, p, hertz)
     n_rhs += 1
     _unpack(z[m:], Acc[0], f_old, N, M)                 # the flat derivative at t0
-    # ---- initial step (scipy's select_initial_step, order 7)
+    # ---- first step: given (the Python layer computes Hairer's initial step when none is asked for)
     if fixed_h > 0.0:
         n_fixed = int(math.ceil((t_end - t0) / fixed_h - 1e-12))
         h_abs = (t_end - t0) / n_fixed
     else:
-        if h_init > 0.0:
-            h_abs = h_init
-        else:
-            h_abs = _initial_step(y, f_old, ytmp, tmp, fw, t_end - t0, rtol, atol,
-                                  N, M, ridx, eps, inv_nu, p, hertz)
-            n_rhs += 1
+        h_abs = h_init
     while status == RUNNING:
         if n_steps >= max_steps:
             status = FAIL_MAX_STEPS

@@ -461,13 +461,61 @@ def _integrate(integ, chain: Chain, y: np.ndarray, t_end: float, obs: tuple, sam
     t0 = time.perf_counter()
     with _Watch(stats, t_end, progress):
         if isinstance(integ, DOP853):
+            h_init, n_rhs = integ.first_step or 0.0, 0
+            if not (integ.dt or h_init):
+                h_init, n_rhs = initial_step(y, t_end, integ.rtol, integ.atol, chain), 1
             _k.dop853_run(y, 0.0, t_end, integ.rtol, integ.atol,
-                          integ.first_step or 0.0, integ.dt or 0.0, integ.max_steps, *common,
+                          h_init, integ.dt or 0.0, integ.max_steps, *common,
                           beta=integ.beta, safety=integ.safety, min_factor=integ.min_factor,
                           max_factor=integ.max_factor)
+            stats[3] += n_rhs
         else:
             _k.symplectic_run(y, 0.0, t_end, integ.dt, integ.weights, integ.max_steps, *common)
     return stats, time.perf_counter() - t0
+
+
+def _flat_derivative(y: np.ndarray, chain: Chain) -> np.ndarray:
+    """dy/dt of the flat state (eq. 30) by the driver's force kernel :func:`~._kernels.accel` on the
+    packed displacements (the values the DOP853 driver computes)."""
+    N, M = chain.n_beads, chain.n_resonators
+    q = np.concatenate([y[:N], y[2 * N:2 * N + M]])
+    a = np.empty(N + M)
+    with np.errstate(divide="ignore"):   # 1/nu as the driver computes it (inf for nu = 0)
+        inv_nu = float(np.float64(1.0) / np.float64(chain.nu))
+    _k.accel(q, a, np.empty(max(N - 1, 1)), N, M, chain.resonator_index, chain.eps, inv_nu, chain.p,
+             chain.p == 1.5)
+    return np.concatenate([y[N:2 * N], a[:N], y[2 * N + M:], a[N:]])
+
+
+def _rms_scaled(a: np.ndarray, y: np.ndarray, rtol: float, atol: float) -> float:
+    """RMS of ``a / (atol + rtol |y|)``, summed in order (as a loop in the driver would)."""
+    s = 0.0
+    for ai, yi in zip(a.tolist(), y.tolist()):
+        w = ai / (atol + abs(yi) * rtol)
+        s += w * w
+    return np.float64(math.sqrt(s / a.shape[0]))
+
+
+def initial_step(y: np.ndarray, span: float, rtol: float, atol: float, chain: Chain) -> float:
+    """Hairer's initial step for order 7 (scipy's ``select_initial_step``: one force evaluation
+    beyond the derivative at the start) of the DOP853 run from the flat state ``y`` over ``span``.
+    Float64 arithmetic as in the driver (a zero or non-finite value gives inf/nan, not an error)."""
+    with np.errstate(all="ignore"):
+        return float(_initial_step(y, np.float64(span), rtol, atol, chain))
+
+
+def _initial_step(y, span, rtol, atol, chain):
+    """:func:`initial_step` itself (the driver's order of operations)."""
+    f0 = _flat_derivative(y, chain)
+    d0, d1 = _rms_scaled(y, y, rtol, atol), _rms_scaled(f0, y, rtol, atol)
+    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    h0 = min(h0, span)
+    d2 = _rms_scaled(_flat_derivative(y + h0 * f0, chain) - f0, y, rtol, atol) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100.0 * h0, h1, span)
 
 
 #: seconds between two calls of a run's ``progress``

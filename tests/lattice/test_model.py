@@ -146,3 +146,31 @@ def test_a_run_without_samples_compiles_no_sampling_code():
     assert sampled.records["velocity"].shape == (9, 1)
     assert np.array_equal(plain.records["primary_amplitude"], sampled.records["primary_amplitude"],
                           equal_nan=True)
+
+
+def test_initial_step_is_hairers_heuristic():
+    """The DOP853 first step (computed outside the driver) against scipy's select_initial_step on
+    the same state with the flat right-hand side kernel (a second force loop) as f: the same
+    heuristic, with a norm summed in another order, so equal to 1e-12 relative; the derivative
+    of the packed kernel equals the flat kernel's to round-off."""
+    from scipy.integrate._ivp.common import select_initial_step
+
+    from nanoptera.lattice import _kernels as k
+    from nanoptera.lattice.simulation import _flat_derivative, initial_step
+
+    for chain, v0 in ((Chain(n_beads=12, n_plain=4, eps=0.2, nu=0.3), 1.0), (Chain(n_beads=8, n_plain=8), 0.5),
+                      (Chain(n_beads=10, n_plain=2, eps=0.05, nu=0.128, p=2.0), 2.0)):
+        y = InitialState.impulse(chain, v0).to_flat(chain)
+        N, M = chain.n_beads, chain.n_resonators
+
+        def f(t, y, chain=chain, N=N, M=M):
+            out = np.empty_like(y)
+            k.rhs(y, out, np.empty(max(N - 1, 1)), N, M, chain.resonator_index, chain.eps,
+                  1.0 / chain.nu if chain.nu > 0 else math.inf, chain.p, chain.p == 1.5)
+            return out
+
+        f0 = f(0.0, y)
+        assert np.max(np.abs(_flat_derivative(y, chain) - f0)) <= 1e-14 * np.max(np.abs(f0))
+        for rtol, atol, span in ((1e-12, 1e-14, 400.0), (1e-6, 1e-9, 0.5)):
+            ref = select_initial_step(f, 0.0, y, span, np.inf, f0, 1, 7, rtol, atol)
+            assert abs(initial_step(y, span, rtol, atol, chain) - ref) <= 1e-12 * ref
